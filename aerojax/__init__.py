@@ -1,0 +1,38 @@
+"""aerojax — differentiable nonlinear aeroelasticity of high-aspect-ratio wings in JAX.
+
+Implements Eskandary et al., Acta Astronautica 70 (2012) 6–22: a cantilever wing in flap,
+lag and torsion (Hodges–Dowell, quadratic nonlinearity), quasi-steady strip
+aerodynamics, Galerkin assumed modes. Importing aerojax enables JAX's float64 mode
+(see :mod:`aerojax._precision`).
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from . import _precision  # noqa: F401  (enables float64 first)
+from ._errors import AerojaxInputError
+from ._precision import PrecisionError
+from .assembly import (
+    ModalSystem,
+    Modes,
+    assemble,
+    nonlinear_force,
+    nonlinear_potential,
+    nonlinear_tensor,
+    structural_system,
+)
+from .flutter import DivergenceResult, FlutterResult, Status, divergence, flutter
+from .stability import EigenBranches, eigenvalues, state_matrix
+from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
+
+try:
+    __version__ = version("aerojax")
+except PackageNotFoundError:  # pragma: no cover
+    __version__ = "0.0.0"
+
+__all__ = [
+    "AerojaxInputError", "DivergenceResult", "EigenBranches", "FlutterResult", "ModalSystem",
+    "Modes", "NondimensionalWing", "PrecisionError", "Status", "Wing", "as_wing", "assemble",
+    "divergence", "eigenvalues", "flutter", "nonlinear_force", "nonlinear_potential",
+    "nonlinear_tensor", "paper_wing", "paper_wing_parameters", "state_matrix",
+    "structural_system",
+]

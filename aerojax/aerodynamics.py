@@ -1,0 +1,44 @@
+"""Quasi-steady strip aerodynamics (MODEL.md §3; the paper's Eqs. (7)–(9)).
+
+Per unit span, with ``w`` (down) playing Theodorsen's ``h`` and ``θ`` his ``α``,
+
+    L_a = πρb²(ẅ + Uθ̇ − b a_h θ̈) + 2πρUb (ẇ + Uθ + b(½−a_h)θ̇)            (lift, up)
+    M_a = πρb²(b a_h ẅ − Ub(½−a_h)θ̇ − b²(⅛+a_h²)θ̈)
+          + 2πρUb²(a_h+½)(ẇ + Uθ + b(½−a_h)θ̇) − (1/16)πρUc³θ̇             (nose up)
+
+The last term is the paper's extra pitch-rate moment (``Wing.pitch_rate_moment``).
+Moved to the left-hand side of the equations of motion (flap gets +L_a, torsion −M_a),
+they are a section mass, damping and stiffness acting on (w, θ):
+``M_a ẍ + C_a(U) ẋ + K_a(U) x`` with ``x = (w, θ)``.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from .wing import Wing
+
+
+class SectionAero(eqx.Module):
+    """Section aerodynamic matrices on (w, θ), all 2×2: the generalized loads are
+    ``−(mass ẍ + damping ẋ + stiffness x)``."""
+
+    mass: Float[Array, "2 2"]
+    damping: Float[Array, "2 2"]
+    stiffness: Float[Array, "2 2"]
+
+
+def quasi_steady_section(wing: Wing, speed) -> SectionAero:
+    """Quasi-steady section matrices at freestream ``speed`` [m/s] (MODEL.md §3)."""
+    b, a, rho, u = wing.semichord, wing.a_h, wing.rho, speed
+    q = jnp.pi * rho
+    pitch = 0.5 if wing.pitch_rate_moment else 0.0
+    mass = q * b**2 * jnp.array([[1.0, -b * a], [-b * a, b**2 * (1 / 8 + a**2)]])
+    damping = q * b * u * jnp.array(
+        [
+            [2.0, 2 * b * (1 - a)],
+            [-2 * b * (a + 0.5), b**2 * (-2 * a * (0.5 - a) + pitch)],
+        ]
+    )
+    stiffness = q * b * u**2 * jnp.array([[0.0, 2.0], [0.0, -2 * b * (a + 0.5)]])
+    return SectionAero(mass, damping, stiffness)

@@ -1,0 +1,201 @@
+"""Flutter and divergence speeds by jit-compiled search (MODEL.md §7; Table 2).
+
+Flutter: the lowest speed where an oscillatory eigenvalue's real part crosses zero,
+``g(U) = max{Re λ : Im λ > 0} = 0``. Divergence: the lowest speed where a real eigenvalue
+crosses zero, ``det K(U) = 0``. Both bracket the first sign change on a grid of
+``n_grid`` speeds in ``(0, u_max]`` and refine it by the Illinois method to ``rtol``.
+Failure to find one is a :class:`Status`, never an exception inside JAX or a silent NaN.
+"""
+
+import enum
+from functools import partial
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Complex, Float, Int
+
+from ._errors import check_scalar
+from ._precision import require_x64
+from ._root import first_crossing, illinois
+from .assembly import Modes, assemble, check_modes
+from .stability import linear_state_matrix
+from .wing import AnyWing, Wing, as_wing
+
+#: Default search limit, in multiples of :meth:`Wing.reference_speed`.
+DEFAULT_U_MAX_FACTOR = 2.0
+DEFAULT_N_GRID = 48
+#: Fraction of u_max at which the search grid starts (U = 0 is neutrally stable when
+#: undamped, so it is not a usable bracket end).
+_GRID_START = 1e-3
+#: Eigenvalues with Im λ below this fraction of |λ| count as real (non-oscillatory).
+_OSCILLATORY = 1e-9
+
+
+class Status(enum.IntEnum):
+    """Outcome of a stability search."""
+
+    FOUND = 0  #: the boundary was found and refined to tolerance
+    NOT_FOUND = 1  #: stable over the whole search range (0, u_max]
+    UNSTABLE_AT_START = 2  #: already unstable at the lowest searched speed
+    NOT_CONVERGED = 3  #: bracketed, but the refinement did not reach rtol
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+def status_label(status) -> str:
+    """Readable name of an integer status code."""
+    return Status(int(status)).label
+
+
+class FlutterResult(eqx.Module):
+    """Flutter boundary of a wing (the paper's §3.1).
+
+    Attributes:
+        speed: flutter speed U_F [m/s]; inf unless ``status == FOUND``.
+        frequency: flutter frequency ω_F = Im λ [rad/s] (nan unless found).
+        eigenvalue: the critical eigenvalue λ at U_F [1/s].
+        eigenvector: its modal shape (W, Θ) normalized to unit largest entry, real there.
+        status: a :class:`Status` code (int array; vmapped results carry one each).
+        u_max: the upper end of the search [m/s].
+    """
+
+    speed: Float[Array, "..."]
+    frequency: Float[Array, "..."]
+    eigenvalue: Complex[Array, "..."]
+    eigenvector: Complex[Array, "... n"]
+    status: Int[Array, "..."]
+    u_max: Float[Array, "..."]
+
+    @property
+    def frequency_hz(self) -> Float[Array, "..."]:
+        """Flutter frequency [Hz]."""
+        return self.frequency / (2 * jnp.pi)
+
+    @property
+    def found(self) -> Array:
+        return self.status == Status.FOUND
+
+
+class DivergenceResult(eqx.Module):
+    """Static divergence boundary: the lowest U with det K(U) = 0.
+
+    Attributes: ``speed`` [m/s] (inf unless found), ``status`` (:class:`Status`), ``u_max``.
+    """
+
+    speed: Float[Array, "..."]
+    status: Int[Array, "..."]
+    u_max: Float[Array, "..."]
+
+    @property
+    def found(self) -> Array:
+        return self.status == Status.FOUND
+
+
+def flutter_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
+    """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
+    lam = jnp.linalg.eigvals(linear_state_matrix(wing, speed, modes))
+    oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
+    return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
+
+
+def critical_eigenpair(wing: Wing, speed, modes: Modes):
+    """The oscillatory eigenvalue of largest real part at ``speed`` and its eigenvector."""
+    lam, vec = jnp.linalg.eig(linear_state_matrix(wing, speed, modes))
+    oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
+    k = jnp.argmax(jnp.where(oscillatory, lam.real, -jnp.inf))
+    shape = vec[: modes.linear, k]
+    shape = shape / shape[jnp.argmax(jnp.abs(shape))]
+    return lam[k], shape
+
+
+def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
+    """``−det(K_s⁻¹ K(U))``: negative below the first divergence speed, 0 at it."""
+    k_u = assemble(wing, speed, modes, include_lag=False).stiffness
+    k_0 = assemble(wing, 0.0, modes, include_lag=False).stiffness
+    return -jnp.linalg.det(jnp.linalg.solve(k_0, k_u))
+
+
+def _speed_grid(wing: Wing, u_max, n_grid: int):
+    u_max = wing.reference_speed() * DEFAULT_U_MAX_FACTOR if u_max is None else u_max
+    u_max = jnp.asarray(u_max, dtype=jnp.float64)
+    return u_max, jnp.linspace(_GRID_START * u_max, u_max, n_grid)
+
+
+def _search(margin, wing, modes, u_max, n_grid, rtol):
+    u_max, grid = _speed_grid(wing, u_max, n_grid)
+    values = jax.vmap(lambda u: margin(wing, u, modes))(grid)
+    bracket = first_crossing(grid, values)
+    refined = illinois(lambda u: margin(wing, u, modes), bracket, rtol=rtol)
+    status = jnp.where(
+        bracket.starts_positive, Status.UNSTABLE_AT_START,
+        jnp.where(~bracket.found, Status.NOT_FOUND,
+                  jnp.where(refined.converged, Status.FOUND, Status.NOT_CONVERGED)))
+    speed = jnp.where(status == Status.FOUND, refined.root, jnp.inf)
+    return speed, refined.root, status, u_max
+
+
+@partial(jax.jit, static_argnames=("modes", "n_grid"))
+def _flutter(wing, modes, u_max, n_grid, rtol):
+    speed, root, status, u_max = _search(flutter_margin, wing, modes, u_max, n_grid, rtol)
+    lam, shape = critical_eigenpair(wing, root, modes)
+    found = status == Status.FOUND
+    return FlutterResult(
+        speed=speed,
+        frequency=jnp.where(found, lam.imag, jnp.nan),
+        eigenvalue=jnp.where(found, lam, jnp.nan),
+        eigenvector=jnp.where(found, shape, jnp.nan),
+        status=status.astype(jnp.int32),
+        u_max=u_max,
+    )
+
+
+@partial(jax.jit, static_argnames=("modes", "n_grid"))
+def _divergence(wing, modes, u_max, n_grid, rtol):
+    speed, _, status, u_max = _search(divergence_margin, wing, modes, u_max, n_grid, rtol)
+    return DivergenceResult(speed=speed, status=status.astype(jnp.int32), u_max=u_max)
+
+
+def _check_search(u_max, n_grid, rtol):
+    if u_max is not None:
+        check_scalar("u_max", u_max, positive=True)
+    if not isinstance(n_grid, int) or n_grid < 2:
+        from ._errors import AerojaxInputError
+
+        raise AerojaxInputError(f"n_grid = {n_grid!r} is not allowed: it must be an integer >= 2")
+    check_scalar("rtol", rtol, positive=True)
+
+
+def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
+            rtol: float = 1e-12) -> FlutterResult:
+    """Flutter speed and frequency of ``wing`` (quasi-steady aerodynamics).
+
+    Args:
+        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2).
+        u_max: upper end of the search [m/s]; default 2 × ``wing.reference_speed()``.
+        n_grid: speeds of the bracketing grid in (0, u_max].
+        rtol: relative tolerance on the flutter speed.
+
+    Returns:
+        :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
+    """
+    require_x64()
+    modes = check_modes(modes)
+    _check_search(u_max, n_grid, rtol)
+    return _flutter(as_wing(wing), modes, u_max, n_grid, rtol)
+
+
+def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
+               rtol: float = 1e-12) -> DivergenceResult:
+    """Divergence speed of ``wing``: the lowest U with det K(U) = 0 (MODEL.md §7).
+
+    Arguments as for :func:`flutter`. For strip theory it equals the closed form
+    ``Wing.divergence_speed_closed_form`` whatever the mode counts.
+    """
+    require_x64()
+    modes = check_modes(modes)
+    _check_search(u_max, n_grid, rtol)
+    return _divergence(as_wing(wing), modes, u_max, n_grid, rtol)

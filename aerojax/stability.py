@@ -1,0 +1,118 @@
+"""Linear stability: eigenvalues of the first-order aeroelastic system versus U
+(MODEL.md §7; the paper's §3.1, Figs. 3–8).
+
+The linearized equations ``M q̈ + C(U) q̇ + K(U) q = 0`` become ``ẋ = A(U) x`` with
+``x = (q, q̇)`` and ``A = [[0, I], [−M⁻¹K, −M⁻¹C]]``. Each eigenvalue λ gives damping
+``Re λ`` [1/s] and frequency ``Im λ`` [rad/s]. Lag decouples from flap and torsion when
+θ₀ = 0, so only the flap–torsion block enters (its lag modes are structural only).
+"""
+
+from functools import partial
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Complex, Float
+
+from ._precision import require_x64
+from .assembly import ModalSystem, Modes, assemble, check_modes
+from .wing import AnyWing, Wing, as_wing
+
+
+def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
+    """``A = [[0, I], [−M⁻¹K, −M⁻¹C]]`` of the first-order form."""
+    n = system.mass.shape[0]
+    rhs = jnp.linalg.solve(system.mass, jnp.concatenate([system.stiffness, system.damping], 1))
+    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
+    return jnp.concatenate([top, -rhs], axis=0)
+
+
+def linear_state_matrix(wing: Wing, speed, modes: Modes) -> Float[Array, "2n 2n"]:
+    """State matrix of the flap–torsion system at ``speed``."""
+    return state_matrix(assemble(wing, speed, modes, include_lag=False))
+
+
+def system_eigenvalues(wing: Wing, speed, modes: Modes) -> Complex[Array, " 2n"]:
+    """Eigenvalues of the linear flap–torsion system at one speed (unordered)."""
+    return jnp.linalg.eigvals(linear_state_matrix(wing, speed, modes))
+
+
+def track_branches(values: Complex[Array, "s k"]) -> Complex[Array, "s k"]:
+    """Reorder eigenvalues along the first axis so that each column is a continuous branch.
+
+    Each step matches the new eigenvalues to a linear extrapolation of the previous two
+    (greedy nearest assignment), so crossing and veering branches keep their identity
+    instead of being re-sorted.
+    """
+    k = values.shape[1]
+
+    def match(prediction, current):
+        cost = jnp.abs(prediction[:, None] - current[None, :])
+        order = jnp.zeros(k, dtype=jnp.int32)
+
+        def pick(_, carry):
+            cost, order = carry
+            flat = jnp.argmin(cost)
+            i, j = flat // k, flat % k
+            order = order.at[i].set(j)
+            cost = cost.at[i, :].set(jnp.inf).at[:, j].set(jnp.inf)
+            return cost, order
+
+        _, order = jax.lax.fori_loop(0, k, pick, (cost, order))
+        return current[order]
+
+    def step(carry, current):
+        prev2, prev1 = carry
+        ordered = match(2 * prev1 - prev2, current)
+        return (prev1, ordered), ordered
+
+    first = values[0][jnp.lexsort((values[0].imag, values[0].real))]
+    if values.shape[0] == 1:
+        return first[None]
+    second = match(first, values[1])
+    _, rest = jax.lax.scan(step, (first, second), values[2:])
+    return jnp.concatenate([first[None], second[None], rest], axis=0)
+
+
+class EigenBranches(eqx.Module):
+    """Eigenvalues of the linear system over a speed grid (Figs. 3–8).
+
+    Attributes:
+        speeds: the freestream speeds [m/s], shape (s,).
+        values: eigenvalues λ [1/s], shape (s, 2n); with tracking, column j is one
+            continuous branch.
+    """
+
+    speeds: Float[Array, " s"]
+    values: Complex[Array, "s k"]
+
+    @property
+    def damping(self) -> Float[Array, "s k"]:
+        """Re λ [1/s]."""
+        return self.values.real
+
+    @property
+    def frequency_hz(self) -> Float[Array, "s k"]:
+        """Im λ / 2π [Hz]."""
+        return self.values.imag / (2 * jnp.pi)
+
+
+@partial(jax.jit, static_argnames=("modes", "track"))
+def _eigenvalues(wing, speeds, modes, track):
+    values = jax.vmap(lambda u: system_eigenvalues(wing, u, modes))(speeds)
+    return EigenBranches(speeds, track_branches(values) if track else values)
+
+
+def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True) -> EigenBranches:
+    """Eigenvalues of the linear aeroelastic system at each of ``speeds`` [m/s].
+
+    Args:
+        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        speeds: 1-D array of freestream speeds [m/s].
+        modes: (flap, torsion, lag) mode counts; lag does not enter the linear system.
+        track: order the eigenvalues into continuous branches (see :func:`track_branches`).
+    """
+    require_x64()
+    modes = check_modes(modes)
+    speeds = jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64))
+    return _eigenvalues(as_wing(wing), speeds, modes, track)

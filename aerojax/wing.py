@@ -1,0 +1,284 @@
+"""The wing: a uniform cantilever's section properties (MODEL.md §1, §4, §5; Table 1).
+
+Two equivalent descriptions, both PyTrees that ``jit``, ``vmap`` and ``grad`` see through:
+
+* :class:`Wing` — dimensional SI section properties, what every solver consumes;
+* :class:`NondimensionalWing` — the paper's parameters (μ, r_α, a_h, x_α, first uncoupled
+  frequencies, damping ratios), converted by :meth:`NondimensionalWing.to_wing` with the
+  formulas of MODEL.md §5. Sweeps over μ, a_h or x_α (Fig. 33) vary these and hold the
+  frequencies fixed, so stiffnesses follow the mass.
+
+Sign conventions: flap ``w`` positive down, lag ``v`` positive aft, twist ``θ`` nose up;
+elastic axis ``a_h·b`` aft of mid-chord, centre of mass ``x_α·b`` aft of the elastic axis
+(the paper's Table 1 lists x_α with the opposite sign).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from ._errors import AerojaxInputError, check_scalar, is_concrete
+from ._precision import require_x64
+
+#: First root of cos β cosh β = −1 (clamped–free beam).
+BETA_1 = 1.8751040687119611
+
+
+def _f64(x):
+    return jnp.asarray(x, dtype=jnp.float64)
+
+
+Scalar = Float[Array, ""]
+
+
+class Wing(eqx.Module):
+    """Dimensional, uniform cantilever wing (SI units).
+
+    Attributes:
+        span: L, root (clamped) to tip (free) [m].
+        chord: c [m]; semi-chord b = c/2.
+        a_h: elastic-axis position aft of mid-chord, in semi-chords [-], |a_h| < 1.
+        x_alpha: centre of mass aft of the elastic axis, in semi-chords [-].
+        mass: m, mass per unit span [kg/m].
+        inertia: I_α, mass moment of inertia per unit span about the elastic axis [kg·m].
+        ei_flap: EI₁, flap (out-of-plane) bending stiffness [N·m²].
+        ei_lag: EI₂, lag (in-plane) bending stiffness [N·m²].
+        gj: GJ, torsional stiffness [N·m²].
+        c_flap: c_w, viscous flap damping per unit span [N·s/m²].
+        c_lag: c_v, viscous lag damping per unit span [N·s/m²].
+        c_torsion: c_θ, viscous torsion damping per unit span [N·s].
+        rho: air density ρ [kg/m³] (0 = vacuum).
+        pitch_rate_moment: include the paper's extra quarter-chord pitch-rate moment
+            −(1/16)πρUc³θ̇ of its Eq. (8) (MODEL.md §3). Static (not traced).
+        name: a label for reports. Static.
+    """
+
+    span: Scalar = eqx.field(converter=_f64)
+    chord: Scalar = eqx.field(converter=_f64)
+    a_h: Scalar = eqx.field(converter=_f64)
+    x_alpha: Scalar = eqx.field(converter=_f64)
+    mass: Scalar = eqx.field(converter=_f64)
+    inertia: Scalar = eqx.field(converter=_f64)
+    ei_flap: Scalar = eqx.field(converter=_f64)
+    ei_lag: Scalar = eqx.field(converter=_f64)
+    gj: Scalar = eqx.field(converter=_f64)
+    c_flap: Scalar = eqx.field(converter=_f64, default=0.0)
+    c_lag: Scalar = eqx.field(converter=_f64, default=0.0)
+    c_torsion: Scalar = eqx.field(converter=_f64, default=0.0)
+    rho: Scalar = eqx.field(converter=_f64, default=1.225)
+    pitch_rate_moment: bool = eqx.field(static=True, default=False)
+    name: str = eqx.field(static=True, default="wing")
+
+    def __check_init__(self):
+        require_x64()
+        for field in ("span", "chord", "mass", "inertia", "ei_flap", "ei_lag", "gj"):
+            check_scalar(field, getattr(self, field), positive=True)
+        for field in ("c_flap", "c_lag", "c_torsion", "rho"):
+            check_scalar(field, getattr(self, field), nonnegative=True)
+        check_scalar("a_h", self.a_h, lower=-1.0, upper=1.0, allowed="inside (-1, 1)")
+        check_scalar("x_alpha", self.x_alpha)
+        if all(is_concrete(getattr(self, f)) for f in ("inertia", "mass", "x_alpha", "chord")):
+            about_cg = float(self.inertia) - float(self.mass) * (
+                float(self.x_alpha) * float(self.chord) / 2
+            ) ** 2
+            if not about_cg > 0:
+                raise AerojaxInputError(
+                    f"inertia = {float(self.inertia)!r} is not allowed: the inertia about the "
+                    f"centre of mass, I_α − m(x_α b)² = {about_cg!r}, must be > 0 "
+                    "(equivalently r_α² > x_α²)"
+                )
+
+    # Derived section properties -------------------------------------------------------
+    @property
+    def semichord(self) -> Scalar:
+        """b = c/2 [m]."""
+        return self.chord / 2
+
+    @property
+    def static_moment(self) -> Scalar:
+        """S = m x_α b [kg]."""
+        return self.mass * self.x_alpha * self.semichord
+
+    @property
+    def r_alpha(self) -> Scalar:
+        """Radius of gyration about the elastic axis in semi-chords, r_α = √(I_α/m)/b."""
+        return jnp.sqrt(self.inertia / self.mass) / self.semichord
+
+    @property
+    def mu(self) -> Scalar:
+        """Mass ratio μ = m/(πρb²) (inf in vacuum)."""
+        return self.mass / (jnp.pi * self.rho * self.semichord**2)
+
+    @property
+    def omega_flap(self) -> Scalar:
+        """First uncoupled flap frequency ω_ζ = β₁²√(EI₁/(mL⁴)) [rad/s]."""
+        return BETA_1**2 * jnp.sqrt(self.ei_flap / (self.mass * self.span**4))
+
+    @property
+    def omega_lag(self) -> Scalar:
+        """First uncoupled lag frequency ω_η = β₁²√(EI₂/(mL⁴)) [rad/s]."""
+        return BETA_1**2 * jnp.sqrt(self.ei_lag / (self.mass * self.span**4))
+
+    @property
+    def omega_torsion(self) -> Scalar:
+        """First uncoupled torsion frequency ω_α = (π/2)√(GJ/(I_α L²)) [rad/s]."""
+        return jnp.pi / 2 * jnp.sqrt(self.gj / (self.inertia * self.span**2))
+
+    @property
+    def divergence_speed_closed_form(self) -> Scalar:
+        """Strip-theory torsional divergence U_D = ω_α b r_α √(μ / (2(a_h + ½))) [m/s].
+
+        Exact for this model (MODEL.md §8); inf where the elastic axis lies at or ahead
+        of the quarter chord (a_h ≤ −½) or in vacuum.
+        """
+        e = self.a_h + 0.5
+        u2 = self.inertia * self.omega_torsion**2 / (
+            2 * jnp.pi * self.rho * self.semichord**2 * e
+        )
+        return jnp.where((e > 0) & (self.rho > 0), jnp.sqrt(jnp.abs(u2)), jnp.inf)
+
+    def reference_speed(self) -> Scalar:
+        """A speed scale ω_α √(m/(πρ)) = b ω_α √μ [m/s], used to size speed searches.
+
+        Flutter and divergence of the wings in MODEL.md and BENCHMARKS.md lie between
+        0.4 and 0.9 times this speed.
+        """
+        rho = jnp.where(self.rho > 0, self.rho, 1.0)
+        return self.omega_torsion * jnp.sqrt(self.mass / (jnp.pi * rho))
+
+    def to_nondimensional(self) -> NondimensionalWing:
+        """The same wing in the paper's nondimensional parameters (MODEL.md §5)."""
+        return NondimensionalWing(
+            span=self.span, chord=self.chord, a_h=self.a_h, x_alpha=self.x_alpha,
+            mu=self.mu, r_alpha=self.r_alpha, omega_flap=self.omega_flap,
+            omega_lag=self.omega_lag, omega_torsion=self.omega_torsion,
+            zeta_flap=self.c_flap / (2 * self.omega_flap * self.mass),
+            zeta_lag=self.c_lag / (2 * self.omega_lag * self.mass),
+            zeta_torsion=self.c_torsion / (2 * self.omega_torsion * self.inertia),
+            rho=self.rho, pitch_rate_moment=self.pitch_rate_moment, name=self.name,
+        )
+
+    def replace(self, **changes) -> Wing:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+class NondimensionalWing(eqx.Module):
+    """The paper's wing parameters (MODEL.md §5, Table 1).
+
+    Attributes:
+        span: L [m].   chord: c [m].
+        a_h, x_alpha: elastic-axis and centre-of-mass positions [semi-chords]
+            (x_α positive aft of the elastic axis).
+        mu: mass ratio m/(πρb²) [-].
+        r_alpha: radius of gyration about the elastic axis [semi-chords].
+        omega_flap, omega_lag, omega_torsion: first uncoupled clamped–free frequencies
+            ω_ζ, ω_η, ω_α [rad/s].
+        zeta_flap, zeta_lag, zeta_torsion: damping ratios ζ_w, ζ_v, ζ_θ, applied as
+            viscous damping c_w = 2ζ_wω_ζm, c_v = 2ζ_vω_ηm, c_θ = 2ζ_θω_αI_α (MODEL.md §4).
+        rho: air density [kg/m³], > 0.
+        pitch_rate_moment, name: as in :class:`Wing`.
+    """
+
+    span: Scalar = eqx.field(converter=_f64)
+    chord: Scalar = eqx.field(converter=_f64)
+    a_h: Scalar = eqx.field(converter=_f64)
+    x_alpha: Scalar = eqx.field(converter=_f64)
+    mu: Scalar = eqx.field(converter=_f64)
+    r_alpha: Scalar = eqx.field(converter=_f64)
+    omega_flap: Scalar = eqx.field(converter=_f64)
+    omega_lag: Scalar = eqx.field(converter=_f64)
+    omega_torsion: Scalar = eqx.field(converter=_f64)
+    zeta_flap: Scalar = eqx.field(converter=_f64, default=0.0)
+    zeta_lag: Scalar = eqx.field(converter=_f64, default=0.0)
+    zeta_torsion: Scalar = eqx.field(converter=_f64, default=0.0)
+    rho: Scalar = eqx.field(converter=_f64, default=1.225)
+    pitch_rate_moment: bool = eqx.field(static=True, default=False)
+    name: str = eqx.field(static=True, default="wing")
+
+    def __check_init__(self):
+        require_x64()
+        for field in ("span", "chord", "mu", "r_alpha", "omega_flap", "omega_lag",
+                      "omega_torsion", "rho"):
+            check_scalar(field, getattr(self, field), positive=True)
+        for field in ("zeta_flap", "zeta_lag", "zeta_torsion"):
+            check_scalar(field, getattr(self, field), nonnegative=True)
+        check_scalar("a_h", self.a_h, lower=-1.0, upper=1.0, allowed="inside (-1, 1)")
+        check_scalar("x_alpha", self.x_alpha)
+        if is_concrete(self.r_alpha) and is_concrete(self.x_alpha):
+            r, x = float(self.r_alpha), float(self.x_alpha)
+            if not r * r > x * x:
+                raise AerojaxInputError(
+                    f"r_alpha = {r!r} is not allowed with x_alpha = {x!r}: r_α² must exceed "
+                    "x_α² (otherwise the inertia about the centre of mass is negative)"
+                )
+
+    def to_wing(self) -> Wing:
+        """Dimensional wing by MODEL.md §5 (m = μπρb², EI = mω²L⁴/β₁⁴, GJ = I_αω_α²L²(2/π)²)."""
+        b = self.chord / 2
+        m = self.mu * jnp.pi * self.rho * b**2
+        inertia = m * self.r_alpha**2 * b**2
+        return Wing(
+            span=self.span, chord=self.chord, a_h=self.a_h, x_alpha=self.x_alpha,
+            mass=m, inertia=inertia,
+            ei_flap=m * self.omega_flap**2 * self.span**4 / BETA_1**4,
+            ei_lag=m * self.omega_lag**2 * self.span**4 / BETA_1**4,
+            gj=inertia * self.omega_torsion**2 * self.span**2 * (2 / jnp.pi) ** 2,
+            c_flap=2 * self.zeta_flap * self.omega_flap * m,
+            c_lag=2 * self.zeta_lag * self.omega_lag * m,
+            c_torsion=2 * self.zeta_torsion * self.omega_torsion * inertia,
+            rho=self.rho, pitch_rate_moment=self.pitch_rate_moment, name=self.name,
+        )
+
+    def replace(self, **changes) -> NondimensionalWing:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+AnyWing = Wing | NondimensionalWing
+
+
+def as_wing(wing: AnyWing) -> Wing:
+    """The dimensional :class:`Wing` of either description."""
+    if isinstance(wing, NondimensionalWing):
+        return wing.to_wing()
+    if isinstance(wing, Wing):
+        return wing
+    raise AerojaxInputError(
+        f"wing = {wing!r} is not allowed: it must be an aerojax.Wing or "
+        "aerojax.NondimensionalWing (see aerojax.paper_wing, aerojax.load_wing)"
+    )
+
+
+_PAPER_CASES = {
+    # MODEL.md §5, Table 1 (x_α in aerojax's sign convention: aft of the elastic axis).
+    1: dict(a_h=-0.3, x_alpha=0.22, mu=48.0, omega_flap=26 * math.pi,
+            omega_lag=172.6 * math.pi, omega_torsion=210 * math.pi),
+    2: dict(a_h=-0.19, x_alpha=0.02, mu=36.8, omega_flap=18 * math.pi,
+            omega_lag=254.6 * math.pi, omega_torsion=180 * math.pi),
+}
+
+
+def paper_wing_parameters(case: int) -> NondimensionalWing:
+    """The paper's Table 1 wing ``case`` (1 or 2) in nondimensional form.
+
+    Damping ratios ζ_w, ζ_v, ζ_θ = 0.02, 0.025, 0.031 read as in MODEL.md §4, and the
+    extra pitch-rate moment of the paper's Eq. (8) switched on.
+    """
+    if case not in _PAPER_CASES:
+        raise AerojaxInputError(f"case = {case!r} is not allowed: it must be 1 or 2")
+    return NondimensionalWing(
+        span=0.6299, chord=0.1018, r_alpha=0.558, zeta_flap=0.02, zeta_lag=0.025,
+        zeta_torsion=0.031, rho=1.1, pitch_rate_moment=True, name=f"case {case}",
+        **_PAPER_CASES[case],
+    )
+
+
+def paper_wing(case: int) -> Wing:
+    """The paper's Table 1 wing ``case`` (1 or 2) as a dimensional :class:`Wing`."""
+    return paper_wing_parameters(case).to_wing()

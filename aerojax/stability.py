@@ -48,7 +48,7 @@ def track_branches(values: Complex[Array, "s k"]) -> Complex[Array, "s k"]:
 
     def match(prediction, current):
         cost = jnp.abs(prediction[:, None] - current[None, :])
-        order = jnp.zeros(k, dtype=jnp.int32)
+        order = jnp.zeros(k, dtype=int)
 
         def pick(_, carry):
             cost, order = carry

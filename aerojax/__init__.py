@@ -23,6 +23,7 @@ from .assembly import (
 from .flutter import DivergenceResult, FlutterResult, Status, divergence, flutter
 from .stability import EigenBranches, eigenvalues, state_matrix
 from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
+from .wing_file import load_wing, wing_from_dict
 
 try:
     __version__ = version("aerojax")
@@ -32,7 +33,7 @@ except PackageNotFoundError:  # pragma: no cover
 __all__ = [
     "AerojaxInputError", "DivergenceResult", "EigenBranches", "FlutterResult", "ModalSystem",
     "Modes", "NondimensionalWing", "PrecisionError", "Status", "Wing", "as_wing", "assemble",
-    "divergence", "eigenvalues", "flutter", "nonlinear_force", "nonlinear_potential",
+    "divergence", "eigenvalues", "flutter", "load_wing", "nonlinear_force", "nonlinear_potential",
     "nonlinear_tensor", "paper_wing", "paper_wing_parameters", "state_matrix",
-    "structural_system",
+    "structural_system", "wing_from_dict",
 ]

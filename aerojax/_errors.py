@@ -38,4 +38,4 @@ def check_scalar(name: str, value, *, positive=False, nonnegative=False, lower=N
         elif upper is not None and not v < upper:
             bad = allowed or f"< {upper}"
         if bad is not None:
-            raise AerojaxInputError(f"{name} = {v!r} is not allowed: it must be {bad}")
+            raise AerojaxInputError(f"{name} = {float(v)!r} is not allowed: it must be {bad}")

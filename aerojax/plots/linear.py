@@ -57,7 +57,8 @@ def stability_figure(branches: EigenBranches, *, flutter: FlutterResult | None =
         branches: eigenvalues over a speed grid, from :func:`aerojax.eigenvalues`
             (with ``track=True`` each column is one continuous branch).
         flutter: optional :class:`~aerojax.FlutterResult`; when found, U_F is marked by a
-            dashed line in the U panels and the critical eigenvalue by a star in all three.
+            dashed line in the U panels and the critical eigenvalue by a star in all three
+            (only if U_F lies inside the plotted speed range; likewise divergence).
         divergence: optional :class:`~aerojax.DivergenceResult`; when found, U_D is marked
             by a dotted line and the root λ = 0 by a diamond on the root locus.
         title: figure title (suptitle).
@@ -69,8 +70,12 @@ def stability_figure(branches: EigenBranches, *, flutter: FlutterResult | None =
     speeds = np.asarray(branches.speeds)
     values = np.asarray(branches.values)
     cols = distinct_branches(branches)
+    u_lo, u_hi = float(speeds.min()), float(speeds.max())
+    # boundaries outside the plotted speed range are not marked
     u_f = _found_speed(flutter)
+    u_f = u_f if u_f is not None and u_lo <= u_f <= u_hi else None
     u_d = _found_speed(divergence)
+    u_d = u_d if u_d is not None and u_lo <= u_d <= u_hi else None
 
     fig = Figure(figsize=(15, 4.6), layout="constrained")
     ax_re, ax_im, ax_rl = fig.subplots(1, 3)
@@ -107,6 +112,8 @@ def stability_figure(branches: EigenBranches, *, flutter: FlutterResult | None =
               title="(c) root locus")
     for ax in (ax_re, ax_im, ax_rl):
         ax.grid(True, alpha=0.3)
+    for ax in (ax_re, ax_im):
+        ax.set_xlim(u_lo, u_hi)
     for ax in (ax_re, ax_rl):
         if u_f is not None or u_d is not None:
             ax.legend(loc="best", fontsize=8)

@@ -1,0 +1,108 @@
+"""The ``aerojax`` command line: ``aerojax <command> [options]``.
+
+One module per sub-command, each exposing ``register(subparsers)`` which adds its parser
+and sets ``func`` (a callable ``func(args) -> int | None``) as a default. Adding a command
+means adding its module name to :data:`COMMANDS`.
+
+Bad input of any kind — :class:`~aerojax.AerojaxInputError`, a missing or unreadable file,
+malformed TOML, an argparse usage error — ends with ONE line
+``aerojax: error: <message>`` on stderr and exit code 2, never a traceback.
+
+Start-up: the CLI (and only the CLI) enables JAX's persistent compilation cache in
+``$AEROJAX_CACHE_DIR`` (default ``~/.cache/aerojax/jax``; set it to ``off`` to disable), so
+repeat runs skip XLA compilation. matplotlib is imported only by the commands that plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+import tomllib
+from pathlib import Path
+
+#: Sub-command modules of :mod:`aerojax.cli`, in the order ``aerojax --help`` lists them.
+COMMANDS = ["flutter", "table2", "stability", "paper"]
+
+#: Exit code for bad input (argparse's convention).
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """An argparse usage error, raised instead of argparse's print-and-exit."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse parser whose errors raise :class:`UsageError` (handled by :func:`main`)."""
+
+    def error(self, message):  # noqa: D102  (argparse API)
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def enable_compilation_cache() -> str | None:
+    """Turn on JAX's persistent compilation cache for this process; return its folder.
+
+    The folder is ``$AEROJAX_CACHE_DIR`` or ``~/.cache/aerojax/jax``; ``off``, ``0`` or an
+    empty value disables it, as does a folder that cannot be created. Every compiled
+    program is cached (no minimum compile time or size).
+    """
+    setting = os.environ.get("AEROJAX_CACHE_DIR")
+    if setting is not None and setting.strip().lower() in ("", "0", "off", "none", "false"):
+        return None
+    folder = Path(setting).expanduser() if setting else Path.home() / ".cache" / "aerojax" / "jax"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    import jax
+
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    return str(folder)
+
+
+def build_parser() -> ArgumentParser:
+    """The top-level parser with every sub-command of :data:`COMMANDS` registered."""
+    from aerojax import __version__
+
+    parser = ArgumentParser(
+        prog="aerojax",
+        description="Differentiable nonlinear aeroelasticity of high-aspect-ratio wings "
+        "(Eskandary et al. 2012): flutter, divergence, stability plots and the paper's "
+        "results.",
+    )
+    parser.add_argument("--version", action="version", version=f"aerojax {__version__}")
+    subparsers = parser.add_subparsers(title="commands", dest="command", metavar="COMMAND")
+    subparsers.required = True
+    for name in COMMANDS:
+        importlib.import_module(f"{__name__}.{name}").register(subparsers)
+    return parser
+
+
+def _one_line(message: str) -> str:
+    return " ".join(str(message).split())
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``aerojax`` command line; returns the exit code (0 ok, 2 bad input)."""
+    from aerojax import AerojaxInputError
+
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        enable_compilation_cache()
+        code = args.func(args)
+        return 0 if code is None else int(code)
+    except SystemExit as exit_:  # --help / --version
+        return exit_.code if isinstance(exit_.code, int) else 0
+    except (UsageError, AerojaxInputError) as err:
+        message = str(err)
+    except tomllib.TOMLDecodeError as err:
+        message = f"malformed TOML: {err}"
+    except OSError as err:  # FileNotFoundError, PermissionError, ...
+        where = f"{err.filename}: " if err.filename else ""
+        message = f"{where}{err.strerror or err}"
+    print(f"aerojax: error: {_one_line(message)}", file=sys.stderr)
+    return EXIT_USAGE

@@ -1,0 +1,130 @@
+"""``aerojax flutter``: flutter speed and frequency and divergence speed of one wing.
+
+    aerojax flutter --case 1 --modes 4 2 2
+    aerojax flutter --wing examples/case1_dimensional.toml --json
+
+With ``--json`` it prints ONE JSON object (see :func:`flutter_report` for its keys; values
+not found below ``u_max`` are ``null``). To extend the command, add arguments in
+:func:`register` and keys in :func:`build_report`; :func:`format_text` prints unknown keys
+generically.
+"""
+
+from __future__ import annotations
+
+from . import _common
+
+#: Keys :func:`format_text` lays out itself; any other key is printed as ``key: value``.
+_BASE_KEYS = ("wing", "modes", "u_max", "flutter_speed", "flutter_frequency_hz",
+              "flutter_eigenvalue", "status", "divergence_speed", "divergence_status",
+              "divergence_speed_closed_form", "paper")
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "flutter", help="flutter and divergence speeds of a wing",
+        description="Linear flutter speed and frequency and divergence speed "
+        "(quasi-steady strip theory, MODEL.md §7), searched on (0, u_max].")
+    _common.add_wing_arguments(parser)
+    _common.add_modes_argument(parser)
+    parser.add_argument("--u-max", type=float, default=None, metavar="M/S",
+                        help="upper end of the speed search [m/s] "
+                        "(default: 2 x the wing's reference speed b*omega_alpha*sqrt(mu))")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object instead of the text summary")
+    parser.set_defaults(func=run)
+
+
+def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
+                   case: int | None = None) -> dict:
+    """Flutter and divergence of ``wing`` as a JSON-ready dict.
+
+    Keys: ``wing`` (label), ``modes`` ([flap, torsion, lag]), ``u_max`` [m/s],
+    ``flutter_speed`` [m/s], ``flutter_frequency_hz`` [Hz], ``flutter_eigenvalue``
+    ([Re, Im] in 1/s), ``status`` (the flutter search's status: ``found``, ``not_found``,
+    ``unstable_at_start``, ``not_converged``), ``divergence_speed`` [m/s],
+    ``divergence_status``, ``divergence_speed_closed_form`` [m/s] (MODEL.md §8), and
+    ``paper`` (Table 2's values for a paper case and mode combination, else null).
+    Values not found are None (JSON null).
+    """
+    import aerojax
+    from aerojax.flutter import status_label
+    from aerojax.paper_data import table2
+
+    fl = aerojax.flutter(wing, modes, u_max=u_max)
+    dv = aerojax.divergence(wing, modes, u_max=u_max)
+    found = bool(fl.found)
+    lam = complex(fl.eigenvalue)
+    paper = table2(case, modes) if case is not None else None
+    return {
+        "wing": label if label is not None else aerojax.as_wing(wing).name,
+        "modes": list(modes),
+        "u_max": float(fl.u_max),
+        "flutter_speed": _common.finite_or_none(fl.speed),
+        "flutter_frequency_hz": _common.finite_or_none(fl.frequency_hz) if found else None,
+        "flutter_eigenvalue": [lam.real, lam.imag] if found else None,
+        "status": status_label(fl.status),
+        "divergence_speed": _common.finite_or_none(dv.speed),
+        "divergence_status": status_label(dv.status),
+        "divergence_speed_closed_form": _common.finite_or_none(
+            aerojax.as_wing(wing).divergence_speed_closed_form),
+        "paper": None if paper is None else {
+            "table": "Table 2", "flutter_speed": paper[0], "divergence_speed": paper[1]},
+    }
+
+
+def build_report(args) -> dict:
+    """The report of ``aerojax flutter`` for parsed ``args`` (extension point)."""
+    wing = _common.wing_from_args(args)
+    modes = _common.modes_from_args(args)
+    return flutter_report(wing, modes, u_max=args.u_max, label=_common.wing_label(args, wing),
+                          case=args.case)
+
+
+_COLUMN = 44  # where the paper comparison starts in the text summary
+
+
+def _speed_line(name, symbol, value, status, u_max, paper) -> str:
+    if value is None:
+        return f"  {name:<18} {symbol} : none below u_max = {u_max:.3f} m/s ({status})"
+    line = f"  {name:<18} {symbol} = {value:.6f} m/s"
+    if paper is not None:
+        rel = _common.relative_error(value, paper)
+        line = f"{line:<{_COLUMN}}(paper Table 2: {paper:.3f} m/s, {_common.percent(rel)})"
+    return line
+
+
+def format_text(report: dict) -> str:
+    """The readable summary of a :func:`flutter_report` dict."""
+    from aerojax.paper_data import CASE1_FLUTTER_FREQUENCY_HZ
+
+    paper = report.get("paper") or {}
+    modes = "-".join(str(n) for n in report["modes"])
+    lines = [f"aerojax flutter: {report['wing']}, modes {modes} (flap-torsion-lag)"]
+    lines.append(_speed_line("flutter speed", "U_F", report["flutter_speed"],
+                             report["status"], report["u_max"], paper.get("flutter_speed")))
+    if report["flutter_frequency_hz"] is not None:
+        f_hz = report["flutter_frequency_hz"]
+        line = f"  {'flutter frequency':<18} f_F = {f_hz:.4f} Hz"
+        if report["wing"] == "case 1":
+            rel = _common.relative_error(f_hz, CASE1_FLUTTER_FREQUENCY_HZ)
+            line = (f"{line:<{_COLUMN}}(paper §3.1: about {CASE1_FLUTTER_FREQUENCY_HZ} Hz, "
+                    f"{_common.percent(rel)})")
+        lines.append(line)
+    lines.append(_speed_line("divergence speed", "U_D", report["divergence_speed"],
+                             report["divergence_status"], report["u_max"],
+                             paper.get("divergence_speed")))
+    closed = report["divergence_speed_closed_form"]
+    if closed is not None:
+        lines.append(f"  {'(closed form)':<18} U_D = {closed:.6f} m/s")
+    lines.append(f"  search range       0 < U <= {report['u_max']:.3f} m/s; "
+                 f"flutter: {report['status']}, divergence: {report['divergence_status']}")
+    for key, value in report.items():
+        if key not in _BASE_KEYS:
+            lines.append(f"  {key}: {value}")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    report = build_report(args)
+    print(_common.dump_json(report) if args.json else format_text(report))
+    return 0

@@ -7,6 +7,7 @@ import pytest
 
 import aerojax as aj
 from aerojax import Status
+from aerojax import paper_data
 from aerojax._root import first_crossing
 
 MODES = (4, 2, 2)
@@ -100,3 +101,17 @@ def test_branches_are_tracked_continuously(case1):
     # exactly one tracked branch (with its conjugate) changes sign of its real part
     crossing = np.any(tracked.real[:-1] < 0, axis=0) & (tracked.real[-1] > 0)
     assert int(np.sum(crossing)) == 2
+
+
+@pytest.mark.parametrize("modes", paper_data.TABLE2_MODES)
+def test_table2_flutter_and_divergence(modes):
+    """Every entry of the paper's Table 2 within 0.1 % (both cases in one vmapped call)."""
+    wings = [aj.paper_wing_parameters(c).replace(name="table2") for c in (1, 2)]
+    both = jax.tree.map(lambda *x: jnp.stack(x), *wings)
+    flut = jax.vmap(lambda w: aj.flutter(w, modes))(both)
+    div = jax.vmap(lambda w: aj.divergence(w, modes))(both)
+    for i, case in enumerate((1, 2)):
+        u_f, u_d = paper_data.table2(case, modes)
+        assert int(flut.status[i]) == Status.FOUND and int(div.status[i]) == Status.FOUND
+        assert abs(float(flut.speed[i]) / u_f - 1) < paper_data.PAPER_RTOL
+        assert abs(float(div.speed[i]) / u_d - 1) < paper_data.PAPER_RTOL

@@ -20,7 +20,7 @@ result unchanged and makes the modes orthonormal on [0, 1] to ~1e-13 up to
 count and cached: the results enter JAX programs as constants.
 """
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -31,7 +31,7 @@ MAX_MODES = 20
 QUADRATURE_POINTS = 160
 
 
-@lru_cache(maxsize=None)
+@cache
 def beam_roots(n: int) -> np.ndarray:
     """First ``n`` roots β_k of ``cos β cosh β = −1`` (1.8751, 4.6941, 7.8548, …).
 
@@ -90,7 +90,7 @@ def torsion_modes(xi, n: int, derivative: int = 0) -> np.ndarray:
     return gamma**derivative * np.sin(gamma * xi + derivative * np.pi / 2)
 
 
-@lru_cache(maxsize=None)
+@cache
 def quadrature() -> tuple[np.ndarray, np.ndarray]:
     """Gauss–Legendre nodes and weights on [0, 1]."""
     x, w = np.polynomial.legendre.leggauss(QUADRATURE_POINTS)
@@ -130,7 +130,7 @@ class ModeIntegrals:
         )
 
 
-@lru_cache(maxsize=None)
+@cache
 def mode_integrals(n_flap: int, n_torsion: int, n_lag: int) -> ModeIntegrals:
     """Cached :class:`ModeIntegrals` for the given mode counts."""
     return ModeIntegrals(n_flap, n_torsion, n_lag)

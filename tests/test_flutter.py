@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 import aerojax as aj
-from aerojax import Status
-from aerojax import paper_data
+from aerojax import Status, paper_data
 from aerojax._root import first_crossing
 
 MODES = (4, 2, 2)

@@ -50,13 +50,15 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     from aerojax.flutter import status_label
     from aerojax.paper_data import table2
 
+    label = label if label is not None else aerojax.as_wing(wing).name
+    wing = _common.solver_wing(wing)
     fl = aerojax.flutter(wing, modes, u_max=u_max)
     dv = aerojax.divergence(wing, modes, u_max=u_max)
     found = bool(fl.found)
     lam = complex(fl.eigenvalue)
     paper = table2(case, modes) if case is not None else None
     return {
-        "wing": label if label is not None else aerojax.as_wing(wing).name,
+        "wing": label,
         "modes": list(modes),
         "u_max": float(fl.u_max),
         "flutter_speed": _common.finite_or_none(fl.speed),
@@ -66,7 +68,7 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
         "divergence_speed": _common.finite_or_none(dv.speed),
         "divergence_status": status_label(dv.status),
         "divergence_speed_closed_form": _common.finite_or_none(
-            aerojax.as_wing(wing).divergence_speed_closed_form),
+            wing.divergence_speed_closed_form),
         "paper": None if paper is None else {
             "table": "Table 2", "flutter_speed": paper[0], "divergence_speed": paper[1]},
     }

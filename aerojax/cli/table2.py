@@ -31,8 +31,7 @@ def table2_rows(cases=(1, 2), modes_list=None) -> list[dict]:
 
     rows = []
     for case in cases:
-        # one name for both wings: the name is static, so equal names share compilations
-        wing = aerojax.paper_wing(case).replace(name="paper wing")
+        wing = _common.solver_wing(aerojax.paper_wing(case))
         for modes in modes_list or TABLE2_MODES:
             fl = aerojax.flutter(wing, modes)
             dv = aerojax.divergence(wing, modes)

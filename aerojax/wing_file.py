@@ -55,6 +55,19 @@ def _allowed(keys) -> str:
     return ", ".join(keys)
 
 
+def _table(source: str, data: Mapping, kind: str, allowed) -> Mapping:
+    """``data[kind]`` (empty if absent), checked to be a table with only ``allowed`` keys."""
+    table = data.get(kind, {})
+    if not isinstance(table, Mapping):
+        raise AerojaxInputError(f"{source}: {kind} must be a table ([{kind}]), got {table!r}")
+    unknown = [k for k in table if k not in allowed]
+    if unknown:
+        raise AerojaxInputError(
+            f"{source}: unknown key {unknown[0]!r} in [{kind}]; allowed: {_allowed(allowed)}"
+        )
+    return table
+
+
 def _number(source: str, key: str, value) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise AerojaxInputError(
@@ -98,14 +111,7 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | Nondim
         )
     kind = kinds[0]
     cls, spec = _TABLES[kind]
-    table = data[kind]
-    if not isinstance(table, Mapping):
-        raise AerojaxInputError(f"{source}: {kind} must be a table ([{kind}]), got {table!r}")
-    unknown = [k for k in table if k not in spec]
-    if unknown:
-        raise AerojaxInputError(
-            f"{source}: unknown key {unknown[0]!r} in [{kind}]; allowed: {_allowed(spec)}"
-        )
+    table = _table(source, data, kind, spec)
     missing = [k for k, required in spec.items() if required and k not in table]
     if missing:
         raise AerojaxInputError(
@@ -123,17 +129,7 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | Nondim
     else:
         kwargs["name"] = Path(source).stem if source.endswith(".toml") else "wing"
 
-    aero = data.get("aerodynamics", {})
-    if not isinstance(aero, Mapping):
-        raise AerojaxInputError(
-            f"{source}: aerodynamics must be a table ([aerodynamics]), got {aero!r}"
-        )
-    unknown = [k for k in aero if k not in _AERODYNAMICS]
-    if unknown:
-        raise AerojaxInputError(
-            f"{source}: unknown key {unknown[0]!r} in [aerodynamics]; allowed: "
-            f"{_allowed(_AERODYNAMICS)}"
-        )
+    aero = _table(source, data, "aerodynamics", _AERODYNAMICS)
     if "pitch_rate_moment" in aero:
         flag = aero["pitch_rate_moment"]
         if not isinstance(flag, bool):

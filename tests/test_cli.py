@@ -87,7 +87,7 @@ def test_flutter_wing_file_matches_case(capsys, case1):
     report = json.loads(out)
     assert report["flutter_speed"] == pytest.approx(float(case1[0].speed), rel=1e-10)
     assert report["paper"] is None  # a file is not a paper case
-    assert report["wing"] == f"case 1 (nondimensional file) ({path})"
+    assert report["wing"] == f"case 1 (nondimensional file) from {path}"
 
 
 def test_flutter_not_found_is_null(capsys):

@@ -50,7 +50,7 @@ def solver_wing(wing):
 def wing_label(args, wing) -> str:
     """How reports name the wing: ``case 1`` or the file path and its name."""
     if args.wing is not None:
-        return f"{wing.name} ({args.wing})"
+        return f"{wing.name} from {args.wing}"
     return f"case {args.case}"
 
 

@@ -125,21 +125,23 @@ def main(argv=None) -> int:
     print(f"  relative difference: speed {abs(uj / ub - 1):.2e}, frequency {abs(fj / fb - 1):.2e}")
     print()
     rows = [
-        ("aerojax first call (trace+compile+run)", first, None, None),
-        ("aerojax steady state, per wing", med["single_aj"], best["single_aj"],
-         med["single_bl"] / med["single_aj"]),
-        ("numpy/scipy baseline, per wing", med["single_bl"], best["single_bl"], 1.0),
-        (f"aerojax vmap x{args.batch} first call", batch_first, None, None),
-        (f"aerojax vmap x{args.batch}, per wing", med["batch_aj"], best["batch_aj"],
-         med["batch_bl"] / med["batch_aj"]),
-        (f"baseline loop x{args.batch}, per wing", med["batch_bl"], best["batch_bl"], 1.0),
+        ("aerojax first call (trace+compile+run)", "single_aj", first),
+        ("aerojax steady state, per wing", "single_aj", None),
+        ("numpy/scipy baseline, per wing", "single_bl", None),
+        (f"aerojax vmap x{args.batch} first call", "batch_aj", batch_first),
+        (f"aerojax vmap x{args.batch}, per wing", "batch_aj", None),
+        (f"baseline loop x{args.batch}, per wing", "batch_bl", None),
     ]
-    print(f"  {'timing (s)':<40}{'median':>11}{'best':>11}{'baseline/aerojax':>18}")
-    for name, t, b, ratio in rows:
-        bs = "" if b is None else f"{b:.3e}"
-        r = "" if ratio is None else f"{ratio:.2f}x"
-        print(f"  {name:<40}{t:>11.3e}{bs:>11}{r:>18}")
-    print(f"  ({args.repeats} interleaved repeats; ratio of medians)")
+    print(f"  {'timing (s)':<40}{'median':>11}{'best':>11}"
+          f"{'baseline/aerojax: median':>26}{'best':>8}")
+    for name, key, once in rows:
+        if once is not None:
+            print(f"  {name:<40}{once:>11.3e}")
+            continue
+        ref = key.replace("_aj", "_bl")
+        ratios = f"{med[ref] / med[key]:>25.2f}x{best[ref] / best[key]:>7.2f}x"
+        print(f"  {name:<40}{med[key]:>11.3e}{best[key]:>11.3e}{ratios}")
+    print(f"  ({args.repeats} interleaved repeats of each steady-state job)")
     print(f"  batch: max relative difference aerojax vs baseline over {args.batch} wings "
           f"(mu {mus[0]:.1f}..{mus[-1]:.1f}): {batch_err:.2e}")
     return 0

@@ -24,7 +24,7 @@ Public functions (imported by the other benchmarks; names are stable):
 ``paper_case``, ``wing_properties``, ``beam_roots``, ``bending_modes``, ``torsion_modes``,
 ``mode_integrals``, ``linear_matrices``, ``state_matrix``, ``flutter_margin``,
 ``flutter_speed``, ``divergence_speed``, ``divergence_closed_form``, ``nonlinear_tensor``,
-``nonlinear_force``, ``nonlinear_rhs``.
+``nonlinear_potential``, ``nonlinear_force``, ``nonlinear_rhs``, ``energy``.
 """
 
 from __future__ import annotations
@@ -289,6 +289,27 @@ def divergence_closed_form(params: dict) -> float:
 def nonlinear_tensor(modes=(4, 2, 2)) -> np.ndarray:
     """``T_ikj = ∫ψ_i''φ_kψ_j'' dξ`` (nf × nt × nl), unnormalized beam modes."""
     return mode_integrals(*modes)["T"]
+
+
+def nonlinear_potential(params: dict, q: np.ndarray, modes=(4, 2, 2)) -> float:
+    """``V_nl = (EI₂−EI₁)/L³ Σ T_ikj W_i Θ_k V_j`` [J] (MODEL.md §2, §6)."""
+    nf, nt, _ = modes
+    p = wing_properties(params)
+    W, Th, V = q[:nf], q[nf:nf + nt], q[nf + nt:]
+    coef = (p["EI2"] - p["EI1"]) / p["L"] ** 3
+    return float(coef * np.einsum("ikj,i,k,j->", nonlinear_tensor(modes), W, Th, V))
+
+
+def energy(params: dict, y: np.ndarray, modes=(4, 2, 2)) -> float:
+    """``½q̇ᵀMq̇ + ½qᵀK(0)q + V_nl(q)`` [J] at U = 0, apparent air mass included.
+
+    Constant in time along :func:`nonlinear_rhs` at ``U = 0`` when the damping ratios are
+    zero (MODEL.md §2: the undamped, unloaded system is conservative).
+    """
+    n = sum(modes)
+    q, qd = y[:n], y[n:]
+    M, _, K = linear_matrices(params, 0.0, modes, include_lag=True)
+    return float(0.5 * qd @ M @ qd + 0.5 * q @ K @ q + nonlinear_potential(params, q, modes))
 
 
 def nonlinear_force(params: dict, q: np.ndarray, modes=(4, 2, 2)) -> np.ndarray:

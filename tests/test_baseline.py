@@ -13,6 +13,7 @@ import pathlib
 import jax.numpy as jnp
 import numpy as np
 import pytest
+import scipy.integrate
 
 import aerojax
 from aerojax import modes as ajmodes
@@ -123,3 +124,28 @@ def test_baseline_reproduces_paper_table2_422():
     assert u1 == pytest.approx(102.271, rel=1e-3)
     assert u2 == pytest.approx(100.924, rel=1e-3)
     assert f1 == pytest.approx(83.75, rel=1e-3)
+
+
+def test_baseline_nonlinear_rhs_conserves_energy():
+    # MODEL.md §2: undamped, U = 0 ⇒ E = ½q̇ᵀMq̇ + ½qᵀKq + V_nl is constant. Amplitudes
+    # large enough for V_nl to be ~2 % of E (tip flap ~1 cm, twist ~0.04 rad) but below
+    # the run-away of the quadratic model.
+    params = {**bl.paper_case(1), "zeta_flap": 0.0, "zeta_lag": 0.0, "zeta_torsion": 0.0}
+    n = sum(MODES)
+    q0 = np.zeros(n)
+    q0[0], q0[4], q0[6] = 0.004, 0.04, 0.004  # W_1, Θ_1, V_1
+    y0 = np.concatenate([q0, np.zeros(n)])
+    e0 = bl.energy(params, y0, MODES)
+    v0 = bl.nonlinear_potential(params, q0, MODES)
+    assert abs(v0) > 0.01 * abs(e0)
+    sol = scipy.integrate.solve_ivp(bl.nonlinear_rhs(params, 0.0, MODES), (0.0, 0.05), y0,
+                                    method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True)
+    assert sol.success
+    ys = [sol.sol(t) for t in np.linspace(0.0, 0.05, 11)]
+    drift = max(abs(bl.energy(params, y, MODES) / e0 - 1) for y in ys)
+    assert drift < 1e-9
+    # the same energy with V_nl's sign flipped is far from constant: the check is sensitive
+    # to the sign of f_nl in the right-hand side
+    wrong = [bl.energy(params, y, MODES) - 2 * bl.nonlinear_potential(params, y[:n], MODES)
+             for y in ys]
+    assert max(abs(w / wrong[0] - 1) for w in wrong) > 1e-3

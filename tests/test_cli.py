@@ -148,6 +148,14 @@ def test_paper_writes_everything(capsys, tmp_path, monkeypatch):
     assert "102.271" in (out_dir / "table2.txt").read_text()
 
 
+@pytest.mark.parametrize("setting", ["off", "0", "", "none"])
+def test_compilation_cache_can_be_switched_off(monkeypatch, setting):
+    from aerojax.cli import enable_compilation_cache
+
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", setting)
+    assert enable_compilation_cache() is None
+
+
 def test_help_exits_zero(capsys):
     assert main(["--help"]) == 0
     assert "flutter" in capsys.readouterr().out

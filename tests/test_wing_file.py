@@ -29,15 +29,19 @@ def test_example_reproduces_case1(name, cls, case1_flutter):
     assert speed == pytest.approx(102.271, rel=1e-3)
 
 
-def test_examples_are_the_same_wing():
-    nd = aerojax.as_wing(load_wing(EXAMPLES / "case1_nondimensional.toml"))
-    dim = load_wing(EXAMPLES / "case1_dimensional.toml")
-    ref = aerojax.paper_wing(1)
-    for field in ("span", "chord", "a_h", "x_alpha", "mass", "inertia", "ei_flap", "ei_lag",
-                  "gj", "c_flap", "c_lag", "c_torsion", "rho"):
-        for wing in (nd, dim):
+@pytest.mark.parametrize("case, names", [
+    (1, ["case1_nondimensional.toml", "case1_dimensional.toml"]),
+    (2, ["case2_nondimensional.toml"]),
+])
+def test_examples_are_the_paper_wings(case, names):
+    ref = aerojax.paper_wing(case)
+    for name in names:
+        wing = aerojax.as_wing(load_wing(EXAMPLES / name))
+        assert wing.pitch_rate_moment is True
+        for field in ("span", "chord", "a_h", "x_alpha", "mass", "inertia", "ei_flap",
+                      "ei_lag", "gj", "c_flap", "c_lag", "c_torsion", "rho"):
             assert float(getattr(wing, field)) == pytest.approx(float(getattr(ref, field)),
-                                                                rel=1e-14), field
+                                                                rel=1e-14), (name, field)
 
 
 def _nd(**changes):

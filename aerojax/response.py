@@ -1,0 +1,283 @@
+"""Nonlinear time response of the wing (MODEL.md §2, §6; the paper's §3.3, Figs. 12–13).
+
+The Galerkin equations ``M q̈ + C(U) q̇ + K(U) q + f_nl(q) = 0`` (flap, torsion and lag
+modes, :func:`aerojax.assemble` and :func:`aerojax.nonlinear_force`) are written in first
+order, ``y = (q, q̇)``,
+
+    ẏ = [q̇,  −M⁻¹ (C q̇ + K q + f_nl(q))],
+
+and integrated with diffrax: by default the explicit 8th-order Dormand–Prince method
+(``Dopri8``) with an adaptive PI(D) step-size controller at ``rtol = 1e-8`` and
+``atol = 1e-12`` (the state mixes metres, radians and their rates, whose LCO values lie
+between 1e-4 and 10, so the relative tolerance governs). Everything is pure JAX and jitted;
+:func:`simulate` can be ``jax.vmap``-ed over the speed and the initial condition.
+
+Fields are ``w(x,t) = Σ W_i ψ_i(x/L)`` (flap, m, down), ``θ(x,t) = Σ Θ_k φ_k(x/L)`` (twist,
+rad, nose up), ``v(x,t) = Σ V_j ψ_j(x/L)`` (lag, m, aft), with the mode shapes of
+:mod:`aerojax.modes` (normalized to ψ_n(1) = ±2). A response whose tip deflection passes
+``runaway_limit`` (default: tip flap or lag of one span, or one radian of twist — far
+outside the second-order model's validity) stops there with status ``RUNAWAY``; it never
+overflows.
+"""
+
+import enum
+from functools import partial
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float, Int
+
+from ._errors import AerojaxInputError, check_scalar
+from ._precision import require_x64
+from .assembly import Modes, assemble, check_modes, nonlinear_force, nonlinear_potential
+from .modes import bending_modes, torsion_modes
+from .wing import AnyWing, Wing, as_wing
+
+#: Default tolerances of the adaptive step-size controller.
+DEFAULT_RTOL = 1e-8
+DEFAULT_ATOL = 1e-12
+#: Default step budget per :func:`simulate` call (ample for seconds of simulated time).
+DEFAULT_MAX_STEPS = 1_000_000
+#: Default runaway threshold: tip |w|/L, |θ| [rad], |v|/L beyond which integration stops.
+DEFAULT_RUNAWAY_LIMIT = 1.0
+
+_SOLVERS = {
+    "dopri8": diffrax.Dopri8,
+    "dopri5": diffrax.Dopri5,
+    "tsit5": diffrax.Tsit5,
+}
+
+
+class ResponseStatus(enum.IntEnum):
+    """Outcome of a time integration."""
+
+    COMPLETED = 0  #: integrated to t_end
+    RUNAWAY = 1  #: the tip deflection passed ``runaway_limit``; later samples are inf
+    MAX_STEPS = 2  #: the step budget ran out before t_end; later samples are inf
+    FAILED = 3  #: the solver failed otherwise (step size collapse, non-finite state)
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+def tip_shapes(modes: Modes) -> Float[Array, "3 n"]:
+    """Rows map ``q`` to the tip flap [m], tip twist [rad] and tip lag [m]."""
+    return field_shapes(modes, np.ones(1))[:, 0, :]
+
+
+def field_shapes(modes: Modes, xi) -> Float[Array, "3 k n"]:
+    """``S[f, s, :] @ q`` is field f (flap, twist, lag) at the span fractions ``xi``."""
+    xi = np.asarray(xi, dtype=np.float64)
+    nf, nt, nl = modes
+    out = np.zeros((3, xi.size, modes.total))
+    out[0, :, :nf] = bending_modes(xi, nf)
+    out[1, :, nf:nf + nt] = torsion_modes(xi, nt)
+    out[2, :, nf + nt:] = bending_modes(xi, nl)
+    return jnp.asarray(out)
+
+
+def tip_flap_state(modes, amplitude=1e-3) -> Float[Array, " 2n"]:
+    """The default initial state: at rest, ``amplitude`` [m] of tip flap in flap mode 1.
+
+    With aerojax's normalization ψ₁(1) = ±2 this is ``W₁ = amplitude / ψ₁(1)``.
+    """
+    modes = check_modes(modes)
+    w1 = amplitude / float(bending_modes(np.ones(1), 1)[0, 0])
+    return jnp.zeros(2 * modes.total).at[0].set(w1)
+
+
+def first_order_rhs(wing: Wing, speed, modes: Modes, *, nonlinear: bool = True):
+    """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion."""
+    system = assemble(wing, speed, modes)
+    n = modes.total
+    inv_mass = jnp.linalg.inv(system.mass)
+    k_over_m = inv_mass @ system.stiffness
+    c_over_m = inv_mass @ system.damping
+
+    def rhs(t, y, args=None):
+        q, qd = y[:n], y[n:]
+        acc = -(k_over_m @ q + c_over_m @ qd)
+        if nonlinear:
+            acc = acc - inv_mass @ nonlinear_force(wing, q, modes)
+        return jnp.concatenate([qd, acc])
+
+    return rhs
+
+
+def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[Array, "..."]:
+    """Total mechanical energy ``½q̇ᵀMq̇ + ½qᵀKq + V_nl(q)`` [J] (MODEL.md §2).
+
+    ``M`` includes the apparent (added) air mass, ``K`` the aerodynamic stiffness at
+    ``speed``; at ``speed = 0`` without structural damping this is a constant of motion.
+    """
+    modes = check_modes(modes)
+    system = assemble(wing, speed, modes)
+    n = modes.total
+
+    def one(y):
+        q, qd = y[:n], y[n:]
+        return (0.5 * qd @ system.mass @ qd + 0.5 * q @ system.stiffness @ q
+                + nonlinear_potential(wing, q, modes))
+
+    flat = jnp.reshape(y, (-1, 2 * n))
+    return jnp.reshape(jax.vmap(one)(flat), jnp.shape(y)[:-1])
+
+
+class TimeResponse(eqx.Module):
+    """Time history of the wing (Figs. 12–13).
+
+    Attributes:
+        ts: save times [s], shape (s,).
+        y: state ``(q, q̇)`` at ``ts``, shape (s, 2n); samples after an early stop are inf.
+        tip: tip flap [m], twist [rad], lag [m] at ``ts``, shape (3, s).
+        stations: span positions x [m] of ``fields``, shape (k,) (k = 0 unless requested).
+        fields: flap [m], twist [rad], lag [m] at ``stations``, shape (3, s, k).
+        status: :class:`ResponseStatus` code.
+        n_steps: accepted steps taken.
+        t_stop: t_end, or the last save time before an early stop [s].
+    """
+
+    ts: Float[Array, " s"]
+    y: Float[Array, "s m"]
+    tip: Float[Array, "3 s"]
+    stations: Float[Array, " k"]
+    fields: Float[Array, "3 s k"]
+    status: Int[Array, ""]
+    n_steps: Int[Array, ""]
+    t_stop: Float[Array, ""]
+
+    @property
+    def tip_flap(self) -> Float[Array, "... s"]:
+        return self.tip[..., 0, :]
+
+    @property
+    def tip_twist(self) -> Float[Array, "... s"]:
+        return self.tip[..., 1, :]
+
+    @property
+    def tip_lag(self) -> Float[Array, "... s"]:
+        return self.tip[..., 2, :]
+
+
+def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing, solver: str, rtol, atol,
+              max_steps: int, runaway_limit):
+    """One diffrax solve of ``rhs`` from (t0, y0), saving at ``ts``; returns the solution
+    and a :class:`ResponseStatus` code. Internal building block of :func:`simulate` and
+    :func:`aerojax.lco.lco`."""
+    tips = tip_shapes(modes)
+    scale = jnp.array([1.0 / wing.span, 1.0, 1.0 / wing.span])
+    n = modes.total
+
+    def runaway(t, y, args, **kwargs):
+        return jnp.max(jnp.abs(tips @ y[:n]) * scale) > runaway_limit
+
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(rhs), _SOLVERS[solver](), t0, t1, dt0=None, y0=y0,
+        saveat=diffrax.SaveAt(ts=ts, t1=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.4,
+                                                  icoeff=1.0),
+        max_steps=max_steps, event=diffrax.Event(runaway), throw=False,
+    )
+    res = sol.result
+    status = jnp.where(
+        res == diffrax.RESULTS.successful, ResponseStatus.COMPLETED,
+        jnp.where(res == diffrax.RESULTS.event_occurred, ResponseStatus.RUNAWAY,
+                  jnp.where(res == diffrax.RESULTS.max_steps_reached,
+                            ResponseStatus.MAX_STEPS, ResponseStatus.FAILED)))
+    y_end = sol.ys[-1]
+    status = jnp.where((status == ResponseStatus.COMPLETED) & ~jnp.all(jnp.isfinite(y_end)),
+                       ResponseStatus.FAILED, status)
+    return sol, status.astype(jnp.int32)
+
+
+@partial(jax.jit, static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps",
+                                   "nonlinear"))
+def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
+              max_steps, runaway_limit, nonlinear):
+    rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear)
+    ts = jnp.linspace(0.0, t_end, n_save)
+    sol, status = integrate(rhs, y0, 0.0, t_end, ts, modes=modes, wing=wing, solver=solver,
+                            rtol=rtol, atol=atol, max_steps=max_steps,
+                            runaway_limit=runaway_limit)
+    ys = sol.ys[:-1]
+    q = ys[:, : modes.total]
+    tip = tip_shapes(modes) @ q.T
+    xi = np.linspace(0.0, 1.0, n_stations)
+    fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
+    return TimeResponse(
+        ts=ts, y=ys, tip=tip, stations=wing.span * jnp.asarray(xi), fields=fields,
+        status=status, n_steps=sol.stats["num_accepted_steps"],
+        t_stop=jnp.where(status == ResponseStatus.COMPLETED, t_end,
+                         jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0))),
+    )
+
+
+def check_options(*, solver, rtol, atol, max_steps, runaway_limit):
+    """Validate the integration options shared by :func:`simulate` and the LCO solver."""
+    if solver not in _SOLVERS:
+        raise AerojaxInputError(
+            f"solver = {solver!r} is not allowed: it must be one of {sorted(_SOLVERS)}")
+    check_scalar("rtol", rtol, positive=True)
+    check_scalar("atol", atol, positive=True)
+    check_scalar("runaway_limit", runaway_limit, positive=True)
+    if not isinstance(max_steps, int) or max_steps < 1:
+        raise AerojaxInputError(
+            f"max_steps = {max_steps!r} is not allowed: it must be a positive integer")
+
+
+def initial_state(y0, modes: Modes):
+    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state`."""
+    if y0 is None:
+        return tip_flap_state(modes)
+    y0 = jnp.asarray(y0, dtype=jnp.float64)
+    if y0.shape != (2 * modes.total,):
+        raise AerojaxInputError(
+            f"y0 has shape {y0.shape}, which is not allowed: it must be (2n,) = "
+            f"({2 * modes.total},), the modal displacements then velocities for modes {modes}")
+    return y0
+
+
+def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: int = 2001,
+             n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
+             atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
+             runaway_limit=DEFAULT_RUNAWAY_LIMIT, nonlinear: bool = True) -> TimeResponse:
+    """Integrate the nonlinear aeroelastic equations from rest-plus-disturbance.
+
+    Args:
+        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        speed: freestream speed U [m/s] (traced: vmap over it).
+        modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2).
+        t_end: simulated time [s]; saves at ``n_save`` equally spaced times in [0, t_end].
+        y0: initial state ``(q, q̇)`` of shape (2n,) (traced: vmap over it); default
+            :func:`tip_flap_state` — the wing at rest with 1 mm of tip flap in flap mode 1.
+        n_stations: also save the spanwise fields at this many equally spaced stations
+            (root and tip included); 0 = tip only.
+        solver: "dopri8" (default), "dopri5" or "tsit5" — explicit adaptive Runge–Kutta.
+        rtol, atol: tolerances of the PI step-size controller.
+        max_steps: step budget; exhausting it gives status ``MAX_STEPS``.
+        runaway_limit: stop when tip |w|/L, |θ| [rad] or |v|/L exceeds it (``RUNAWAY``).
+        nonlinear: include the Hodges–Dowell quadratic terms (False: the linear model).
+
+    Returns:
+        :class:`TimeResponse`.
+    """
+    require_x64()
+    modes = check_modes(modes)
+    check_scalar("speed", speed, nonnegative=True)
+    check_scalar("t_end", t_end, positive=True)
+    check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
+                  runaway_limit=runaway_limit)
+    for name, value, low in (("n_save", n_save, 2), ("n_stations", n_stations, 0)):
+        if not isinstance(value, int) or value < low:
+            raise AerojaxInputError(
+                f"{name} = {value!r} is not allowed: it must be an integer >= {low}")
+    if n_stations == 1:
+        raise AerojaxInputError("n_stations = 1 is not allowed: it must be 0 or >= 2")
+    return _simulate(as_wing(wing), jnp.asarray(speed, dtype=jnp.float64),
+                     initial_state(y0, modes), jnp.asarray(t_end, dtype=jnp.float64),
+                     modes, n_save, n_stations, solver, rtol, atol, max_steps,
+                     runaway_limit, nonlinear)

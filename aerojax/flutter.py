@@ -1,10 +1,24 @@
-"""Flutter and divergence speeds by jit-compiled search (MODEL.md §7; Table 2).
+"""Flutter and divergence speeds by jit-compiled search, with exact derivatives
+(MODEL.md §7; Table 2).
 
 Flutter: the lowest speed where an oscillatory eigenvalue's real part crosses zero,
 ``g(U) = max{Re λ : Im λ > 0} = 0``. Divergence: the lowest speed where a real eigenvalue
 crosses zero, ``det K(U) = 0``. Both bracket the first sign change on a grid of
 ``n_grid`` speeds in ``(0, u_max]`` and refine it by the Illinois method to ``rtol``.
 Failure to find one is a :class:`Status`, never an exception inside JAX or a silent NaN.
+
+Derivatives (``grad``, ``jacfwd``, ``jacrev``, ``hessian``; under ``jit`` and ``vmap``)
+of the speed, frequency, eigenvalue and eigenvector with respect to every field of a
+:class:`Wing` or :class:`NondimensionalWing` come from the implicit function theorem on
+the flutter condition ``Re λ_c(U_F, p) = 0`` (divergence: ``det K(U_D, p) = 0``), with
+the eigenvalue derivative from the bordered eigen-system (:mod:`aerojax._implicit`) —
+never from differentiating the search loop. Where ``status != FOUND`` the derivatives
+are NaN (the speed is inf there and has none).
+
+The three layers are kept apart so that another state matrix can be plugged in:
+``state`` (wing, speed, modes → first-order matrix A), the margins built on it
+(:func:`flutter_margin`, :func:`divergence_margin`), and the generic search
+(:func:`_search`).
 """
 
 import enum
@@ -17,6 +31,7 @@ from jaxtyping import Array, Complex, Float, Int
 
 from ._errors import check_scalar
 from ._precision import require_x64
+from ._implicit import eigenpair, implicit_root
 from ._root import first_crossing, illinois
 from .assembly import Modes, assemble, check_modes
 from .stability import linear_state_matrix
@@ -94,21 +109,24 @@ class DivergenceResult(eqx.Module):
         return self.status == Status.FOUND
 
 
-def flutter_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
+def _critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:
+    """Index of the oscillatory (Im λ > 0) eigenvalue of largest real part."""
+    oscillatory = values.imag > _OSCILLATORY * jnp.abs(values)
+    return jnp.argmax(jnp.where(oscillatory, values.real, -jnp.inf))
+
+
+def flutter_margin(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
     """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
-    lam = jnp.linalg.eigvals(linear_state_matrix(wing, speed, modes))
+    lam = jnp.linalg.eigvals(state(wing, speed, modes))
     oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
     return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
 
 
-def critical_eigenpair(wing: Wing, speed, modes: Modes):
-    """The oscillatory eigenvalue of largest real part at ``speed`` and its eigenvector."""
-    lam, vec = jnp.linalg.eig(linear_state_matrix(wing, speed, modes))
-    oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
-    k = jnp.argmax(jnp.where(oscillatory, lam.real, -jnp.inf))
-    shape = vec[: modes.linear, k]
-    shape = shape / shape[jnp.argmax(jnp.abs(shape))]
-    return lam[k], shape
+def critical_eigenpair(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
+    """The oscillatory eigenvalue of largest real part at ``speed`` and its eigenvector
+    (state-space, entry of largest modulus = 1). Differentiable to any order in the wing
+    and the speed (:func:`aerojax._implicit.eigenpair`)."""
+    return eigenpair(_critical_index, state(wing, speed, modes))
 
 
 def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
@@ -118,14 +136,13 @@ def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
     return -jnp.linalg.det(jnp.linalg.solve(k_0, k_u))
 
 
-def _speed_grid(wing: Wing, u_max, n_grid: int):
-    u_max = wing.reference_speed() * DEFAULT_U_MAX_FACTOR if u_max is None else u_max
-    u_max = jnp.asarray(u_max, dtype=jnp.float64)
-    return u_max, jnp.linspace(_GRID_START * u_max, u_max, n_grid)
-
-
 def _search(margin, wing, modes, u_max, n_grid, rtol):
-    u_max, grid = _speed_grid(wing, u_max, n_grid)
+    """First sign change of ``margin(wing, U, modes)`` in (0, u_max], refined.
+
+    Returns ``(root, status)``: ``root`` is the refined crossing (finite, the last
+    iterate even when ``status != FOUND``). Not differentiable; see :func:`_boundary`.
+    """
+    grid = jnp.linspace(_GRID_START * u_max, u_max, n_grid)
     values = jax.vmap(lambda u: margin(wing, u, modes))(grid)
     bracket = first_crossing(grid, values)
     refined = illinois(lambda u: margin(wing, u, modes), bracket, rtol=rtol)
@@ -133,29 +150,64 @@ def _search(margin, wing, modes, u_max, n_grid, rtol):
         bracket.starts_positive, Status.UNSTABLE_AT_START,
         jnp.where(~bracket.found, Status.NOT_FOUND,
                   jnp.where(refined.converged, Status.FOUND, Status.NOT_CONVERGED)))
-    speed = jnp.where(status == Status.FOUND, refined.root, jnp.inf)
-    return speed, refined.root, status, u_max
+    return refined.root, status.astype(jnp.int32)
+
+
+def _boundary(search_margin, condition, wing, modes, u_max, n_grid, rtol):
+    """The stability boundary as a differentiable function of ``wing``.
+
+    ``search_margin`` drives the (non-differentiated) search; ``condition(wing, U,
+    modes)`` is the smooth equation the implicit function theorem differentiates.
+    Returns ``(root, status, nan_unless_found)``; ``root`` carries the exact tangent
+    where found and NaN elsewhere.
+    """
+
+    def search(params):  # traced values enter through params, never by closure
+        return _search(search_margin, params[0], modes, params[1], n_grid, params[2])
+
+    def cond(u, params):
+        return condition(params[0], u, modes)
+
+    root, status = implicit_root(search, cond, (wing, u_max, rtol))
+    found = status == Status.FOUND
+    return root, status, jnp.where(found, 0.0, jnp.nan)
+
+
+def _flutter_condition(wing, speed, modes):
+    return critical_eigenpair(wing, speed, modes)[0].real
+
+
+def _u_max(wing, u_max):
+    u_max = wing.reference_speed() * DEFAULT_U_MAX_FACTOR if u_max is None else u_max
+    return jnp.asarray(u_max, dtype=jnp.float64)
 
 
 @partial(jax.jit, static_argnames=("modes", "n_grid"))
 def _flutter(wing, modes, u_max, n_grid, rtol):
-    speed, root, status, u_max = _search(flutter_margin, wing, modes, u_max, n_grid, rtol)
-    lam, shape = critical_eigenpair(wing, root, modes)
-    found = status == Status.FOUND
+    u_max = _u_max(wing, u_max)
+    root, status, nan = _boundary(flutter_margin, _flutter_condition, wing, modes, u_max,
+                                  n_grid, rtol)
+    lam, vec = critical_eigenpair(wing, root, modes)
+    shape = vec[: modes.linear]
+    shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
+    # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
     return FlutterResult(
-        speed=speed,
-        frequency=jnp.where(found, lam.imag, jnp.nan),
-        eigenvalue=jnp.where(found, lam, jnp.nan),
-        eigenvector=jnp.where(found, shape, jnp.nan),
-        status=status.astype(jnp.int32),
+        speed=root + jnp.where(status == Status.FOUND, 0.0, jnp.inf),
+        frequency=lam.imag + nan,
+        eigenvalue=lam + nan,
+        eigenvector=shape + nan,
+        status=status,
         u_max=u_max,
     )
 
 
 @partial(jax.jit, static_argnames=("modes", "n_grid"))
 def _divergence(wing, modes, u_max, n_grid, rtol):
-    speed, _, status, u_max = _search(divergence_margin, wing, modes, u_max, n_grid, rtol)
-    return DivergenceResult(speed=speed, status=status.astype(jnp.int32), u_max=u_max)
+    u_max = _u_max(wing, u_max)
+    root, status, _ = _boundary(divergence_margin, divergence_margin, wing, modes, u_max,
+                                n_grid, rtol)
+    speed = root + jnp.where(status == Status.FOUND, 0.0, jnp.inf)
+    return DivergenceResult(speed=speed, status=status, u_max=u_max)
 
 
 def _check_search(u_max, n_grid, rtol):

@@ -1,0 +1,106 @@
+"""Exact derivatives of the stability boundaries by the implicit function theorem.
+
+Two pieces, both ``jax.custom_jvp`` functions whose JVP rules are themselves plain,
+differentiable JAX code, so that ``grad``, ``jacfwd``, ``jacrev`` and ``hessian`` of any
+order work, under ``jit`` and ``vmap``:
+
+* :func:`eigenpair` — one simple eigenvalue λ of a real matrix ``A`` and its right
+  eigenvector ``x`` (normalized so that a fixed entry ``x_j = 1``). Its tangent solves the
+  bordered system of the differentiated eigen-equation ``(A − λI)x = 0``, ``e_jᵀx = 1``:
+
+      [[A − λI, −x], [e_jᵀ, 0]] · [ẋ; λ̇] = [−Ȧ x; 0],
+
+  whose λ̇ is the classical ``yᴴȦx / yᴴx`` (y the left eigenvector). JAX's own
+  ``jnp.linalg.eig`` cannot be differentiated twice (no eigenvector derivatives).
+
+* :func:`implicit_root` — a root ``U*(p)`` of a scalar condition ``g(U, p) = 0`` found by
+  any (non-differentiable) search. Its tangent is the implicit function theorem,
+
+      U̇* = −(∂g/∂p · ṗ) / (∂g/∂U),
+
+  evaluated with ``g`` itself; the search loop is never differentiated. For flutter
+  ``g = Re λ_c(A(U, p))`` (MODEL.md §7: the critical eigenvalue crosses the imaginary
+  axis), for divergence ``g`` is the divergence determinant.
+
+Where the search reports no root (status ≠ FOUND) the root has no derivative: its
+tangent is NaN — never a silent 0 — and the status field says why.
+"""
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(0,))
+def eigenpair(selector, matrix):
+    """The eigenvalue picked by ``selector`` and its right eigenvector, differentiably.
+
+    Args:
+        selector: ``eigenvalues -> index`` (e.g. the oscillatory eigenvalue of largest
+            real part); piecewise constant, so it fixes the branch being differentiated.
+        matrix: real square matrix ``A`` (n × n).
+
+    Returns:
+        ``(λ, x)``: complex eigenvalue and eigenvector, ``x`` scaled so that its entry of
+        largest modulus equals 1 (a gauge that stays fixed under differentiation).
+    """
+    values, vectors = jnp.linalg.eig(matrix)
+    k = selector(values)
+    x = vectors[:, k]
+    return values[k], x / x[jnp.argmax(jnp.abs(x))]
+
+
+@eigenpair.defjvp
+def _eigenpair_jvp(selector, primals, tangents):
+    (matrix,), (d_matrix,) = primals, tangents
+    lam, x = eigenpair(selector, matrix)
+    n = matrix.shape[0]
+    j = jnp.argmax(jnp.abs(jax.lax.stop_gradient(x)))
+    e_j = jax.nn.one_hot(j, n, dtype=matrix.dtype)
+    bordered = jnp.block([
+        [matrix - lam * jnp.eye(n, dtype=matrix.dtype), -x[:, None]],
+        [e_j[None, :].astype(x.dtype), jnp.zeros((1, 1), x.dtype)],
+    ])
+    rhs = jnp.concatenate([-(d_matrix @ x), jnp.zeros(1, x.dtype)])
+    sol = jnp.linalg.solve(bordered, rhs)
+    return (lam, x), (sol[n], sol[:n])
+
+
+def _float0_like(x):
+    return np.zeros(jnp.shape(x), dtype=jax.dtypes.float0)
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(0, 1))
+def implicit_root(search, condition, params):
+    """``(U*, status)`` from ``search(params)``, differentiable by the implicit function
+    theorem on ``condition(U*, params) = 0``.
+
+    Args:
+        search: ``params -> (root, status)``; any jit-traceable procedure (never
+            differentiated). ``status == 0`` means the root was found.
+        condition: ``(U, params) -> scalar``, differentiable in both arguments, zero at the
+            root with ``∂condition/∂U ≠ 0`` (a transversal crossing).
+        params: a PyTree of parameters (e.g. a :class:`~aerojax.Wing`).
+
+    Returns:
+        ``(root, status)``; ``root``'s tangent is NaN where ``status != 0``.
+    """
+    return search(params)
+
+
+@implicit_root.defjvp
+def _implicit_root_jvp(search, condition, primals, tangents):
+    (params,), (d_params,) = primals, tangents
+    # Re-enter through the custom_jvp so that higher derivatives of this rule recurse.
+    root, status = implicit_root(search, condition, params)
+    found = status == 0
+    u = root  # finite even when not found (the search's last iterate)
+    _, d_u = jax.jvp(lambda s: condition(s, params), (u,), (jnp.ones_like(u),))
+    _, d_p = jax.jvp(lambda p: condition(u, p), (params,), (d_params,))
+    safe = jnp.where(found, d_u, jnp.ones_like(d_u))
+    # Linear in the tangents (so it transposes for reverse mode): × 1 where found, × NaN
+    # where not, so that grad and jvp alike report "no derivative".
+    d_root = -d_p / safe * jnp.where(found, 1.0, jnp.nan)
+    return (root, status), (d_root, _float0_like(status))

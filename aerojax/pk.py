@@ -1,0 +1,204 @@
+"""Frequency-domain flutter: the p-k method with Theodorsen's C(k), refined to the matched
+point, with derivatives by the implicit function theorem.
+
+At speed U the loads of harmonic motion at reduced frequency ``k = ωb/U`` are those of
+:mod:`aerojax.unsteady` with the circulatory factor 𝒞 = C(k). The p-k method (Hassig
+1971) finds, for each aeroelastic branch, the eigenvalue ``p = g + iω`` of the first-order
+matrix built with C(k) evaluated at its own frequency, ``k = ω b/U``, by fixed-point
+iteration; branches are continued along a grid of speeds. Flutter is the lowest U where
+an oscillatory branch has ``Re p = 0``: there p-k is exact, i.e. the matched point
+
+    det Z(U, ω) = det(−ω²M + iω C(C(k)) + K(C(k))) = 0,    k = ωb/U,
+
+two real equations for (U_F, ω_F). The search brackets the first sign change of
+``max_j Re p_j(U)`` and refines it with the Illinois method (:mod:`aerojax._root`).
+
+Derivatives: the returned ``(speed, frequency)`` carry the tangent of the matched-point
+equations, ``d(U_F, ω_F)/dθ = −J⁻¹ ∂F/∂θ`` with ``F = (Re, Im) det Z̃`` and J its
+Jacobian in (U, ω) (see :func:`matched_point_tangent`) — never the derivative of the
+iteration. The same equations with 𝒞 = 1 or R.T. Jones' C(k) are the exact flutter
+conditions of the quasi-steady and Wagner state-space models, so the tangent applies to
+all three aerodynamic models.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+
+from ._root import first_crossing, illinois
+from .assembly import ModalSystem, Modes
+from .stability import state_matrix
+from .theodorsen import jones_approximation, theodorsen
+from .unsteady import block_sizes, frequency_matrix, split_system
+from .wagner import JONES_EPS, JONES_PSI
+
+#: Fixed-point iterations of the p-k method per speed (converges in ~5–15).
+PK_ITERATIONS = 40
+#: |Δk|/max(k, 1e-3) at which a p-k branch counts as converged.
+PK_TOL = 1e-9
+
+
+def lift_deficiency(aero: str, k):
+    """The circulatory factor 𝒞(k) of an aerodynamic model at reduced frequency k."""
+    if aero == "quasi_steady":
+        return jnp.ones_like(k) + 0j
+    if aero == "theodorsen":
+        return theodorsen(k)
+    if aero == "wagner":
+        return jones_approximation(k, JONES_PSI, JONES_EPS)
+    raise ValueError(aero)
+
+
+def _matrix_at(split, aero, k):
+    return state_matrix(ModalSystem(*split.with_factor(lift_deficiency(aero, k))))
+
+
+def _pk_branch(split, aero, p, iterations):
+    """Fixed-point p-k iteration of one branch from the guess ``p`` (complex).
+
+    Stops when the relative change of k is below :data:`PK_TOL` or after ``iterations``;
+    returns the eigenvalue and that last change.
+    """
+    b, u = split.semichord, split.speed
+
+    def cond(carry):
+        _, change, it = carry
+        return (change > PK_TOL) & (it < iterations)
+
+    def body(carry):
+        p, _, it = carry
+        k = jnp.abs(p.imag) * b / u
+        lam = jnp.linalg.eigvals(_matrix_at(split, aero, k))
+        new = lam[jnp.argmin(jnp.abs(lam - p))]
+        change = jnp.abs(jnp.abs(new.imag) - jnp.abs(p.imag)) * b / u
+        return new, change / jnp.maximum(k, 1e-3), it + 1
+
+    p, change, _ = jax.lax.while_loop(cond, body, (p, jnp.inf, 0))
+    return p, change
+
+
+def pk_eigenvalues(model, speed, modes: Modes, aero: str, guess, iterations=PK_ITERATIONS):
+    """p-k eigenvalues of every branch at ``speed`` from ``guess`` (n complex values).
+
+    Returns ``(p, residual)``: the converged eigenvalues and each branch's last relative
+    change of k.
+    """
+    split = split_system(model, speed, modes)
+    return jax.vmap(lambda p: _pk_branch(split, aero, p, iterations))(guess)
+
+
+def _initial_branches(model, speed, modes, n):
+    """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0)."""
+    split = split_system(model, speed, modes)
+    lam = jnp.linalg.eigvals(_matrix_at(split, "quasi_steady", 0.0))
+    return lam[jnp.argsort(-lam.imag)[:n]]
+
+
+def _margin(p):
+    oscillatory = p.imag > 1e-9 * jnp.abs(p)
+    return jnp.max(jnp.where(oscillatory, p.real, -jnp.inf))
+
+
+def matched_point_residual(model, modes, aero, speed, omega, scale):
+    """``(Re, Im) det(S⁻¹ Z(U, ω))`` — zero at flutter (S a fixed scaling matrix)."""
+    split = split_system(model, speed, modes)
+    k = omega * split.semichord / speed
+    z = frequency_matrix(split, omega, lift_deficiency(aero, k))
+    d = jnp.linalg.det(jnp.linalg.solve(scale, z))
+    return jnp.stack([d.real, d.imag])
+
+
+def matched_point_tangent(model, modes, aero, speed, omega):
+    """``(speed, omega)`` unchanged in value, carrying the implicit-function derivative.
+
+    ``y = y* − J⁻¹F(y*, θ) + stop_gradient(J⁻¹F(y*, θ))``: the value is ``y*`` and the
+    derivative ``−J⁻¹ ∂F/∂θ``, with ``F`` the matched-point residual and ``J = ∂F/∂y``.
+    """
+    y_star = jax.lax.stop_gradient(jnp.stack([speed, omega]))
+    frozen = jax.lax.stop_gradient(model)
+    scale = jax.lax.stop_gradient(split_system(frozen, y_star[0], modes).stiffness) + 0j
+
+    def residual(y, m):
+        return matched_point_residual(m, modes, aero, y[0], y[1], scale)
+
+    jac = jax.jacfwd(residual)(y_star, frozen)
+    step = jnp.linalg.solve(jac, residual(y_star, model))
+    y = y_star - step + jax.lax.stop_gradient(step)
+    return y[0], y[1]
+
+
+def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
+    """Bracket and refine the first p-k flutter crossing (internal, traceable).
+
+    Returns ``(bracket, refined, p_at_root, residual_at_root)``.
+    """
+    n = sum(block_sizes(model, modes))
+    grid = jnp.linspace(1e-3 * u_max, u_max, n_grid)
+    guess = _initial_branches(model, grid[0], modes, n)
+
+    def step(p, u):
+        p_new, _ = pk_eigenvalues(model, u, modes, aero, p)
+        return p_new, p_new
+
+    _, ps = jax.lax.scan(step, guess, grid)
+    values = jax.vmap(_margin)(ps)
+    bracket = first_crossing(grid, values)
+    lo_index = jnp.argmax(grid == bracket.lo)
+    p_lo = ps[lo_index]
+
+    def g(u):
+        p, _ = pk_eigenvalues(model, u, modes, aero, p_lo)
+        return _margin(p)
+
+    refined = illinois(g, bracket, rtol=rtol)
+    p_root, residual = pk_eigenvalues(model, refined.root, modes, aero, p_lo,
+                                      iterations=2 * PK_ITERATIONS)
+    return bracket, refined, p_root, residual
+
+
+@partial(jax.jit, static_argnames=("modes", "aero", "n_grid"))
+def pk_flutter_raw(model, modes, aero, u_max, n_grid, rtol):
+    """Jitted p-k search; see :func:`aerojax.flutter` with ``aero=`` for the public API."""
+    return pk_search(model, modes, aero, u_max, n_grid, rtol)
+
+
+def critical_mode(model, modes, aero, speed, p):
+    """The flutter eigenvalue (branch of largest Re p) and its shape on q."""
+    split = split_system(model, speed, modes)
+    j = jnp.argmax(jnp.where(p.imag > 1e-9 * jnp.abs(p), p.real, -jnp.inf))
+    lam_c = p[j]
+    k = jnp.abs(lam_c.imag) * split.semichord / speed
+    lam, vec = jnp.linalg.eig(_matrix_at(split, aero, k))
+    i = jnp.argmin(jnp.abs(lam - lam_c))
+    n = split.mass.shape[0]
+    shape = vec[:n, i]
+    return lam[i], shape / shape[jnp.argmax(jnp.abs(shape))]
+
+
+def _pk_result(model, modes, aero, u_max, n_grid, rtol):
+    from .flutter import FlutterResult, Status
+
+    frozen = jax.lax.stop_gradient(model)
+    bracket, refined, p_root, residual = pk_search(frozen, modes, aero, u_max, n_grid, rtol)
+    converged = refined.converged & (jnp.max(residual) <= 1e3 * PK_TOL)
+    status = jnp.where(
+        bracket.starts_positive, Status.UNSTABLE_AT_START,
+        jnp.where(~bracket.found, Status.NOT_FOUND,
+                  jnp.where(converged, Status.FOUND, Status.NOT_CONVERGED)))
+    found = status == Status.FOUND
+    lam, shape = critical_mode(frozen, modes, aero, refined.root, p_root)
+    speed, omega = matched_point_tangent(model, modes, aero, refined.root, lam.imag)
+    return FlutterResult(
+        speed=jnp.where(found, speed, jnp.inf),
+        frequency=jnp.where(found, omega, jnp.nan),
+        eigenvalue=jnp.where(found, lam, jnp.nan),
+        eigenvector=jnp.where(found, shape, jnp.nan),
+        status=status.astype(jnp.int32),
+        u_max=jnp.asarray(u_max, dtype=jnp.float64),
+    )
+
+
+pk_result = partial(jax.jit, static_argnames=("modes", "aero", "n_grid"))(_pk_result)

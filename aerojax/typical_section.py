@@ -1,0 +1,168 @@
+"""The 2-DOF pitch–plunge typical section (BENCHMARKS.md; Hodges & Pierce Ch. 5; Lee,
+Price & Wong 1999), a second structural model behind the same analyses as :class:`Wing`.
+
+Per unit span, plunge ``h`` (positive down, like the wing's flap ``w``) and pitch ``α``
+(nose up, like ``θ``), elastic axis ``a_h·b`` aft of mid-chord, centre of mass ``x_α·b``
+aft of it:
+
+    m ḧ + S α̈ + c_h ḣ + K_h h                  = −L_a
+    S ḧ + I_α α̈ + c_α α̇ + K_α (α + β_α α³)     =  M_a
+
+with ``S = m x_α b``, ``I_α = m r_α² b²``, ``K_h = m ω_h²``, ``K_α = I_α ω_α²`` and the
+optional cubic pitch stiffness ``β_α`` of Lee, Price & Wong. The aerodynamic loads are
+those of MODEL.md §3 (and their unsteady forms), i.e. the wing's strip loads on a single
+strip: the typical section is a one-strip "wing" whose mode integrals are all 1, which
+is how :mod:`aerojax.unsteady` treats it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from ._errors import AerojaxInputError, check_scalar, is_concrete
+from ._precision import require_x64
+from .assembly import ModalSystem
+
+
+def _f64(x):
+    return jnp.asarray(x, dtype=jnp.float64)
+
+
+Scalar = Float[Array, ""]
+
+
+class TypicalSection(eqx.Module):
+    """Pitch–plunge airfoil, dimensional (SI, per unit span).
+
+    Attributes:
+        semichord: b [m].
+        a_h: elastic axis aft of mid-chord [semi-chords], |a_h| < 1.
+        x_alpha: centre of mass aft of the elastic axis [semi-chords].
+        mass: m [kg/m].
+        inertia: I_α about the elastic axis [kg·m].
+        k_plunge: K_h [N/m²].   k_pitch: K_α [N·m/m/rad].
+        c_plunge: c_h [N·s/m²].   c_pitch: c_α [N·s].
+        cubic_pitch: β_α, pitch stiffness K_α(α + β_α α³) [1/rad²] (0 = linear).
+        rho: air density [kg/m³].
+        pitch_rate_moment: the paper's extra pitch-rate moment (MODEL.md §3); static,
+            off by default (it is not part of the published typical-section cases).
+        name: label. Static.
+    """
+
+    semichord: Scalar = eqx.field(converter=_f64)
+    a_h: Scalar = eqx.field(converter=_f64)
+    x_alpha: Scalar = eqx.field(converter=_f64)
+    mass: Scalar = eqx.field(converter=_f64)
+    inertia: Scalar = eqx.field(converter=_f64)
+    k_plunge: Scalar = eqx.field(converter=_f64)
+    k_pitch: Scalar = eqx.field(converter=_f64)
+    c_plunge: Scalar = eqx.field(converter=_f64, default=0.0)
+    c_pitch: Scalar = eqx.field(converter=_f64, default=0.0)
+    cubic_pitch: Scalar = eqx.field(converter=_f64, default=0.0)
+    rho: Scalar = eqx.field(converter=_f64, default=1.225)
+    pitch_rate_moment: bool = eqx.field(static=True, default=False)
+    name: str = eqx.field(static=True, default="typical section")
+
+    def __check_init__(self):
+        require_x64()
+        for field in ("semichord", "mass", "inertia", "k_plunge", "k_pitch"):
+            check_scalar(field, getattr(self, field), positive=True)
+        for field in ("c_plunge", "c_pitch", "rho"):
+            check_scalar(field, getattr(self, field), nonnegative=True)
+        check_scalar("a_h", self.a_h, lower=-1.0, upper=1.0, allowed="inside (-1, 1)")
+        check_scalar("x_alpha", self.x_alpha)
+        check_scalar("cubic_pitch", self.cubic_pitch)
+        if all(is_concrete(getattr(self, f)) for f in ("inertia", "mass", "x_alpha", "semichord")):
+            about_cg = float(self.inertia) - float(self.mass) * (
+                float(self.x_alpha) * float(self.semichord)) ** 2
+            if not about_cg > 0:
+                raise AerojaxInputError(
+                    f"inertia = {float(self.inertia)!r} is not allowed: I_α − m(x_α b)² = "
+                    f"{about_cg!r} must be > 0 (equivalently r_α² > x_α²)")
+
+    # derived ----------------------------------------------------------------------
+    @property
+    def chord(self) -> Scalar:
+        return 2 * self.semichord
+
+    @property
+    def static_moment(self) -> Scalar:
+        """S = m x_α b [kg]."""
+        return self.mass * self.x_alpha * self.semichord
+
+    @property
+    def r_alpha(self) -> Scalar:
+        return jnp.sqrt(self.inertia / self.mass) / self.semichord
+
+    @property
+    def mu(self) -> Scalar:
+        """μ = m/(πρb²)."""
+        return self.mass / (jnp.pi * self.rho * self.semichord**2)
+
+    @property
+    def omega_plunge(self) -> Scalar:
+        """ω_h = √(K_h/m) [rad/s]."""
+        return jnp.sqrt(self.k_plunge / self.mass)
+
+    @property
+    def omega_torsion(self) -> Scalar:
+        """ω_α = √(K_α/I_α) [rad/s] (named as the wing's, so speed scales agree)."""
+        return jnp.sqrt(self.k_pitch / self.inertia)
+
+    @property
+    def divergence_speed_closed_form(self) -> Scalar:
+        """U_D = b ω_α √(μ r_α² / (1 + 2a_h)) [m/s] (Hodges & Pierce Eq. 5.x); inf for
+        a_h ≤ −½ or in vacuum."""
+        e = 1 + 2 * self.a_h
+        u2 = self.k_pitch / (2 * jnp.pi * self.rho * self.semichord**2 * (self.a_h + 0.5))
+        return jnp.where((e > 0) & (self.rho > 0), jnp.sqrt(jnp.abs(u2)), jnp.inf)
+
+    def reference_speed(self) -> Scalar:
+        """b ω_α √μ [m/s], the speed scale used to size searches (as for the wing)."""
+        rho = jnp.where(self.rho > 0, self.rho, 1.0)
+        return self.omega_torsion * jnp.sqrt(self.mass / (jnp.pi * rho))
+
+    def structural_system(self) -> ModalSystem:
+        """Linear structural M, C, K on q = (h, α)."""
+        m, s, i = self.mass, self.static_moment, self.inertia
+        zero = jnp.zeros(())
+        return ModalSystem(
+            jnp.array([[m, s], [s, i]]),
+            jnp.array([[self.c_plunge, zero], [zero, self.c_pitch]]),
+            jnp.array([[self.k_plunge, zero], [zero, self.k_pitch]]),
+        )
+
+    def nonlinear_force(self, q: Float[Array, " 2"]) -> Float[Array, " 2"]:
+        """Cubic pitch restoring force beyond the linear stiffness: (0, K_α β_α α³)."""
+        return jnp.stack([jnp.zeros_like(q[1]), self.k_pitch * self.cubic_pitch * q[1] ** 3])
+
+    def replace(self, **changes) -> TypicalSection:
+        return dataclasses.replace(self, **changes)
+
+
+def typical_section(*, mu, a_h, x_alpha, r_alpha, frequency_ratio, semichord=1.0,
+                    omega_pitch=1.0, rho=1.0, zeta_plunge=0.0, zeta_pitch=0.0,
+                    cubic_pitch=0.0, name="typical section") -> TypicalSection:
+    """A :class:`TypicalSection` from the usual nondimensional parameters.
+
+    ``frequency_ratio`` = ω_h/ω_α (Lee–Price–Wong's ω̄, Hodges–Pierce's σ). With the
+    defaults b = 1 m, ω_α = 1 rad/s, ρ = 1 kg/m³ a speed in m/s equals U* = U/(bω_α).
+    Damping ratios give c_h = 2ζ_hω_h m, c_α = 2ζ_αω_α I_α.
+    """
+    for name_, v in (("mu", mu), ("r_alpha", r_alpha), ("frequency_ratio", frequency_ratio),
+                     ("semichord", semichord), ("omega_pitch", omega_pitch), ("rho", rho)):
+        check_scalar(name_, v, positive=True)
+    b = _f64(semichord)
+    m = mu * jnp.pi * rho * b**2
+    inertia = m * r_alpha**2 * b**2
+    omega_h = frequency_ratio * omega_pitch
+    return TypicalSection(
+        semichord=b, a_h=a_h, x_alpha=x_alpha, mass=m, inertia=inertia,
+        k_plunge=m * omega_h**2, k_pitch=inertia * omega_pitch**2,
+        c_plunge=2 * zeta_plunge * omega_h * m, c_pitch=2 * zeta_pitch * omega_pitch * inertia,
+        cubic_pitch=cubic_pitch, rho=rho, name=name,
+    )

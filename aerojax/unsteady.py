@@ -1,0 +1,131 @@
+"""Linear aeroelastic operators split into a circulatory part and the rest, for every
+aerodynamic model and both structural models.
+
+The strip loads of MODEL.md §3 are ``noncirculatory + 2πρUb·C·w₃/₄·(1, b(a_h+½))``:
+the circulatory lift acts through the 3/4-chord downwash
+
+    w₃/₄ = ẇ + Uθ + b(½−a_h)θ̇
+
+multiplied by the lift-deficiency factor C — 1 for quasi-steady aerodynamics,
+Theodorsen's C(k) for harmonic motion (:mod:`aerojax.theodorsen`), or Wagner's indicial
+response in the time domain (:mod:`aerojax.wagner`). Galerkin-projected on the
+flap/torsion modes (or, for the typical section, on a single strip whose mode integrals
+are all 1), the linearized equations on ``q = (W, Θ)`` read
+
+    M q̈ + C₀ q̇ + K₀ q + F · 𝒞[D₁ q̇ + D₀ q] = 0
+
+where ``F = 2πρUb·E·G`` (E = diag(1…, −b(a_h+½)…), G the Gram matrix of the modes)
+maps the modal downwash coefficients to generalized loads, and ``D₁ = diag(1…, b(½−a_h)…)``,
+``D₀ = diag(0…, U…)`` give the downwash coefficients on the same mode basis. With
+𝒞 = 1 this is exactly :func:`aerojax.assemble` (tested), so the noncirculatory part is
+not written twice: ``C₀ = C_qs − F D₁`` and ``K₀ = K_qs − F D₀``.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from ._errors import AerojaxInputError
+from .aerodynamics import quasi_steady_section
+from .assembly import Modes, _project, structural_system
+from .modes import mode_integrals
+from .typical_section import TypicalSection
+from .wing import NondimensionalWing, Wing
+
+#: The aerodynamic models of issue 5.
+AERO_MODELS = ("quasi_steady", "theodorsen", "wagner")
+
+
+def check_aero(aero) -> str:
+    """Validate an aerodynamic model name."""
+    if aero not in AERO_MODELS:
+        raise AerojaxInputError(
+            f"aero = {aero!r} is not allowed: it must be one of {', '.join(AERO_MODELS)}")
+    return aero
+
+
+def as_model(model):
+    """A dimensional structural model: :class:`Wing` or :class:`TypicalSection`."""
+    if isinstance(model, NondimensionalWing):
+        return model.to_wing()
+    if isinstance(model, Wing | TypicalSection):
+        return model
+    raise AerojaxInputError(
+        f"wing = {model!r} is not allowed: it must be an aerojax.Wing, "
+        "aerojax.NondimensionalWing or aerojax.TypicalSection")
+
+
+def block_sizes(model, modes: Modes) -> tuple[int, int]:
+    """(number of flap/plunge coordinates, number of torsion/pitch coordinates)."""
+    if isinstance(model, TypicalSection):
+        return 1, 1
+    return modes.flap, modes.torsion
+
+
+class SplitSystem(eqx.Module):
+    """``M q̈ + C₀ q̇ + K₀ q + F·𝒞[D₁ q̇ + D₀ q] = 0`` on the flap–torsion coordinates.
+
+    Attributes:
+        mass, damping, stiffness: M, C₀, K₀ (structure + noncirculatory aerodynamics).
+        load: F = 2πρUb·E·G [N·s/m or N·s per unit downwash coefficient].
+        rate, displacement: D₁ [-] and D₀ [m/s]; the downwash coefficients are
+            ``D₁ q̇ + D₀ q`` [m/s].
+        semichord, speed: b [m] and U [m/s] (so k = ωb/U).
+    """
+
+    mass: Float[Array, "n n"]
+    damping: Float[Array, "n n"]
+    stiffness: Float[Array, "n n"]
+    load: Float[Array, "n n"]
+    rate: Float[Array, "n n"]
+    displacement: Float[Array, "n n"]
+    semichord: Float[Array, ""]
+    speed: Float[Array, ""]
+
+    def with_factor(self, factor):
+        """``(M, C, K)`` with the circulatory part multiplied by a (complex) factor 𝒞."""
+        return (self.mass, self.damping + factor * self.load @ self.rate,
+                self.stiffness + factor * self.load @ self.displacement)
+
+
+def _projector(model, modes: Modes):
+    if isinstance(model, TypicalSection):
+        return lambda section: section
+    ints = mode_integrals(*modes)
+    return lambda section: _project(section, model.span, modes, ints)
+
+
+def _linear_structure(model, modes: Modes):
+    if isinstance(model, TypicalSection):
+        return model.structural_system()
+    return structural_system(model, modes, include_lag=False)
+
+
+def split_system(model, speed, modes: Modes) -> SplitSystem:
+    """The :class:`SplitSystem` of a :class:`Wing` or :class:`TypicalSection` at ``speed``."""
+    speed = jnp.asarray(speed, dtype=jnp.float64)
+    project = _projector(model, modes)
+    structure = _linear_structure(model, modes)
+    qs = quasi_steady_section(model, speed)
+    b, a = model.semichord, model.a_h
+    n_w, n_t = block_sizes(model, modes)
+    lift_arm = jnp.array([1.0, -b * (a + 0.5)])  # flap gets +L, torsion −M = −b(a+½)L
+    load = 2 * jnp.pi * model.rho * speed * b * project(jnp.outer(lift_arm, jnp.ones(2)))
+    ones_w, ones_t = jnp.ones(n_w), jnp.ones(n_t)
+    rate = jnp.diag(jnp.concatenate([ones_w, b * (0.5 - a) * ones_t]))
+    displacement = jnp.diag(jnp.concatenate([0.0 * ones_w, speed * ones_t]))
+    return SplitSystem(
+        mass=structure.mass + project(qs.mass),
+        damping=structure.damping + project(qs.damping) - load @ rate,
+        stiffness=structure.stiffness + project(qs.stiffness) - load @ displacement,
+        load=load, rate=rate, displacement=displacement,
+        semichord=jnp.asarray(b, dtype=jnp.float64), speed=speed,
+    )
+
+
+def frequency_matrix(split: SplitSystem, omega, factor) -> Array:
+    """``Z(iω) = −ω²M + iω C(𝒞) + K(𝒞)`` — singular at a neutrally stable motion e^{iωt}."""
+    m, c, k = split.with_factor(factor)
+    return -omega**2 * m + 1j * omega * c + k

@@ -1,0 +1,169 @@
+"""Unsteady aerodynamics: exact Theodorsen C(k), the Wagner/Jones state-space model, the
+p-k search and its derivatives, the typical section (issue 5)."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+import scipy.special as sp
+
+import aerojax
+from aerojax.assembly import Modes, assemble
+from aerojax.pk import pk_result
+from aerojax.stability import state_matrix
+from aerojax.theodorsen import bessel_j0_j1_y0_y1, jones_approximation, theodorsen
+from aerojax.typical_section import TypicalSection, typical_section
+from aerojax.unsteady import split_system
+from aerojax.wagner import wagner_state_matrix
+
+SECTION_MODES = Modes(1, 1, 1)
+
+
+def hodges_pierce(**changes):
+    params = dict(mu=20.0, a_h=-0.2, x_alpha=0.1, r_alpha=np.sqrt(6 / 25), frequency_ratio=0.4)
+    params.update(changes)
+    return typical_section(**params)
+
+
+# --- Theodorsen's function ----------------------------------------------------------
+X = np.concatenate([np.logspace(-7, 3, 700), [24.999999, 25.0, 25.000001]])
+
+
+@pytest.mark.parametrize("index, reference", [(0, sp.j0), (1, sp.j1), (2, sp.y0), (3, sp.y1)])
+def test_bessel_functions_match_scipy(index, reference):
+    value = np.asarray(jax.jit(bessel_j0_j1_y0_y1)(X)[index])
+    ref = reference(X)
+    # relative to the envelope √(2/πx) of the oscillating functions (absolute near zeros)
+    scale = np.maximum(np.abs(ref), np.sqrt(2 / (np.pi * X)))
+    assert np.max(np.abs(value - ref) / scale) < 1e-14
+
+
+def test_theodorsen_matches_scipy_hankel_functions():
+    h0, h1 = sp.hankel2(0, X), sp.hankel2(1, X)
+    ref = h1 / (h1 + 1j * h0)
+    value = np.asarray(jax.jit(theodorsen)(X))
+    assert np.max(np.abs(value - ref)) < 1e-14
+
+
+def test_theodorsen_limits_and_sign():
+    assert complex(theodorsen(0.0)) == 1.0
+    assert abs(complex(theodorsen(1e6)) - 0.5) < 1e-6
+    c = complex(theodorsen(0.1))
+    assert 0.5 < c.real < 1 and c.imag < 0  # e^{+iωt}: lag, G < 0
+
+
+def test_theodorsen_derivative_matches_finite_difference():
+    for k in (0.05, 0.7, 30.0):
+        h = 1e-6 * max(k, 1)
+        for part in (jnp.real, jnp.imag):
+            grad = jax.grad(lambda k: part(theodorsen(k)))(k)
+            fd = (part(theodorsen(k + h)) - part(theodorsen(k - h))) / (2 * h)
+            assert abs(grad - fd) < 1e-7
+
+
+def test_jones_approximates_theodorsen():
+    k = np.linspace(0.01, 2.0, 50)
+    assert np.max(np.abs(jones_approximation(k) - theodorsen(k))) < 0.02
+
+
+# --- the split into circulatory and noncirculatory parts -----------------------------
+def test_split_with_unit_factor_is_the_quasi_steady_assembly():
+    wing = aerojax.paper_wing(1)
+    modes = Modes(4, 2, 2)
+    split = split_system(wing, 90.0, modes)
+    ref = assemble(wing, 90.0, modes, include_lag=False)
+    for a, b in zip(split.with_factor(1.0), (ref.mass, ref.damping, ref.stiffness)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
+
+
+def test_typical_section_is_a_one_strip_wing():
+    """A wing with one flap and one torsion mode and mode integrals 1 would give the same
+    aerodynamic matrices: check the quasi-steady section loads directly (MODEL.md §3)."""
+    sec = hodges_pierce()
+    u = 1.3
+    m, c, k = split_system(sec, u, SECTION_MODES).with_factor(1.0)
+    b, a, rho = 1.0, -0.2, 1.0
+    q = np.pi * rho
+    s = sec.structural_system()
+    np.testing.assert_allclose(
+        m - s.mass, q * b**2 * np.array([[1, -b * a], [-b * a, b**2 * (1 / 8 + a**2)]]),
+        atol=1e-14)
+    np.testing.assert_allclose(
+        k - s.stiffness, q * b * u**2 * np.array([[0, 2], [0, -2 * b * (a + 0.5)]]), atol=1e-14)
+    np.testing.assert_allclose(
+        c - s.damping,
+        q * b * u * np.array([[2, 2 * b * (1 - a)],
+                              [-2 * b * (a + 0.5), -2 * b**2 * a * (0.5 - a)]]),
+        atol=1e-14)
+
+
+# --- Wagner state space --------------------------------------------------------------
+def test_wagner_eigenvalues_satisfy_jones_frequency_domain_equation():
+    """Each eigenvalue s of the augmented model makes det(s²M + sC(𝒞) + K(𝒞)) vanish with
+    𝒞 = 1 − Σψ_j s̄/(s̄+ε_j), s̄ = sb/U (Jones' C(k) continued to complex k = −is̄)."""
+    wing = aerojax.paper_wing(1)
+    modes = Modes(3, 2, 1)
+    u = 80.0
+    split = split_system(wing, u, modes)
+    values = np.linalg.eigvals(np.asarray(wagner_state_matrix(split)))
+    b = float(wing.semichord)
+    structural = values[np.abs(values.imag) > 1.0]
+    assert structural.size == 2 * modes.linear
+    for s in structural:
+        sb = s * b / u
+        factor = 1 - sum(p * sb / (sb + e) for p, e in zip((0.165, 0.335), (0.0455, 0.3)))
+        m, c, k = (np.asarray(x) for x in split.with_factor(factor))
+        z = s**2 * m + s * c + k
+        scale = np.linalg.det(np.asarray(split.stiffness))
+        assert abs(np.linalg.det(z) / scale) < 1e-8
+
+
+# --- p-k search, derivatives, jit/vmap ---------------------------------------------
+@pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+def test_flutter_speed_gradient_matches_finite_difference(aero):
+    def speed(mu):
+        return pk_result(hodges_pierce(mu=mu), SECTION_MODES, aero, 9.0, 48, 1e-12).speed
+
+    grad = jax.grad(speed)(20.0)
+    h = 1e-4
+    fd = (speed(20.0 + h) - speed(20.0 - h)) / (2 * h)
+    assert np.isfinite(grad) and grad != 0
+    assert abs(grad - fd) < 1e-6 * abs(fd)
+
+
+def test_pk_vmaps_over_sections():
+    mus = jnp.array([15.0, 20.0, 30.0])
+    batch = jax.vmap(lambda mu: pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen",
+                                          9.0, 48, 1e-12))(mus)
+    one = pk_result(hodges_pierce(mu=30.0), SECTION_MODES, "theodorsen", 9.0, 48, 1e-12)
+    assert batch.speed.shape == (3,)
+    assert abs(batch.speed[2] - one.speed) < 1e-9 * one.speed
+    assert np.all(np.diff(np.asarray(batch.speed)) > 0)  # heavier section flutters later
+
+
+def test_pk_quasi_steady_equals_state_space_flutter():
+    wing = aerojax.paper_wing(1)
+    ref = aerojax.flutter(wing, (4, 2, 2))
+    res = pk_result(wing, Modes(4, 2, 2), "quasi_steady", ref.u_max, 48, 1e-12)
+    assert abs(res.speed - ref.speed) < 1e-9 * ref.speed
+    assert abs(res.frequency - ref.frequency) < 1e-9 * ref.frequency
+
+
+# --- the typical section -----------------------------------------------------------
+def test_typical_section_rejects_bad_input():
+    with pytest.raises(aerojax.AerojaxInputError, match="mu"):
+        typical_section(mu=-1.0, a_h=0.0, x_alpha=0.0, r_alpha=0.5, frequency_ratio=0.5)
+    with pytest.raises(aerojax.AerojaxInputError, match="inertia"):
+        TypicalSection(semichord=1.0, a_h=0.0, x_alpha=0.6, mass=1.0, inertia=0.25,
+                       k_plunge=1.0, k_pitch=1.0)
+
+
+def test_typical_section_frequencies_and_closed_form_divergence():
+    sec = hodges_pierce()
+    assert abs(sec.omega_torsion - 1.0) < 1e-15
+    assert abs(sec.omega_plunge - 0.4) < 1e-15
+    assert abs(sec.divergence_speed_closed_form - np.sqrt(8.0)) < 1e-12
+    # the still-air, vacuum frequencies are the uncoupled ones when x_α = 0
+    vac = hodges_pierce(x_alpha=0.0).replace(rho=0.0)
+    lam = np.linalg.eigvals(np.asarray(state_matrix(vac.structural_system())))
+    np.testing.assert_allclose(np.sort(lam.imag[lam.imag > 0]), [0.4, 1.0], rtol=1e-13)

@@ -129,3 +129,10 @@ def frequency_matrix(split: SplitSystem, omega, factor) -> Array:
     """``Z(iω) = −ω²M + iω C(𝒞) + K(𝒞)`` — singular at a neutrally stable motion e^{iωt}."""
     m, c, k = split.with_factor(factor)
     return -omega**2 * m + 1j * omega * c + k
+
+
+def static_stiffness(model, speed, modes: Modes) -> Array:
+    """Steady (k = 0, 𝒞 = 1 for every model) stiffness ``K₀ + F D₀``: divergence is
+    ``det = 0`` of it, the same for all three aerodynamic models."""
+    split = split_system(model, speed, modes)
+    return split.stiffness + split.load @ split.displacement

@@ -21,6 +21,8 @@ from .assembly import (
     structural_system,
 )
 from .flutter import DivergenceResult, FlutterResult, Status, divergence, flutter
+from .lco import LCOResult, LCOStatus, lco
+from .response import ResponseStatus, TimeResponse, simulate
 from .stability import EigenBranches, eigenvalues, state_matrix
 from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
 from .wing_file import load_wing, wing_from_dict
@@ -36,4 +38,5 @@ __all__ = [
     "divergence", "eigenvalues", "flutter", "load_wing", "nonlinear_force", "nonlinear_potential",
     "nonlinear_tensor", "paper_wing", "paper_wing_parameters", "state_matrix",
     "structural_system", "wing_from_dict",
+    "LCOResult", "LCOStatus", "ResponseStatus", "TimeResponse", "lco", "simulate",
 ]

@@ -1,0 +1,344 @@
+"""Limit-cycle oscillations: integrate until periodic (MODEL.md §8; the paper's §3.3,
+Figs. 14–32).
+
+Above the linear flutter speed the quadratic Hodges–Dowell terms (MODEL.md §2) bound the
+growing flutter oscillation in a limit cycle; far above it the response runs away (the
+quadratic model has no bounded LCO there). :func:`lco` integrates the nonlinear
+equations (:mod:`aerojax.response`) in segments of ``segment`` seconds, sampled every
+``sample_dt`` seconds, and after each segment compares the tip flap, twist and lag
+amplitudes (half peak-to-peak, peaks refined by parabolic interpolation) with those of the
+previous segment:
+
+* ``LCO``: all three changed by less than ``lco_rtol`` (relative) — a periodic orbit;
+* ``DECAYED``: ``|w_tip|/L + |θ_tip|`` amplitude fell below ``decay_ratio`` times its value in
+  the first segment;
+* ``RUNAWAY``: the tip passed ``runaway_limit`` (|w|/L, |θ| [rad] or |v|/L; default 1) —
+  detected inside the step loop by a diffrax event, so it stops at once and never
+  overflows;
+* ``NOT_CONVERGED``: none of these by ``t_max`` (or the step budget ran out).
+
+On the last segment the amplitude, mean (the static lag offset of Fig. 23 is the lag
+mean) and frequency are measured per field and at ``n_stations`` spanwise stations.
+
+Default initial condition: the wing at rest with 1 mm of tip flap in the first flap mode
+(:func:`aerojax.response.tip_flap_state`). Near the upper end of the bounded-LCO range the
+outcome depends on the disturbance: a large initial deflection can run away at a speed
+where the 1 mm disturbance settles on a limit cycle. The runaway thresholds quoted in
+MODEL.md §8 (~1.16 U_F case 1, ~1.06 U_F case 2) are for small disturbances.
+"""
+
+import enum
+import math
+from functools import partial
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float, Int
+
+from ._errors import AerojaxInputError, check_scalar
+from ._precision import require_x64
+from .assembly import check_modes
+from .response import (
+    DEFAULT_ATOL,
+    DEFAULT_MAX_STEPS,
+    DEFAULT_RTOL,
+    DEFAULT_RUNAWAY_LIMIT,
+    ResponseStatus,
+    check_options,
+    field_shapes,
+    first_order_rhs,
+    initial_state,
+    integrate,
+    tip_shapes,
+)
+from .wing import AnyWing, as_wing
+
+DEFAULT_SEGMENT = 0.1  #: [s] length of one convergence window (≈ 8 cycles at 84 Hz)
+DEFAULT_SAMPLE_DT = 1e-4  #: [s] sampling of the response inside a window
+DEFAULT_T_MAX = 20.0  #: [s] give up (NOT_CONVERGED) after this much simulated time
+DEFAULT_LCO_RTOL = 1e-4
+DEFAULT_DECAY_RATIO = 1e-3
+DEFAULT_N_STATIONS = 33
+
+FIELDS = ("flap", "twist", "lag")
+
+
+class LCOStatus(enum.IntEnum):
+    """Outcome of :func:`lco`."""
+
+    DECAYED = 0  #: the disturbance died out (stable equilibrium)
+    LCO = 1  #: a bounded periodic orbit was reached
+    NOT_CONVERGED = 2  #: neither settled nor decayed by t_max (or step budget exhausted)
+    RUNAWAY = 3  #: grew without bound (past runaway_limit); stopped early
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+def status_label(status) -> str:
+    """Readable name of an integer :class:`LCOStatus` code."""
+    return LCOStatus(int(status)).label
+
+
+class LCOResult(eqx.Module):
+    """Limit cycle (or its absence) at one speed.
+
+    Fields are indexed (flap, twist, lag) = (0, 1, 2); flap and lag in m, twist in rad.
+
+    Attributes:
+        speed: freestream speed U [m/s].
+        status: :class:`LCOStatus` code.
+        stations: span positions x [m], shape (k,), root to tip.
+        amplitude: half peak-to-peak of each field at each station over the last window,
+            shape (3, k); inf when ``RUNAWAY``.
+        mean: time average over whole cycles, shape (3, k) (the static lag offset is
+            ``mean[2]``); nan when ``RUNAWAY``.
+        frequency_hz: mean-crossing frequency of each field, shape (3, k) [Hz]; nan where
+            the signal has fewer than two crossings in the window.
+        t_end: simulated time when it stopped [s].
+        history_t: end time of each segment [s], shape (h,) (inf after the stop).
+        history_amplitude: tip amplitudes (3, h) of each segment (inf after the stop).
+        window_t: sample times of the last window [s], shape (p,).
+        window_y: state (q, q̇) over the last window, shape (p, 2n) (phase portraits,
+            cross-section motion).
+    """
+
+    speed: Float[Array, ""]
+    status: Int[Array, ""]
+    stations: Float[Array, " k"]
+    amplitude: Float[Array, "3 k"]
+    mean: Float[Array, "3 k"]
+    frequency_hz: Float[Array, "3 k"]
+    t_end: Float[Array, ""]
+    history_t: Float[Array, " h"]
+    history_amplitude: Float[Array, "3 h"]
+    window_t: Float[Array, " p"]
+    window_y: Float[Array, "p m"]
+
+    @property
+    def tip_amplitude(self) -> Float[Array, " 3"]:
+        """Tip flap [m], twist [rad], lag [m] amplitudes."""
+        return self.amplitude[..., -1]
+
+    @property
+    def tip_mean(self) -> Float[Array, " 3"]:
+        return self.mean[..., -1]
+
+    @property
+    def frequency(self) -> Float[Array, ""]:
+        """LCO frequency [Hz]: that of the tip flap."""
+        return self.frequency_hz[..., 0, -1]
+
+
+def _peak(s: Float[Array, "p ..."]) -> Float[Array, "..."]:
+    """Maximum along axis 0, refined by a parabola through the largest sample and its
+    neighbours (exact to O(h⁴) for smooth peaks; the raw maximum at the window ends)."""
+    p = s.shape[0]
+    i = jnp.argmax(s, axis=0)
+    j = jnp.clip(i, 1, p - 2)
+    y0 = jnp.take_along_axis(s, j[None], 0)[0]
+    ym = jnp.take_along_axis(s, (j - 1)[None], 0)[0]
+    yp = jnp.take_along_axis(s, (j + 1)[None], 0)[0]
+    curv = ym - 2 * y0 + yp
+    safe = jnp.where(curv < 0, curv, -1.0)
+    refined = y0 - (ym - yp) ** 2 / (8 * safe)
+    interior = (i > 0) & (i < p - 1) & (curv < 0)
+    return jnp.where(interior, refined, jnp.max(s, axis=0))
+
+
+def half_peak_to_peak(s: Float[Array, "p ..."]) -> Float[Array, "..."]:
+    """``(max − min)/2`` along axis 0 with refined extrema."""
+    return 0.5 * (_peak(s) + _peak(-s))
+
+
+def _crossings(s, t):
+    """Upward zero crossings of ``s`` (axis 0) at sample times ``t``: (count, first, last)."""
+    a, b = s[:-1], s[1:]
+    up = (a < 0) & (b >= 0)
+    dt = t[1] - t[0]
+    frac = jnp.where(up, a / jnp.where(up, a - b, 1.0), 0.0)
+    tc = t[:-1].reshape((-1,) + (1,) * (s.ndim - 1)) + frac * dt
+    count = jnp.sum(up, axis=0)
+    first = jnp.min(jnp.where(up, tc, jnp.inf), axis=0)
+    last = jnp.max(jnp.where(up, tc, -jnp.inf), axis=0)
+    return count, first, last
+
+
+def cycle_statistics(t: Float[Array, " p"], s: Float[Array, "p ..."], ref: Float[Array, " p"]):
+    """Amplitude, mean and frequency [Hz] of periodic samples ``s`` (axis 0 = time).
+
+    The mean is the time average over the whole cycles of ``ref`` (between its first and
+    last upward mean crossing); the frequency counts upward crossings of each signal's
+    own mid-range level.
+    """
+    amp = half_peak_to_peak(s)
+    mid = 0.5 * (_peak(s) - _peak(-s))
+    count, first, last = _crossings(s - mid, t)
+    freq = jnp.where(count >= 2, (count - 1) / (last - first), jnp.nan)
+    rcount, rfirst, rlast = _crossings(ref - 0.5 * (_peak(ref) - _peak(-ref)), t)
+    inside = (t >= rfirst) & (t < rlast)
+    inside = jnp.where(rcount >= 2, inside, jnp.ones_like(inside))
+    w = inside.astype(s.dtype).reshape((-1,) + (1,) * (s.ndim - 1))
+    mean = jnp.sum(w * s, axis=0) / jnp.sum(w)
+    return amp, mean, freq
+
+
+class _Carry(eqx.Module):
+    k: Int[Array, ""]
+    t: Float[Array, ""]
+    y: Float[Array, " m"]
+    amp_prev: Float[Array, " 3"]
+    measure0: Float[Array, ""]
+    status: Int[Array, ""]
+    done: Array
+    window: Float[Array, "p m"]
+    hist_t: Float[Array, " h"]
+    hist_amp: Float[Array, "3 h"]
+
+
+@partial(jax.jit, static_argnames=("modes", "n_per_segment", "n_segments", "n_stations",
+                                   "solver", "max_steps"))
+def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
+         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio):
+    rhs = first_order_rhs(wing, speed, modes)
+    tips = tip_shapes(modes)
+    n = modes.total
+    span = wing.span
+    offsets = jnp.linspace(0.0, segment, n_per_segment)
+
+    def body(c: _Carry) -> _Carry:
+        t1 = c.t + segment
+        # under vmap finished members still run the body: give them a trivial start
+        y_start = jnp.where(c.done, jnp.zeros_like(c.y), c.y)
+        sol, rstatus = integrate(rhs, y_start, c.t, t1, c.t + offsets, modes=modes, wing=wing,
+                                 solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
+                                 runaway_limit=runaway_limit)
+        ys = sol.ys[:-1]
+        tip = ys[:, :n] @ tips.T  # (p, 3)
+        amp = half_peak_to_peak(tip)
+        measure = amp[0] / span + amp[1]
+        measure0 = jnp.where(c.k == 0, measure, c.measure0)
+        change = jnp.max(jnp.abs(amp - c.amp_prev) / jnp.maximum(amp, 1e-300))
+        status = jnp.where(
+            rstatus == ResponseStatus.RUNAWAY, LCOStatus.RUNAWAY,
+            jnp.where(rstatus != ResponseStatus.COMPLETED, LCOStatus.NOT_CONVERGED,
+                      jnp.where(measure < decay_ratio * measure0, LCOStatus.DECAYED,
+                                jnp.where((c.k > 0) & (change < lco_rtol), LCOStatus.LCO,
+                                          LCOStatus.NOT_CONVERGED))))
+        last = c.k + 1 >= n_segments
+        done = (status != LCOStatus.NOT_CONVERGED) | (rstatus != ResponseStatus.COMPLETED) | last
+        new = _Carry(
+            k=c.k + 1, t=t1, y=ys[-1], amp_prev=amp, measure0=measure0,
+            status=status.astype(jnp.int32), done=done, window=ys,
+            hist_t=c.hist_t.at[c.k].set(t1), hist_amp=c.hist_amp.at[:, c.k].set(amp),
+        )
+        return jax.tree_util.tree_map(lambda a, b: jnp.where(c.done, a, b), c, new)
+
+    init = _Carry(
+        k=jnp.array(0), t=jnp.array(0.0), y=y0, amp_prev=jnp.full(3, jnp.inf),
+        measure0=jnp.array(jnp.inf), status=jnp.array(LCOStatus.NOT_CONVERGED, jnp.int32),
+        done=jnp.array(False), window=jnp.zeros((n_per_segment, 2 * n)),
+        hist_t=jnp.full(n_segments, jnp.inf), hist_amp=jnp.full((3, n_segments), jnp.inf),
+    )
+    c = jax.lax.while_loop(lambda c: ~c.done, body, init)
+
+    xi = np.linspace(0.0, 1.0, n_stations)
+    shapes = field_shapes(modes, xi)
+    q = c.window[:, :n]
+    fields = jnp.einsum("fkn,pn->pfk", shapes, q)  # (p, 3, k)
+    window_t = c.t - segment + offsets
+    amp, mean, freq = cycle_statistics(window_t, fields, fields[:, 0, -1])
+    runaway = c.status == LCOStatus.RUNAWAY
+    return LCOResult(
+        speed=jnp.asarray(speed, dtype=jnp.float64), status=c.status,
+        stations=span * jnp.asarray(xi),
+        amplitude=jnp.where(runaway, jnp.inf, amp), mean=jnp.where(runaway, jnp.nan, mean),
+        frequency_hz=jnp.where(runaway, jnp.nan, freq), t_end=c.t,
+        history_t=c.hist_t, history_amplitude=c.hist_amp, window_t=window_t,
+        window_y=c.window,
+    )
+
+
+def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
+        segment=DEFAULT_SEGMENT, sample_dt=DEFAULT_SAMPLE_DT, lco_rtol=DEFAULT_LCO_RTOL,
+        decay_ratio=DEFAULT_DECAY_RATIO, n_stations: int = DEFAULT_N_STATIONS,
+        solver: str = "dopri8", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
+        max_steps: int = DEFAULT_MAX_STEPS,
+        runaway_limit=DEFAULT_RUNAWAY_LIMIT) -> LCOResult:
+    """Integrate the nonlinear wing at ``speed`` until it decays, settles on a limit cycle
+    or runs away (Figs. 14–23); see the module docstring for the criteria.
+
+    Args:
+        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        speed: freestream speed U [m/s] (traced: ``jax.vmap`` over it for a sweep).
+        modes: (flap, torsion, lag) mode counts.
+        y0: initial state (q, q̇), shape (2n,) (traced); default 1 mm tip flap in flap
+            mode 1, at rest.
+        t_max: the longest simulated time [s]. Static (sets the history length).
+        segment: window length [s]; it should hold several LCO cycles. Static.
+        sample_dt: sampling interval inside a window [s]; ≲ 1/100 of the LCO period keeps
+            the refined amplitudes accurate to ~1e-7. Static.
+        lco_rtol: relative change of the tip amplitudes between windows that counts as
+            periodic.
+        decay_ratio: amplitude ratio (to the first window) that counts as decayed.
+        n_stations: spanwise stations (root to tip, equally spaced) of the outputs. Static.
+        solver, rtol, atol, max_steps, runaway_limit: as in :func:`aerojax.simulate`
+            (``max_steps`` is per window).
+
+    Returns:
+        :class:`LCOResult`.
+    """
+    require_x64()
+    modes = check_modes(modes)
+    check_scalar("speed", speed, nonnegative=True)
+    for name, value in (("t_max", t_max), ("segment", segment), ("sample_dt", sample_dt)):
+        if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
+            raise AerojaxInputError(
+                f"{name} = {value!r} is not allowed: it must be a positive number (a Python "
+                "float, it sets array sizes)")
+    n_per_segment = int(round(segment / sample_dt)) + 1
+    if n_per_segment < 16:
+        raise AerojaxInputError(
+            f"sample_dt = {sample_dt!r} is not allowed with segment = {segment!r}: a segment "
+            "must hold at least 15 samples")
+    n_segments = max(1, int(math.ceil(t_max / segment - 1e-9)))
+    check_scalar("lco_rtol", lco_rtol, positive=True)
+    check_scalar("decay_ratio", decay_ratio, positive=True, upper=1.0, allowed="in (0, 1)")
+    if not isinstance(n_stations, int) or n_stations < 2:
+        raise AerojaxInputError(
+            f"n_stations = {n_stations!r} is not allowed: it must be an integer >= 2")
+    check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
+                  runaway_limit=runaway_limit)
+    return _lco(as_wing(wing), jnp.asarray(speed, dtype=jnp.float64),
+                initial_state(y0, modes), modes, float(segment), n_per_segment, n_segments,
+                n_stations, solver, rtol, atol, max_steps, runaway_limit, lco_rtol,
+                decay_ratio)
+
+
+def flap_node(result: LCOResult) -> Float[Array, "..."]:
+    """Span position [m] of the flap nodal line (Figs. 24–30): the interior minimum of
+    the flap amplitude envelope ``amplitude[0]`` (refined by a parabola through the
+    smallest station and its neighbours); nan without an interior minimum.
+
+    The flap amplitude does not vanish exactly there (flap and twist are not in phase
+    along the span); the section rotates about a point near its elastic axis.
+    """
+    a = result.amplitude[..., 0, :]
+    x = result.stations
+    k = a.shape[-1]
+    inner = (a[..., 1:-1] < a[..., :-2]) & (a[..., 1:-1] < a[..., 2:])
+    # the outermost interior minimum (the envelope rises from the clamped root)
+    idx = jnp.arange(1, k - 1)
+    i = jnp.max(jnp.where(inner, idx, -1), axis=-1)
+    found = i > 0
+    j = jnp.clip(i, 1, k - 2)
+    take = lambda o: jnp.take_along_axis(a, (j + o)[..., None], -1)[..., 0]  # noqa: E731
+    ym, y0, yp = take(-1), take(0), take(1)
+    curv = ym - 2 * y0 + yp
+    offset = jnp.where(curv > 0, 0.5 * (ym - yp) / jnp.where(curv > 0, curv, 1.0), 0.0)
+    h = x[..., 1] - x[..., 0]
+    return jnp.where(found & (result.status == LCOStatus.LCO), x[..., 0] + (j + offset) * h,
+                     jnp.nan)

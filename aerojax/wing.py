@@ -36,6 +36,26 @@ def _f64(x):
 Scalar = Float[Array, ""]
 
 
+class Label(str):
+    """A wing's name: shown in reports, invisible to compilation caches.
+
+    It is static PyTree metadata, and all labels compare equal to each other as such, so
+    wings that differ only by name share compiled code (and can be stacked for ``vmap``).
+    Against a plain ``str`` it compares as a string.
+    """
+
+    __slots__ = ()
+
+    def __eq__(self, other):
+        return isinstance(other, Label) or str.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self.__eq__(other)
+
+    def __hash__(self):
+        return 0
+
+
 class Wing(eqx.Module):
     """Dimensional, uniform cantilever wing (SI units).
 
@@ -72,7 +92,7 @@ class Wing(eqx.Module):
     c_torsion: Scalar = eqx.field(converter=_f64, default=0.0)
     rho: Scalar = eqx.field(converter=_f64, default=1.225)
     pitch_rate_moment: bool = eqx.field(static=True, default=False)
-    name: str = eqx.field(static=True, default="wing")
+    name: str = eqx.field(static=True, default="wing", converter=Label)
 
     def __check_init__(self):
         require_x64()
@@ -199,7 +219,7 @@ class NondimensionalWing(eqx.Module):
     zeta_torsion: Scalar = eqx.field(converter=_f64, default=0.0)
     rho: Scalar = eqx.field(converter=_f64, default=1.225)
     pitch_rate_moment: bool = eqx.field(static=True, default=False)
-    name: str = eqx.field(static=True, default="wing")
+    name: str = eqx.field(static=True, default="wing", converter=Label)
 
     def __check_init__(self):
         require_x64()

@@ -105,7 +105,7 @@ def test_branches_are_tracked_continuously(case1):
 @pytest.mark.parametrize("modes", paper_data.TABLE2_MODES)
 def test_table2_flutter_and_divergence(modes):
     """Every entry of the paper's Table 2 within 0.1 % (both cases in one vmapped call)."""
-    wings = [aj.paper_wing_parameters(c).replace(name="table2") for c in (1, 2)]
+    wings = [aj.paper_wing_parameters(c) for c in (1, 2)]
     both = jax.tree.map(lambda *x: jnp.stack(x), *wings)
     flut = jax.vmap(lambda w: aj.flutter(w, modes))(both)
     div = jax.vmap(lambda w: aj.divergence(w, modes))(both)
@@ -114,3 +114,12 @@ def test_table2_flutter_and_divergence(modes):
         assert int(flut.status[i]) == Status.FOUND and int(div.status[i]) == Status.FOUND
         assert abs(float(flut.speed[i]) / u_f - 1) < paper_data.PAPER_RTOL
         assert abs(float(div.speed[i]) / u_d - 1) < paper_data.PAPER_RTOL
+
+
+def test_wings_differing_only_by_name_share_compiled_code():
+    """Names are static metadata that never splits jit caches (aerojax.wing.Label)."""
+    a, b = aj.paper_wing(1), aj.paper_wing(2)
+    assert jax.tree.structure(a) == jax.tree.structure(b.replace(name="renamed"))
+    assert a.name == "case 1" and b.name == "case 2" and str(b.replace(name="x").name) == "x"
+    both = jax.tree.map(lambda *x: jnp.stack(x), a, b)  # stackable for vmap
+    assert both.mass.shape == (2,)

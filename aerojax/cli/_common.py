@@ -35,18 +35,6 @@ def wing_from_args(args):
     return aerojax.paper_wing(args.case)
 
 
-def solver_wing(wing):
-    """``wing`` as a dimensional Wing under one neutral name, for the solvers.
-
-    The name is a static PyTree field: wings differing only in name (or in description,
-    Wing vs NondimensionalWing) would each compile the jitted solvers again. Reports keep
-    the original label.
-    """
-    import aerojax
-
-    return aerojax.as_wing(wing).replace(name="cli wing")
-
-
 def wing_label(args, wing) -> str:
     """How reports name the wing: ``case 1`` or the file path and its name."""
     if args.wing is not None:

@@ -51,7 +51,7 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     from aerojax.paper_data import table2
 
     label = label if label is not None else aerojax.as_wing(wing).name
-    wing = _common.solver_wing(wing)
+    wing = aerojax.as_wing(wing)
     fl = aerojax.flutter(wing, modes, u_max=u_max)
     dv = aerojax.divergence(wing, modes, u_max=u_max)
     found = bool(fl.found)

@@ -45,7 +45,7 @@ def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = Non
     from aerojax import AerojaxInputError
     from aerojax._errors import check_scalar
 
-    wing = _common.solver_wing(wing)
+    wing = aerojax.as_wing(wing)
     check_scalar("u_min", u_min, nonnegative=True)
     if u_max is not None:
         check_scalar("u_max", u_max, positive=True)

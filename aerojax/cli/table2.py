@@ -31,7 +31,7 @@ def table2_rows(cases=(1, 2), modes_list=None) -> list[dict]:
 
     rows = []
     for case in cases:
-        wing = _common.solver_wing(aerojax.paper_wing(case))
+        wing = aerojax.paper_wing(case)
         for modes in modes_list or TABLE2_MODES:
             fl = aerojax.flutter(wing, modes)
             dv = aerojax.divergence(wing, modes)

@@ -62,7 +62,7 @@ def _pk_branch(split, aero, p, iterations):
     Stops when the relative change of k is below :data:`PK_TOL` or after ``iterations``;
     returns the eigenvalue and that last change.
     """
-    b, u = split.semichord, split.speed
+    b, u = split.semichord, jnp.maximum(split.speed, 1e-300)
 
     def cond(carry):
         _, change, it = carry
@@ -95,6 +95,19 @@ def _initial_branches(model, speed, modes, n):
     split = split_system(model, speed, modes)
     lam = jnp.linalg.eigvals(_matrix_at(split, "quasi_steady", 0.0))
     return lam[jnp.argsort(-lam.imag)[:n]]
+
+
+def pk_branches(model, speeds, modes: Modes, aero: str = "theodorsen"):
+    """p-k roots (s × n, Im p > 0) continued along ``speeds`` from the quasi-steady roots
+    at ``speeds[0]``: the V-g / V-ω data of the frequency-domain model."""
+    n = sum(block_sizes(model, modes))
+    guess = _initial_branches(model, speeds[0], modes, n)
+
+    def step(p, u):
+        p_new, _ = pk_eigenvalues(model, u, modes, aero, p)
+        return p_new, p_new
+
+    return jax.lax.scan(step, guess, speeds)[1]
 
 
 def _margin(p):
@@ -135,15 +148,8 @@ def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
 
     Returns ``(bracket, refined, p_at_root, residual_at_root)``.
     """
-    n = sum(block_sizes(model, modes))
     grid = jnp.linspace(1e-3 * u_max, u_max, n_grid)
-    guess = _initial_branches(model, grid[0], modes, n)
-
-    def step(p, u):
-        p_new, _ = pk_eigenvalues(model, u, modes, aero, p)
-        return p_new, p_new
-
-    _, ps = jax.lax.scan(step, guess, grid)
+    ps = pk_branches(model, grid, modes, aero)
     values = jax.vmap(_margin)(ps)
     bracket = first_crossing(grid, values)
     lo_index = jnp.argmax(grid == bracket.lo)

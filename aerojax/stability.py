@@ -14,9 +14,10 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float
 
+from ._errors import AerojaxInputError
 from ._precision import require_x64
-from .assembly import ModalSystem, Modes, assemble, check_modes
-from .wing import AnyWing, Wing, as_wing
+from .assembly import ModalSystem, Modes, assemble
+from .wing import AnyWing, Wing
 
 
 def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
@@ -27,9 +28,29 @@ def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
     return jnp.concatenate([top, -rhs], axis=0)
 
 
-def linear_state_matrix(wing: Wing, speed, modes: Modes) -> Float[Array, "2n 2n"]:
-    """State matrix of the flap–torsion system at ``speed``."""
-    return state_matrix(assemble(wing, speed, modes, include_lag=False))
+def linear_state_matrix(wing: Wing, speed, modes: Modes,
+                        aero: str = "quasi_steady") -> Float[Array, "k k"]:
+    """State matrix of the flap–torsion system at ``speed``.
+
+    ``aero="quasi_steady"`` (MODEL.md §3): ``x = (q, q̇)``, 2n states. ``aero="wagner"``:
+    Wagner/Jones augmented states ``x = (q, q̇, z₁, z₂)``, 4n states
+    (:mod:`aerojax.wagner`). ``wing`` may also be a :class:`~aerojax.TypicalSection`.
+    Theodorsen's C(k) has no state matrix (frequency domain; see :mod:`aerojax.pk`).
+    """
+    if aero == "quasi_steady" and isinstance(wing, Wing):
+        return state_matrix(assemble(wing, speed, modes, include_lag=False))
+    from .unsteady import split_system
+
+    split = split_system(wing, speed, modes)
+    if aero == "quasi_steady":
+        return state_matrix(ModalSystem(*split.with_factor(1.0)))
+    if aero == "wagner":
+        from .wagner import wagner_state_matrix
+
+        return wagner_state_matrix(split)
+    raise AerojaxInputError(
+        f"aero = {aero!r} is not allowed here: a state matrix exists for 'quasi_steady' and "
+        "'wagner' (Theodorsen's C(k) is frequency-domain: use the p-k search)")
 
 
 def system_eigenvalues(wing: Wing, speed, modes: Modes) -> Complex[Array, " 2n"]:
@@ -97,22 +118,37 @@ class EigenBranches(eqx.Module):
         return self.values.imag / (2 * jnp.pi)
 
 
-@partial(jax.jit, static_argnames=("modes", "track"))
-def _eigenvalues(wing, speeds, modes, track):
-    values = jax.vmap(lambda u: system_eigenvalues(wing, u, modes))(speeds)
+@partial(jax.jit, static_argnames=("modes", "track", "aero"))
+def _eigenvalues(wing, speeds, modes, track, aero="quasi_steady"):
+    if aero == "theodorsen":
+        from .pk import pk_branches
+
+        return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
+    values = jax.vmap(
+        lambda u: jnp.linalg.eigvals(linear_state_matrix(wing, u, modes, aero)))(speeds)
     return EigenBranches(speeds, track_branches(values) if track else values)
 
 
-def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True) -> EigenBranches:
+def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
+                aero: str = "quasi_steady") -> EigenBranches:
     """Eigenvalues of the linear aeroelastic system at each of ``speeds`` [m/s].
 
     Args:
-        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        wing: a :class:`Wing`, :class:`NondimensionalWing` or
+            :class:`~aerojax.TypicalSection` (whose ``modes`` are ignored).
         speeds: 1-D array of freestream speeds [m/s].
         modes: (flap, torsion, lag) mode counts; lag does not enter the linear system.
         track: order the eigenvalues into continuous branches (see :func:`track_branches`).
+        aero: ``"quasi_steady"`` (MODEL.md §3; 2n eigenvalues), ``"wagner"`` (4n: the
+            2n structural ones and the 2n real aerodynamic-lag roots, :mod:`aerojax.wagner`)
+            or ``"theodorsen"`` (the n p-k roots p = g + iω with ω > 0 of
+            :mod:`aerojax.pk`, continued from ``speeds[0]`` in the given order, which
+            should be increasing; tracked by construction).
     """
     require_x64()
-    modes = check_modes(modes)
+    from .unsteady import check_aero, model_and_modes
+
+    aero = check_aero(aero)
+    model, modes = model_and_modes(wing, modes)
     speeds = jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64))
-    return _eigenvalues(as_wing(wing), speeds, modes, track)
+    return _eigenvalues(model, speeds, modes, track, aero)

@@ -29,7 +29,7 @@ from jaxtyping import Array, Float
 
 from ._errors import AerojaxInputError
 from .aerodynamics import quasi_steady_section
-from .assembly import Modes, _project, structural_system
+from .assembly import Modes, _project, check_modes, structural_system
 from .modes import mode_integrals
 from .typical_section import TypicalSection
 from .wing import NondimensionalWing, Wing
@@ -55,6 +55,18 @@ def as_model(model):
     raise AerojaxInputError(
         f"wing = {model!r} is not allowed: it must be an aerojax.Wing, "
         "aerojax.NondimensionalWing or aerojax.TypicalSection")
+
+
+#: Mode counts used for a typical section (one plunge and one pitch coordinate).
+SECTION_MODES = Modes(1, 1, 1)
+
+
+def model_and_modes(model, modes) -> tuple[Wing | TypicalSection, Modes]:
+    """Validated ``(model, modes)``; a typical section ignores ``modes`` (it has q = (h, α))."""
+    model = as_model(model)
+    if isinstance(model, TypicalSection):
+        return model, SECTION_MODES
+    return model, check_modes(modes)
 
 
 def block_sizes(model, modes: Modes) -> tuple[int, int]:

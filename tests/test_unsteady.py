@@ -167,3 +167,22 @@ def test_typical_section_frequencies_and_closed_form_divergence():
     vac = hodges_pierce(x_alpha=0.0).replace(rho=0.0)
     lam = np.linalg.eigvals(np.asarray(state_matrix(vac.structural_system())))
     np.testing.assert_allclose(np.sort(lam.imag[lam.imag > 0]), [0.4, 1.0], rtol=1e-13)
+
+
+@pytest.mark.parametrize("aero, count", [("quasi_steady", 4), ("wagner", 8), ("theodorsen", 2)])
+def test_eigenvalues_with_each_model_cross_zero_at_its_flutter_speed(aero, count):
+    sec = hodges_pierce()
+    flutter = pk_result(sec, SECTION_MODES, aero, 9.0, 48, 1e-12)
+    speeds = jnp.array([0.5, 0.99, 1.0, 1.01]) * flutter.speed
+    values = np.asarray(aerojax.eigenvalues(sec, speeds, aero=aero).values)
+    assert values.shape == (4, count)
+    oscillatory = np.where(values.imag > 1e-6, values.real, -np.inf).max(axis=1)
+    assert oscillatory[0] < 0 and oscillatory[1] < 0 and oscillatory[3] > 0
+    assert abs(oscillatory[2]) < 1e-8
+    at_flutter = values[2][np.argmax(np.where(values[2].imag > 1e-6, values[2].real, -np.inf))]
+    assert abs(at_flutter.imag - flutter.frequency) < 1e-7
+
+
+def test_eigenvalues_rejects_unknown_aero():
+    with pytest.raises(aerojax.AerojaxInputError, match="aero"):
+        aerojax.eigenvalues(hodges_pierce(), [1.0], aero="vortex_lattice")

@@ -96,3 +96,22 @@ def test_typical_section_presets_in_published_parameters():
     assert abs(lpw.omega_plunge / lpw.omega_torsion - 0.2) < 1e-15
     assert abs(hp.mu - 20) < 1e-12 and abs(hp.r_alpha**2 - 6 / 25) < 1e-15
     assert abs(hp.omega_plunge / hp.omega_torsion - 0.4) < 1e-15
+
+
+def test_cli_validate_prints_the_table(table, monkeypatch, capsys):
+    import dataclasses
+
+    import aerojax.validation
+    from aerojax.cli import main
+
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
+    monkeypatch.setattr(aerojax.validation, "validation_table", lambda: table)
+    assert main(["validate"]) == 0
+    out = capsys.readouterr().out
+    assert "Goland wing" in out and "137.2" in out and "FAIL" not in out
+    assert main(["validate", "--json"]) == 0
+    assert '"all_passed": true' in capsys.readouterr().out
+    broken = [dataclasses.replace(table[0], value=7.0), *table[1:]]
+    monkeypatch.setattr(aerojax.validation, "validation_table", lambda: broken)
+    assert main(["validate"]) == 1
+    assert "FAIL" in capsys.readouterr().out

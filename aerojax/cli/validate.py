@@ -1,0 +1,39 @@
+"""``aerojax validate``: the published benchmarks of BENCHMARKS.md, recomputed.
+
+    aerojax validate
+    aerojax validate --json
+
+Prints one row per published number (case, quantity, published value, aerojax value,
+relative error, tolerance, pass/fail; :mod:`aerojax.validation`). Exit code 0 when every
+row passes, 1 otherwise.
+"""
+
+from __future__ import annotations
+
+from . import _common
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "validate", help="recompute the published benchmark cases (Goland, HALE, ...)",
+        description="Lee-Price-Wong and Hodges-Pierce typical sections, Goland and "
+        "Patil-Hodges-Cesnik HALE wings: published flutter/divergence values vs aerojax.")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object (a list of rows) instead of the table")
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from aerojax.validation import all_passed, format_table, validation_table
+
+    rows = validation_table()
+    if args.json:
+        print(_common.dump_json({"rows": [
+            {"case": r.case, "quantity": r.quantity, "published": r.published,
+             "aerojax": _common.finite_or_none(r.value),
+             "relative_error": _common.finite_or_none(r.relative_error),
+             "tolerance": r.criterion, "passed": r.passed, "source": r.source}
+            for r in rows], "all_passed": all_passed(rows)}))
+    else:
+        print(format_table(rows))
+    return 0 if all_passed(rows) else 1

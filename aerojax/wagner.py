@@ -25,8 +25,8 @@ In the frequency domain this is strip theory with C(k) = 1 − Σ ψ_j ik/(ik + 
 
 from __future__ import annotations
 
-import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Float
 
 from .assembly import ModalSystem
@@ -69,8 +69,74 @@ def _unit(n: int, blocks: int, j: int) -> Array:
                             for i in range(blocks)], axis=1)
 
 
-class AugmentedSystem(eqx.Module):
-    """``ẋ = A x`` of the Wagner model; ``x = (q, q̇, z₁, z₂)``, q the flap–torsion coordinates."""
+def _full_structure(model, modes):
+    """(lag-block ModalSystem or None, number of all coordinates N)."""
+    from .assembly import structural_system
+    from .typical_section import TypicalSection
 
-    matrix: Float[Array, "4n 4n"]
-    n: int = eqx.field(static=True)
+    if isinstance(model, TypicalSection):
+        return None, 2
+    full = structural_system(model, modes, include_lag=True)
+    n = modes.linear
+    lag = ModalSystem(full.mass[n:, n:], full.damping[n:, n:], full.stiffness[n:, n:])
+    return lag, modes.total
+
+
+def full_state_matrix(model, speed, modes) -> Float[Array, "m m"]:
+    """Linear Wagner model on ALL coordinates, ``y = (q, q̇, z₁, z₂)``.
+
+    ``q`` holds every generalized coordinate (flap, torsion and lag for a wing, N of
+    them; lag is structural only), ``z`` the 2n lag states of the flap–torsion modes:
+    ``m = 2N + 2n`` states. The typical section has ``q = (h, α)``.
+    """
+    from .stability import state_matrix
+    from .unsteady import split_system
+
+    split = split_system(model, speed, modes)
+    a_ft = wagner_state_matrix(split)
+    lag, n_all = _full_structure(model, modes)
+    n = split.mass.shape[0]
+    if lag is None:
+        return a_ft
+    ft = np.concatenate([np.arange(n), n_all + np.arange(n), 2 * n_all + np.arange(2 * n)])
+    lg = np.concatenate([np.arange(n, n_all), n_all + np.arange(n, n_all)])
+    size = 2 * n_all + 2 * n
+    a = jnp.zeros((size, size))
+    a = a.at[np.ix_(ft, ft)].set(a_ft)
+    return a.at[np.ix_(lg, lg)].set(state_matrix(lag))
+
+
+def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
+    """``f(t, y)`` of the Wagner time-domain model, ``y = (q, q̇, z₁, z₂)``.
+
+    Linear part :func:`full_state_matrix`; the structural nonlinearity enters the
+    accelerations as ``−M⁻¹ f_nl(q)``: the Hodges–Dowell terms for a wing
+    (:func:`aerojax.nonlinear_force`) or the cubic pitch stiffness of a
+    :class:`~aerojax.typical_section.TypicalSection`. Returns ``(rhs, N)``.
+    """
+    from .assembly import nonlinear_force
+    from .typical_section import TypicalSection
+    from .unsteady import split_system
+
+    a = full_state_matrix(model, speed, modes)
+    lag, n_all = _full_structure(model, modes)
+    mass = split_system(model, speed, modes).mass
+    if lag is not None:
+        n = mass.shape[0]
+        mass = jnp.block([[mass, jnp.zeros((n, n_all - n))],
+                          [jnp.zeros((n_all - n, n)), lag.mass]])
+    inv_mass = jnp.linalg.inv(mass)
+
+    def force(q):
+        if isinstance(model, TypicalSection):
+            return model.nonlinear_force(q)
+        return nonlinear_force(model, q, modes)
+
+    def rhs(t, y, args=None):
+        dy = a @ y
+        if nonlinear:
+            acc = inv_mass @ force(y[:n_all])
+            dy = dy.at[n_all:2 * n_all].add(-acc)
+        return dy
+
+    return rhs, n_all

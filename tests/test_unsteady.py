@@ -186,3 +186,47 @@ def test_eigenvalues_with_each_model_cross_zero_at_its_flutter_speed(aero, count
 def test_eigenvalues_rejects_unknown_aero():
     with pytest.raises(aerojax.AerojaxInputError, match="aero"):
         aerojax.eigenvalues(hodges_pierce(), [1.0], aero="vortex_lattice")
+
+
+# --- Wagner time-domain model with the structural nonlinearity ----------------------
+def test_wagner_rhs_linearization_is_the_full_state_matrix():
+    from aerojax.wagner import first_order_rhs, full_state_matrix
+
+    wing, modes = aerojax.paper_wing(1), Modes(3, 2, 2)
+    rhs, n_all = first_order_rhs(wing, 90.0, modes)
+    y0 = jnp.zeros(2 * n_all + 2 * modes.linear)
+    jac = jax.jacfwd(lambda y: rhs(0.0, y))(y0)
+    a = full_state_matrix(wing, 90.0, modes)
+    np.testing.assert_allclose(jac, a, rtol=0, atol=1e-12 * np.abs(a).max())
+    # its eigenvalues: the flap–torsion Wagner model's and the (structural) lag modes'
+    ft = np.linalg.eigvals(np.asarray(wagner_state_matrix(split_system(wing, 90.0, modes))))
+    full = np.linalg.eigvals(np.asarray(a))
+    for lam in ft:
+        assert np.min(np.abs(full - lam)) < 1e-8 * max(abs(lam), 1)
+
+
+def test_wagner_cubic_typical_section_has_a_bounded_lco_above_flutter():
+    """Lee–Price–Wong section, cubic pitch β_α = 3: decay below U* = 6.2851, a bounded
+    limit cycle above it whose amplitude grows like √(U − U*) (supercritical Hopf)."""
+    import diffrax
+
+    from aerojax.benchmark_wings import lee_price_wong_section
+    from aerojax.wagner import first_order_rhs
+
+    sec = lee_price_wong_section(cubic_pitch=3.0)
+
+    @jax.jit
+    def pitch_amplitude(speed):
+        rhs, _ = first_order_rhs(sec, speed, SECTION_MODES)
+        sol = diffrax.diffeqsolve(
+            diffrax.ODETerm(rhs), diffrax.Dopri8(), 0.0, 3000.0, None,
+            jnp.zeros(8).at[1].set(0.05), saveat=diffrax.SaveAt(ts=jnp.linspace(2000, 3000, 801)),
+            stepsize_controller=diffrax.PIDController(rtol=1e-9, atol=1e-12), max_steps=100_000)
+        return jnp.max(jnp.abs(sol.ys[:, 1]))
+
+    below, near, above = (float(pitch_amplitude(u)) for u in (6.0, 6.5, 7.0))
+    assert below < 1e-6
+    assert 0.05 < near < above < 1.0
+    ratio = above / near
+    expected = np.sqrt((7.0 - 6.2851) / (6.5 - 6.2851))
+    assert abs(ratio / expected - 1) < 0.1

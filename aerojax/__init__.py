@@ -20,10 +20,20 @@ from .assembly import (
     nonlinear_tensor,
     structural_system,
 )
+from .benchmark_wings import (
+    benchmark_wing,
+    goland_wing,
+    hale_wing,
+    hodges_pierce_section,
+    lee_price_wong_section,
+)
 from .flutter import DivergenceResult, FlutterResult, Status, divergence, flutter
 from .lco import LCOResult, LCOStatus, lco
 from .response import ResponseStatus, TimeResponse, simulate
 from .stability import EigenBranches, eigenvalues, state_matrix
+from .theodorsen import theodorsen
+from .typical_section import TypicalSection, typical_section
+from .validation import validation_table
 from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
 from .wing_file import load_wing, wing_from_dict
 
@@ -39,4 +49,6 @@ __all__ = [
     "nonlinear_tensor", "paper_wing", "paper_wing_parameters", "state_matrix",
     "structural_system", "wing_from_dict",
     "LCOResult", "LCOStatus", "ResponseStatus", "TimeResponse", "lco", "simulate",
+    "TypicalSection", "benchmark_wing", "goland_wing", "hale_wing", "hodges_pierce_section",
+    "lee_price_wong_section", "theodorsen", "typical_section", "validation_table",
 ]

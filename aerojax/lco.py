@@ -39,7 +39,7 @@ from jaxtyping import Array, Float, Int
 
 from ._errors import AerojaxInputError, check_scalar
 from ._precision import require_x64
-from .assembly import check_modes
+from .assembly import Modes, check_modes
 from .response import (
     DEFAULT_ATOL,
     DEFAULT_MAX_STEPS,
@@ -104,6 +104,7 @@ class LCOResult(eqx.Module):
         window_t: sample times of the last window [s], shape (p,).
         window_y: state (q, q̇) over the last window, shape (p, 2n) (phase portraits,
             cross-section motion).
+        modes: the mode counts (static).
     """
 
     speed: Float[Array, ""]
@@ -117,6 +118,7 @@ class LCOResult(eqx.Module):
     history_amplitude: Float[Array, "3 h"]
     window_t: Float[Array, " p"]
     window_y: Float[Array, "p m"]
+    modes: Modes = eqx.field(static=True)
 
     @property
     def tip_amplitude(self) -> Float[Array, " 3"]:
@@ -131,6 +133,19 @@ class LCOResult(eqx.Module):
     def frequency(self) -> Float[Array, ""]:
         """LCO frequency [Hz]: that of the tip flap."""
         return self.frequency_hz[..., 0, -1]
+
+    def window_fields(self, x) -> Float[Array, "... 3 p k"]:
+        """Flap [m], twist [rad], lag [m] over the last window at span positions ``x`` [m]."""
+        xi = np.atleast_1d(np.asarray(x, dtype=np.float64)) / float(np.asarray(
+            self.stations).reshape(-1, self.stations.shape[-1])[0, -1])
+        shapes = field_shapes(self.modes, xi)
+        q = self.window_y[..., : self.modes.total]
+        return jnp.einsum("fkn,...pn->...fpk", shapes, q)
+
+    def window_tip_rate(self) -> Float[Array, "... 3 p"]:
+        """Tip flap, twist and lag rates over the last window (phase portraits)."""
+        return jnp.einsum("fn,...pn->...fp", tip_shapes(self.modes),
+                          self.window_y[..., self.modes.total:])
 
 
 def _peak(s: Float[Array, "p ..."]) -> Float[Array, "..."]:
@@ -258,7 +273,7 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
         amplitude=jnp.where(runaway, jnp.inf, amp), mean=jnp.where(runaway, jnp.nan, mean),
         frequency_hz=jnp.where(runaway, jnp.nan, freq), t_end=c.t,
         history_t=c.hist_t, history_amplitude=c.hist_amp, window_t=window_t,
-        window_y=c.window,
+        window_y=c.window, modes=modes,
     )
 
 
@@ -318,14 +333,67 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
                 decay_ratio)
 
 
-def flap_node(result: LCOResult) -> Float[Array, "..."]:
-    """Span position [m] of the flap nodal line (Figs. 24–30): the interior minimum of
-    the flap amplitude envelope ``amplitude[0]`` (refined by a parabola through the
-    smallest station and its neighbours); nan without an interior minimum.
+class NodalLine(eqx.Module):
+    """The flap nodal line of an LCO (the paper's Figs. 24–30).
 
-    The flap amplitude does not vanish exactly there (flap and twist are not in phase
-    along the span); the section rotates about a point near its elastic axis.
+    At each span station the section's vertical motion at the chordwise point ``d`` aft
+    of the elastic axis is ``w + dθ``; the point minimizing its mean-square oscillation is
+    ``d* = −⟨w̃θ̃⟩/⟨θ̃²⟩`` (tildes: oscillation about the mean). Where flap and twist
+    oscillate exactly in (anti)phase, coherence ``⟨w̃θ̃⟩²/(⟨w̃²⟩⟨θ̃²⟩) = 1`` and the section
+    rotates about a fixed node — the paper's "nodal line of w displacement".
+
+    Attributes:
+        station: span position [m] of the most coherent interior station (refined by a
+            parabola), where the section rotates about a node; nan unless ``LCO``.
+        chord_position: the node at ``station``, from the leading edge [m] (outside
+            [0, c] means the node lies off the section).
+        coherence: per station, shape (k,).
+        node_chord: ``d*`` per station from the leading edge [m], shape (k,).
     """
+
+    station: Float[Array, "..."]
+    chord_position: Float[Array, "..."]
+    coherence: Float[Array, "... k"]
+    node_chord: Float[Array, "... k"]
+
+
+def nodal_line(result: LCOResult, wing: AnyWing) -> NodalLine:
+    """The flap nodal line of ``result`` (see :class:`NodalLine`); vmapped results give
+    one per member."""
+    wing = as_wing(wing)
+    x = result.stations
+    fields = jnp.einsum("fkn,...pn->...fpk", field_shapes(result.modes, np.linspace(
+        0.0, 1.0, x.shape[-1])), result.window_y[..., : result.modes.total])
+    w = fields[..., 0, :, :] - result.mean[..., 0, None, :]
+    th = fields[..., 1, :, :] - result.mean[..., 1, None, :]
+    ww, tt, wt = (jnp.mean(a * b, axis=-2) for a, b in ((w, w), (th, th), (w, th)))
+    coherence = wt**2 / jnp.maximum(ww * tt, 1e-300)
+    d_star = -wt / jnp.maximum(tt, 1e-300)
+    ea = wing.semichord * (1 + wing.a_h)
+    k = x.shape[-1]
+    i = jnp.argmax(coherence[..., 1:-1], axis=-1) + 1
+    take = lambda a, o: jnp.take_along_axis(a, (i + o)[..., None], -1)[..., 0]  # noqa: E731
+    cm, c0, cp = take(coherence, -1), take(coherence, 0), take(coherence, 1)
+    curv = cm - 2 * c0 + cp
+    off = jnp.where(curv < 0, 0.5 * (cm - cp) / jnp.where(curv < 0, curv, -1.0), 0.0)
+    off = jnp.clip(off, -0.5, 0.5)
+    h = x[..., 1] - x[..., 0]
+    station = x[..., 0] + (i + off) * h
+    # d* interpolated linearly to the refined station
+    lo = jnp.clip(jnp.floor(i + off).astype(int), 0, k - 2)
+    frac = i + off - lo
+    d = (1 - frac) * take(d_star, lo - i) + frac * take(d_star, lo + 1 - i)
+    ok = result.status == LCOStatus.LCO
+    return NodalLine(
+        station=jnp.where(ok, station, jnp.nan), chord_position=jnp.where(ok, ea + d, jnp.nan),
+        coherence=coherence, node_chord=ea + d_star,
+    )
+
+
+def flap_envelope_minimum(result: LCOResult) -> Float[Array, "..."]:
+    """Span position [m] of the interior minimum of the flap amplitude envelope
+    ``amplitude[0]`` (Fig. 20), refined by a parabola; nan without one or unless ``LCO``.
+    (Not the nodal line: see :func:`nodal_line`.)"""
     a = result.amplitude[..., 0, :]
     x = result.stations
     k = a.shape[-1]

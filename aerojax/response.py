@@ -134,21 +134,25 @@ class TimeResponse(eqx.Module):
         ts: save times [s], shape (s,).
         y: state ``(q, q̇)`` at ``ts``, shape (s, 2n); samples after an early stop are inf.
         tip: tip flap [m], twist [rad], lag [m] at ``ts``, shape (3, s).
+        tip_rate: their time derivatives [m/s, rad/s, m/s], shape (3, s) (phase portraits).
         stations: span positions x [m] of ``fields``, shape (k,) (k = 0 unless requested).
         fields: flap [m], twist [rad], lag [m] at ``stations``, shape (3, s, k).
         status: :class:`ResponseStatus` code.
         n_steps: accepted steps taken.
         t_stop: t_end, or the last save time before an early stop [s].
+        modes: the mode counts (static).
     """
 
     ts: Float[Array, " s"]
     y: Float[Array, "s m"]
     tip: Float[Array, "3 s"]
+    tip_rate: Float[Array, "3 s"]
     stations: Float[Array, " k"]
     fields: Float[Array, "3 s k"]
     status: Int[Array, ""]
     n_steps: Int[Array, ""]
     t_stop: Float[Array, ""]
+    modes: Modes = eqx.field(static=True)
 
     @property
     def tip_flap(self) -> Float[Array, "... s"]:
@@ -206,13 +210,16 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
     ys = sol.ys[:-1]
     q = ys[:, : modes.total]
     tip = tip_shapes(modes) @ q.T
+    tip_rate = tip_shapes(modes) @ ys[:, modes.total:].T
     xi = np.linspace(0.0, 1.0, n_stations)
     fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
     return TimeResponse(
-        ts=ts, y=ys, tip=tip, stations=wing.span * jnp.asarray(xi), fields=fields,
+        ts=ts, y=ys, tip=tip, tip_rate=tip_rate, stations=wing.span * jnp.asarray(xi),
+        fields=fields,
         status=status, n_steps=sol.stats["num_accepted_steps"],
         t_stop=jnp.where(status == ResponseStatus.COMPLETED, t_end,
                          jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0))),
+        modes=modes,
     )
 
 

@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 import aerojax
-from aerojax.lco import LCOStatus, cycle_statistics, flap_node, half_peak_to_peak, lco
+from aerojax.lco import (
+    LCOStatus,
+    cycle_statistics,
+    flap_envelope_minimum,
+    half_peak_to_peak,
+    lco,
+    nodal_line,
+)
 from aerojax.response import tip_flap_state
 
 MODES = aerojax.Modes(4, 2, 2)
@@ -118,13 +125,22 @@ def test_static_lag_offset(case1):
 
 
 def test_flap_nodal_line_near_054m_at_1_01(case1):
-    """Figs. 24–26: the flap motion has a nodal line, the paper's at 0.54 m span at
-    1.01 U_F. Here the flap amplitude envelope has its interior minimum at 0.504 m
-    (4-2-2, 33 stations), tested to lie in 0.45–0.58 m."""
-    x = float(flap_node(_at(case1, 1)))
-    assert 0.45 < x < 0.58
-    amp = np.asarray(case1.amplitude[1, 0])
-    assert amp.min() < amp[-1]
+    """Figs. 24–30: at 1.01 U_F the section at 0.54 m rotates about a fixed node (flap and
+    twist in phase); the node reaches the section's edge near 1.06 U_F and lies off it
+    beyond. Here: station 0.538 m, node 10 mm aft of the leading edge at 1.01 U_F; 3.3 mm
+    at 1.04; 8.7 mm ahead of the leading edge at 1.08 U_F."""
+    wing = aerojax.paper_wing(1)
+    line = nodal_line(_at(case1, 1), wing)
+    assert float(line.station) == pytest.approx(0.54, abs=0.02)
+    assert float(np.max(np.asarray(line.coherence))) > 0.99
+    assert 0.0 < float(line.chord_position) < float(wing.chord) / 2
+    lines = nodal_line(case1, wing)
+    chord_pos = np.asarray(lines.chord_position)
+    assert chord_pos[2] > 0.0 > chord_pos[3]  # inside at 1.04 U_F, off the section at 1.08
+    assert np.all(np.diff(chord_pos[1:5]) < 0)  # moves forward with U
+    # the flap amplitude envelope itself dips (not to zero) a little inboard of the node
+    x_min = float(flap_envelope_minimum(_at(case1, 1)))
+    assert 0.45 < x_min < float(line.station)
 
 
 def test_mode_count_convergence(case1):

@@ -230,3 +230,24 @@ def test_wagner_cubic_typical_section_has_a_bounded_lco_above_flutter():
     ratio = above / near
     expected = np.sqrt((7.0 - 6.2851) / (6.5 - 6.2851))
     assert abs(ratio / expected - 1) < 0.1
+
+
+def test_vg_comparison_figure_marks_each_models_flutter_speed():
+    from aerojax.plots.unsteady import theodorsen_figure, vg_comparison_figure
+
+    sec = hodges_pierce()
+    speeds = jnp.linspace(0.05, 3.0, 12)
+    models = ("quasi_steady", "theodorsen", "wagner")
+    branches = {a: aerojax.eigenvalues(sec, speeds, aero=a) for a in models}
+    results = {a: pk_result(sec, SECTION_MODES, a, 9.0, 48, 1e-12) for a in models}
+    fig = vg_comparison_figure(branches, flutter=results, speed_unit="U*")
+    axes = fig.axes
+    assert len(axes) == 6
+    for col, a in enumerate(models):
+        top = axes[col]  # subplots(2, 3) orders the axes row by row
+        assert len(top.lines) >= 2 + 1  # two oscillatory branches (+ zero line, flutter mark)
+        marks = [ln.get_xdata()[0] for ln in top.lines if ln.get_linestyle() == "--"]
+        assert any(abs(x - float(results[a].speed)) < 1e-9 for x in marks)
+    k = np.linspace(0.01, 2, 20)
+    fig = theodorsen_figure(k, theodorsen(k), jones_approximation(k))
+    assert len(fig.axes[0].lines) == 4

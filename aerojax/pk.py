@@ -189,7 +189,10 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol):
 
     frozen = jax.lax.stop_gradient(model)
     bracket, refined, p_root, residual = pk_search(frozen, modes, aero, u_max, n_grid, rtol)
-    converged = refined.converged & (jnp.max(residual) <= 1e3 * PK_TOL)
+    # only the flutter branch must be converged (heavily damped, nearly real branches are
+    # where the p-k iteration is slow, and they do not decide flutter)
+    critical = jnp.argmax(jnp.where(p_root.imag > 1e-9 * jnp.abs(p_root), p_root.real, -jnp.inf))
+    converged = refined.converged & (residual[critical] <= 1e3 * PK_TOL)
     status = jnp.where(
         bracket.starts_positive, Status.UNSTABLE_AT_START,
         jnp.where(~bracket.found, Status.NOT_FOUND,

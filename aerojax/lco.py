@@ -25,6 +25,10 @@ Default initial condition: the wing at rest with 1 mm of tip flap in the first f
 outcome depends on the disturbance: a large initial deflection can run away at a speed
 where the 1 mm disturbance settles on a limit cycle. The runaway thresholds quoted in
 MODEL.md §8 (~1.16 U_F case 1, ~1.06 U_F case 2) are for small disturbances.
+
+At U = U_F exactly the Hopf point is degenerate: the neutral oscillation decays only
+algebraically, its amplitude changes by less than ``lco_rtol`` per window, and it is
+reported as ``LCO`` with the (tiny) amplitude of the disturbance's flutter-mode content.
 """
 
 import enum

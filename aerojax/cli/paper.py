@@ -47,6 +47,10 @@ def stability_step(out_dir: Path) -> list[str]:
 #: The steps of ``aerojax paper``, run in order.
 PAPER_STEPS = [table2_step, stability_step]
 
+from ._nonlinear_paper import nonlinear_step  # noqa: E402  (Figs. 9-32)
+
+PAPER_STEPS.append(nonlinear_step)
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(

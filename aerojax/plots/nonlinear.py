@@ -95,6 +95,28 @@ def phase_portrait_figure(response, *, title: str | None = None) -> Figure:
     return fig
 
 
+def lco_figure(response: TimeResponse, *, title: str | None = None) -> Figure:
+    """Tip histories (left) and phase portraits (right) of one response, as drawn by
+    ``aerojax lco --plot``."""
+    fig = Figure(figsize=(11, 8), layout="constrained")
+    axes = fig.subplots(3, 2, width_ratios=(2, 1))
+    t = _np(response.ts)
+    tip, rate = _np(response.tip), _np(response.tip_rate)
+    for f in range(3):
+        ok = np.isfinite(tip[f]) & np.isfinite(rate[f])
+        axes[f, 0].plot(t[ok], tip[f][ok] * _SCALE[f], linewidth=0.6)
+        axes[f, 0].set_ylabel(f"tip {_UNITS[f]}")
+        axes[f, 1].plot(tip[f][ok] * _SCALE[f], rate[f][ok] * _SCALE[f], linewidth=0.4)
+        axes[f, 1].set_xlabel(f"tip {_UNITS[f]}")
+        axes[f, 1].set_ylabel(_RATE_UNITS[f])
+        for ax in axes[f]:
+            ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("t [s]")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
 def bifurcation_figure(ratios, results: LCOResult, *, title: str | None = None) -> Figure:
     """LCO amplitude (half peak-to-peak) of the tip fields versus U/U_F (Figs. 14–19).
 
@@ -249,7 +271,7 @@ def wing_deflection_figure(result: LCOResult, *, n_instants: int = 12,
 
 
 __all__ = [
-    "FIELDS", "bifurcation_figure", "cross_section_figure", "nodal_line_figure",
+    "FIELDS", "bifurcation_figure", "cross_section_figure", "lco_figure", "nodal_line_figure",
     "phase_portrait_figure", "spanwise_figure", "time_history_figure",
     "wing_deflection_figure",
 ]

@@ -28,7 +28,7 @@ from functools import partial
 import jax
 import jax.numpy as jnp
 
-from ._root import first_crossing, illinois
+from ._root import Bracket, illinois
 from .assembly import ModalSystem, Modes
 from .stability import state_matrix
 from .theodorsen import jones_approximation, theodorsen
@@ -38,7 +38,7 @@ from .wagner import JONES_EPS, JONES_PSI
 #: Fixed-point iterations of the p-k method per speed (converges in ~5–15).
 PK_ITERATIONS = 40
 #: |Δk|/max(k, 1e-3) at which a p-k branch counts as converged.
-PK_TOL = 1e-9
+PK_TOL = 1e-12
 
 
 def lift_deficiency(aero: str, k):
@@ -149,11 +149,26 @@ def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
     Returns ``(bracket, refined, p_at_root, residual_at_root)``.
     """
     grid = jnp.linspace(1e-3 * u_max, u_max, n_grid)
-    ps = pk_branches(model, grid, modes, aero)
-    values = jax.vmap(_margin)(ps)
-    bracket = first_crossing(grid, values)
-    lo_index = jnp.argmax(grid == bracket.lo)
-    p_lo = ps[lo_index]
+    n = sum(block_sizes(model, modes))
+    guess = _initial_branches(model, grid[0], modes, n)
+    p_first, _ = pk_eigenvalues(model, grid[0], modes, aero, guess)
+    g_first = _margin(p_first)
+
+    # March up the grid, continuing the branches, and stop at the first sign change (the
+    # grid beyond it is never needed).
+    def cond(carry):
+        i, _, g_prev, _, g_cur = carry
+        return (i < n_grid - 1) & ~((g_prev <= 0) & (g_cur > 0)) & (g_first <= 0)
+
+    def body(carry):
+        i, _, _, p_cur, g_cur = carry
+        p_next, _ = pk_eigenvalues(model, grid[i + 1], modes, aero, p_cur)
+        return i + 1, p_cur, g_cur, p_next, _margin(p_next)
+
+    i, p_lo, g_lo, _, g_hi = jax.lax.while_loop(
+        cond, body, (jnp.array(0), p_first, g_first, p_first, g_first))
+    found = (i > 0) & (g_lo <= 0) & (g_hi > 0)
+    bracket = Bracket(grid[jnp.maximum(i - 1, 0)], grid[i], g_lo, g_hi, found, g_first > 0)
 
     def g(u):
         p, _ = pk_eigenvalues(model, u, modes, aero, p_lo)

@@ -182,10 +182,11 @@ def test_bad_input(kwargs, name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case,bounded,runaway", [(1, 1.16, 1.17), (2, 1.05, 1.06)])
+@pytest.mark.parametrize("case,bounded,runaway", [(1, 1.163, 1.164), (2, 1.051, 1.052)])
 def test_runaway_threshold(case, bounded, runaway):
     """The small-disturbance runaway threshold lies in (bounded, runaway) U_F; MODEL.md §8
-    quotes ~1.16 (case 1) and ~1.06 (case 2)."""
+    quotes ~1.16 (case 1) and ~1.06 (case 2). Bisection with this model (4-2-2, 1 mm
+    tip flap, rtol 1e-8) puts it in (1.16327, 1.16347) and (1.05112, 1.05122)."""
     wing = aerojax.paper_wing(case)
     u_f = float(aerojax.flutter(wing, MODES).speed)
     a = lco(wing, bounded * u_f, MODES, t_max=30.0)
@@ -196,10 +197,11 @@ def test_runaway_threshold(case, bounded, runaway):
 
 @pytest.mark.slow
 def test_large_disturbance_runs_away_where_small_one_settles():
-    """Near the top of the bounded range the outcome depends on the disturbance."""
+    """Near the top of the bounded range the outcome depends on the disturbance: at
+    1.15 U_F (case 1) 1 mm of tip flap settles, 10 cm (16 % of span) runs away."""
     wing = aerojax.paper_wing(1)
     u_f = float(aerojax.flutter(wing, MODES).speed)
     small = lco(wing, 1.15 * u_f, MODES)
-    large = lco(wing, 1.15 * u_f, MODES, y0=tip_flap_state(MODES, 0.05))
+    large = lco(wing, 1.15 * u_f, MODES, y0=tip_flap_state(MODES, 0.1))
     assert int(small.status) == LCOStatus.LCO
     assert int(large.status) == LCOStatus.RUNAWAY

@@ -57,11 +57,16 @@ def test_nonlinear_force_matches_field_equations(wing):
 
 def test_energy_conserved_over_100_torsion_periods(wing):
     """U = 0, ρ = 0, no damping, large deflection: E = T + U_strain + V_nl is constant to
-    ≤ 1e-8 relative over 100 periods of the first torsion mode (105 Hz), while V_nl
-    swings through a sizeable fraction (> 10 %) of E. Needs rtol = 1e-10 (the default
-    rtol = 1e-8 drifts ≈ 8e-8 over this run)."""
+    ≤ 1e-8 relative over ≥ 100 periods of the first torsion mode, while V_nl swings
+    through a sizeable fraction (> 10 %) of E. In vacuo the first torsion mode couples
+    with the second flap mode (x_α = 0.22) into modes at 80.6 and 115.1 Hz (uncoupled
+    105 Hz): the run covers 100 periods of the lower one. Needs rtol = 1e-10 (the
+    default rtol = 1e-8 drifts ≈ 8e-8 over 1 s)."""
     vac = wing.replace(rho=0.0, c_flap=0.0, c_lag=0.0, c_torsion=0.0)
-    t_end = 100 / (float(vac.omega_torsion) / (2 * np.pi)) * 1.02
+    lam = np.asarray(aerojax.eigenvalues(vac, [0.0], MODES, track=False).values[0])
+    freqs = np.sort(lam.imag[lam.imag > 0]) / (2 * np.pi)
+    f_torsion = freqs[(freqs > 0.7 * 105.0) & (freqs < 1.3 * 105.0)].min()
+    t_end = 100 / f_torsion * 1.02
     y0 = np.zeros(2 * MODES.total)
     y0[0], y0[4], y0[6] = 0.025, 0.08, -0.0025  # 5 cm tip flap, 0.08 rad twist, 5 mm lag
     r = simulate(vac, 0.0, MODES, t_end=t_end, y0=jnp.asarray(y0), n_save=4001, rtol=1e-10)

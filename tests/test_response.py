@@ -6,6 +6,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import aerojax
 from aerojax.assembly import nonlinear_force, nonlinear_potential
@@ -78,6 +80,27 @@ def test_energy_conserved_over_100_torsion_periods(wing):
     # the twist really oscillated for ≥ 100 cycles
     twist = np.asarray(r.tip_twist)
     assert np.sum((twist[:-1] < 0) & (twist[1:] >= 0)) >= 100
+
+
+def test_energy_conserved_in_still_air_with_apparent_mass(wing):
+    """U = 0 with air (ρ = 1.1): the apparent mass joins the kinetic energy and the total
+    is still conserved (aerodynamic damping and stiffness vanish at U = 0)."""
+    still = wing.replace(c_flap=0.0, c_lag=0.0, c_torsion=0.0)
+    y0 = np.zeros(2 * MODES.total)
+    y0[0], y0[4], y0[6] = 0.025, 0.08, -0.0025
+    r = simulate(still, 0.0, MODES, t_end=0.3, y0=jnp.asarray(y0), n_save=4001, rtol=1e-10)
+    e = np.asarray(energy(still, r.y, MODES))
+    assert np.max(np.abs(e - e[0])) / e[0] <= 1e-8
+    # ... and the apparent mass matters: the vacuum energy of the same motion is not constant
+    e_vac = np.asarray(energy(still.replace(rho=0.0), r.y, MODES))
+    assert np.max(np.abs(e_vac - e_vac[0])) / e_vac[0] > 1e-6
+
+
+@settings(max_examples=20, deadline=None)
+@given(t_end=st.floats(max_value=0.0) | st.just(float("nan")) | st.just(float("inf")))
+def test_non_positive_or_non_finite_t_end_refused(wing, t_end):
+    with pytest.raises(aerojax.AerojaxInputError, match="t_end"):
+        simulate(wing, 100.0, MODES, t_end=t_end)
 
 
 def _peak_envelope(t, s):

@@ -27,6 +27,7 @@ from functools import partial
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ._root import Bracket, illinois
 from .assembly import ModalSystem, Modes
@@ -115,32 +116,44 @@ def _margin(p):
     return jnp.max(jnp.where(oscillatory, p.real, -jnp.inf))
 
 
-def matched_point_residual(model, modes, aero, speed, omega, scale):
-    """``(Re, Im) det(S⁻¹ Z(U, ω))`` — zero at flutter (S a fixed scaling matrix)."""
+def matched_point_residual(model, modes, aero, y):
+    """``F(y) = (Re, Im) det(K_s⁻¹ Z(U, ω))`` at ``y = (U, ω)`` — zero at flutter.
+
+    ``K_s`` (the still-air stiffness, structural only) just scales the determinant.
+    """
+    speed, omega = y[0], y[1]
     split = split_system(model, speed, modes)
     k = omega * split.semichord / speed
     z = frequency_matrix(split, omega, lift_deficiency(aero, k))
-    d = jnp.linalg.det(jnp.linalg.solve(scale, z))
+    scale = split_system(model, 0.0, modes).stiffness
+    d = jnp.linalg.det(jnp.linalg.solve(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
 
 
-def matched_point_tangent(model, modes, aero, speed, omega):
-    """``(speed, omega)`` unchanged in value, carrying the implicit-function derivative.
+@partial(jax.custom_jvp, nondiff_argnums=(0, 1))
+def matched_point(search, residual, params):
+    """``(y, status, extra)`` from ``search(params)``, ``y = (U_F, ω_F)`` differentiable by
+    the implicit function theorem on ``residual(y, params) = 0`` (two real equations).
 
-    ``y = y* − J⁻¹F(y*, θ) + stop_gradient(J⁻¹F(y*, θ))``: the value is ``y*`` and the
-    derivative ``−J⁻¹ ∂F/∂θ``, with ``F`` the matched-point residual and ``J = ∂F/∂y``.
+    The tangent ``ẏ = −J⁻¹ (∂F/∂p)·ṗ``, ``J = ∂F/∂y``, is itself plain differentiable JAX, so
+    derivatives of any order work; it is NaN where ``status != 0``. ``extra`` (the
+    eigenvalue data of the search) carries no derivative. As in
+    :func:`aerojax._implicit.implicit_root`, traced values must enter through ``params``.
     """
-    y_star = jax.lax.stop_gradient(jnp.stack([speed, omega]))
-    frozen = jax.lax.stop_gradient(model)
-    scale = jax.lax.stop_gradient(split_system(frozen, y_star[0], modes).stiffness) + 0j
+    return search(params)
 
-    def residual(y, m):
-        return matched_point_residual(m, modes, aero, y[0], y[1], scale)
 
-    jac = jax.jacfwd(residual)(y_star, frozen)
-    step = jnp.linalg.solve(jac, residual(y_star, model))
-    y = y_star - step + jax.lax.stop_gradient(step)
-    return y[0], y[1]
+@matched_point.defjvp
+def _matched_point_jvp(search, residual, primals, tangents):
+    (params,), (d_params,) = primals, tangents
+    y, status, extra = matched_point(search, residual, params)
+    found = status == 0
+    jac = jax.jacfwd(lambda v: residual(v, params))(y)
+    _, d_f = jax.jvp(lambda p: residual(y, p), (params,), (d_params,))
+    jac = jnp.where(found, jac, jnp.eye(2))
+    d_y = -jnp.linalg.solve(jac, d_f) * jnp.where(found, 1.0, jnp.nan)
+    zero = jax.tree_util.tree_map(jnp.zeros_like, extra)
+    return (y, status, extra), (d_y, np.zeros(jnp.shape(status), jax.dtypes.float0), zero)
 
 
 def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
@@ -202,26 +215,36 @@ def critical_mode(model, modes, aero, speed, p):
 def _pk_result(model, modes, aero, u_max, n_grid, rtol):
     from .flutter import FlutterResult, Status
 
-    frozen = jax.lax.stop_gradient(model)
-    bracket, refined, p_root, residual = pk_search(frozen, modes, aero, u_max, n_grid, rtol)
-    # only the flutter branch must be converged (heavily damped, nearly real branches are
-    # where the p-k iteration is slow, and they do not decide flutter)
-    critical = jnp.argmax(jnp.where(p_root.imag > 1e-9 * jnp.abs(p_root), p_root.real, -jnp.inf))
-    converged = refined.converged & (residual[critical] <= 1e3 * PK_TOL)
-    status = jnp.where(
-        bracket.starts_positive, Status.UNSTABLE_AT_START,
-        jnp.where(~bracket.found, Status.NOT_FOUND,
-                  jnp.where(converged, Status.FOUND, Status.NOT_CONVERGED)))
-    found = status == Status.FOUND
-    lam, shape = critical_mode(frozen, modes, aero, refined.root, p_root)
-    speed, omega = matched_point_tangent(model, modes, aero, refined.root, lam.imag)
+    u_max = jnp.asarray(u_max, dtype=jnp.float64)
+
+    def search(params):  # traced values enter through params, never by closure
+        m, um, rt = params
+        bracket, refined, p_root, residual = pk_search(m, modes, aero, um, n_grid, rt)
+        # only the flutter branch must be converged (heavily damped, nearly real branches
+        # are where the p-k iteration is slow, and they do not decide flutter)
+        oscillatory = p_root.imag > 1e-9 * jnp.abs(p_root)
+        critical = jnp.argmax(jnp.where(oscillatory, p_root.real, -jnp.inf))
+        converged = refined.converged & (residual[critical] <= 1e3 * PK_TOL)
+        status = jnp.where(
+            bracket.starts_positive, Status.UNSTABLE_AT_START,
+            jnp.where(~bracket.found, Status.NOT_FOUND,
+                      jnp.where(converged, Status.FOUND, Status.NOT_CONVERGED)))
+        lam, shape = critical_mode(m, modes, aero, refined.root, p_root)
+        y = jnp.stack([refined.root, lam.imag])
+        return y, status.astype(jnp.int32), (lam, shape)
+
+    def residual(y, params):
+        return matched_point_residual(params[0], modes, aero, y)
+
+    y, status, (lam, shape) = matched_point(search, residual, (model, u_max, rtol))
+    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
     return FlutterResult(
-        speed=jnp.where(found, speed, jnp.inf),
-        frequency=jnp.where(found, omega, jnp.nan),
-        eigenvalue=jnp.where(found, lam, jnp.nan),
-        eigenvector=jnp.where(found, shape, jnp.nan),
-        status=status.astype(jnp.int32),
-        u_max=jnp.asarray(u_max, dtype=jnp.float64),
+        speed=y[0] + jnp.where(status == Status.FOUND, 0.0, jnp.inf),
+        frequency=y[1] + nan,
+        eigenvalue=1j * y[1] + nan,  # Re λ = 0 at flutter; differentiable through ω_F
+        eigenvector=shape + nan,  # (no derivative: the p-k eigenvector is not tracked)
+        status=status,
+        u_max=u_max,
     )
 
 

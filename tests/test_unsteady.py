@@ -131,6 +131,28 @@ def test_flutter_speed_gradient_matches_finite_difference(aero):
     assert abs(grad - fd) < 1e-6 * abs(fd)
 
 
+def test_flutter_speed_second_derivative_matches_finite_difference_of_gradient():
+    def speed(mu):
+        return pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen", 9.0, 48,
+                         1e-12).speed
+
+    hess = jax.hessian(speed)(20.0)
+    h = 1e-3
+    fd = (jax.grad(speed)(20.0 + h) - jax.grad(speed)(20.0 - h)) / (2 * h)
+    assert abs(hess - fd) < 1e-6 * abs(fd)
+
+
+def test_pk_not_found_has_inf_speed_and_nan_derivative():
+    def speed(mu):
+        return pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen", 1.0, 48,
+                         1e-12).speed
+
+    res = pk_result(hodges_pierce(), SECTION_MODES, "theodorsen", 1.0, 48, 1e-12)
+    assert int(res.status) == aerojax.Status.NOT_FOUND
+    assert np.isinf(res.speed) and np.isnan(res.frequency)
+    assert np.isnan(jax.grad(speed)(20.0))
+
+
 def test_pk_vmaps_over_sections():
     mus = jnp.array([15.0, 20.0, 30.0])
     batch = jax.vmap(lambda mu: pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen",

@@ -6,6 +6,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 import scipy.special as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import aerojax
 from aerojax.assembly import Modes, assemble
@@ -273,3 +275,24 @@ def test_vg_comparison_figure_marks_each_models_flutter_speed():
     k = np.linspace(0.01, 2, 20)
     fig = theodorsen_figure(k, theodorsen(k), jones_approximation(k))
     assert len(fig.axes[0].lines) == 4
+
+
+@settings(max_examples=25, deadline=None)
+@given(r_alpha=st.floats(0.05, 2.0), x_alpha=st.floats(-2.0, 2.0))
+def test_typical_section_inertia_check_property(r_alpha, x_alpha):
+    """Valid exactly when r_α² > x_α² (positive inertia about the centre of mass)."""
+    if r_alpha**2 > x_alpha**2 * (1 + 1e-9):
+        sec = typical_section(mu=10.0, a_h=0.0, x_alpha=x_alpha, r_alpha=r_alpha,
+                              frequency_ratio=0.5)
+        assert sec.inertia.dtype == jnp.float64
+    elif r_alpha**2 < x_alpha**2 * (1 - 1e-9):
+        with pytest.raises(aerojax.AerojaxInputError, match="inertia"):
+            typical_section(mu=10.0, a_h=0.0, x_alpha=x_alpha, r_alpha=r_alpha,
+                            frequency_ratio=0.5)
+
+
+def test_float32_inputs_are_promoted():
+    sec = typical_section(mu=np.float32(20.0), a_h=np.float32(-0.2), x_alpha=0.1,
+                          r_alpha=np.float32(0.5), frequency_ratio=0.4)
+    assert sec.mass.dtype == jnp.float64 and sec.a_h.dtype == jnp.float64
+    assert theodorsen(np.float32(0.3)).dtype == jnp.complex128

@@ -115,7 +115,7 @@ def _peak_envelope(t, s):
 def test_linear_response_rate_matches_least_damped_eigenvalue(wing, flutter_speed, ratio,
                                                               window):
     """Linearized response (nonlinear=False) decays (0.9 U_F) or grows (1.01 U_F) at
-    Re λ of the least-damped eigenvalue of aerojax.eigenvalues, to 1e-3 relative."""
+    Re λ of the least-damped eigenvalue of aerojax.eigenvalues, to 1e-4 relative (measured: 1e-5, 5e-7)."""
     speed = ratio * flutter_speed
     lam = np.asarray(aerojax.eigenvalues(wing, [speed], MODES, track=False).values[0])
     sigma = lam.real.max()
@@ -125,7 +125,7 @@ def test_linear_response_rate_matches_least_damped_eigenvalue(wing, flutter_spee
     tp, sp = _peak_envelope(t, s)
     keep = (tp > window[0]) & (sp > 0)
     slope = np.polyfit(tp[keep], np.log(sp[keep]), 1)[0]
-    assert slope == pytest.approx(sigma, rel=1e-3)
+    assert slope == pytest.approx(sigma, rel=1e-4)
 
 
 def test_simulate_vmaps_over_speed_and_initial_condition(wing, flutter_speed):

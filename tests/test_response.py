@@ -115,7 +115,8 @@ def _peak_envelope(t, s):
 def test_linear_response_rate_matches_least_damped_eigenvalue(wing, flutter_speed, ratio,
                                                               window):
     """Linearized response (nonlinear=False) decays (0.9 U_F) or grows (1.01 U_F) at
-    Re λ of the least-damped eigenvalue of aerojax.eigenvalues, to 1e-4 relative (measured: 1e-5, 5e-7)."""
+    Re λ of the least-damped eigenvalue of aerojax.eigenvalues, to 1e-4 relative
+    (measured: 1e-5 and 5e-7)."""
     speed = ratio * flutter_speed
     lam = np.asarray(aerojax.eigenvalues(wing, [speed], MODES, track=False).values[0])
     sigma = lam.real.max()

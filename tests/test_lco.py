@@ -205,3 +205,19 @@ def test_large_disturbance_runs_away_where_small_one_settles():
     large = lco(wing, 1.15 * u_f, MODES, y0=tip_flap_state(MODES, 0.1))
     assert int(small.status) == LCOStatus.LCO
     assert int(large.status) == LCOStatus.RUNAWAY
+
+
+@pytest.mark.slow
+def test_lco_amplitude_needs_three_lag_modes():
+    """Beyond the paper's Figs. 9–11: at 1.04 U_F (case 1) a third lag mode lowers the tip
+    flap amplitude by ≈ 10 % (4.94 mm with 4-2-2, 4.42 mm with 4-2-3); from three lag
+    modes on it is converged to ~0.5 % (6-4-4: 4.42 mm)."""
+    wing = aerojax.paper_wing(1)
+    amp = {}
+    for modes in ((4, 2, 2), (4, 2, 3), (6, 4, 4)):
+        u_f = float(aerojax.flutter(wing, modes).speed)
+        r = lco(wing, 1.04 * u_f, modes)
+        assert int(r.status) == LCOStatus.LCO
+        amp[modes] = float(r.tip_amplitude[0])
+    assert amp[(4, 2, 2)] / amp[(4, 2, 3)] > 1.05
+    assert amp[(4, 2, 3)] == pytest.approx(amp[(6, 4, 4)], rel=5e-3)

@@ -76,11 +76,11 @@ def nonlinear_step(out_dir: Path) -> list[str]:
                                    title="case 1 tip histories (Figs. 12-13)").savefig(
                 out_dir / "nonlinear_time_history_case1.png", dpi=110)
             conv = []
-            for modes in ((2, 1, 1), (3, 2, 2), (4, 2, 2)):
+            for modes in ((2, 1, 1), (3, 2, 2), (4, 2, 2), (4, 2, 3)):
                 uf_m = float(aerojax.flutter(wing, modes).speed)
                 conv.append(aerojax.simulate(wing, 1.05 * uf_m, modes, t_end=3.0,
                                              n_save=12001))
-            pn.time_history_figure(conv, labels=["2-1-1", "3-2-2", "4-2-2"],
+            pn.time_history_figure(conv, labels=["2-1-1", "3-2-2", "4-2-2", "4-2-3"],
                                    title="case 1, 1.05 U_F: mode counts (Figs. 9-11)"
                                    ).savefig(out_dir / "nonlinear_mode_convergence.png",
                                              dpi=110)

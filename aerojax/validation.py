@@ -162,7 +162,8 @@ def format_table(rows) -> str:
              f"{r.relative_error:+.2e}", r.criterion, "pass" if r.passed else "FAIL")
             for r in rows]
     widths = [max(len(str(x)) for x in col) for col in zip(header, *body)]
-    lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths)) for line in [header, *body]]
+    lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths)).rstrip()
+             for line in [header, *body]]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
 

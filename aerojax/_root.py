@@ -49,6 +49,9 @@ def illinois(f, bracket: Bracket, *, rtol: float = 1e-13, max_iter: int = 80) ->
     def body(state):
         a, b, fa, fb, side, it = state
         c = (a * fb - b * fa) / (fb - fa)
+        # an infinite end value (e.g. a margin of −inf: no oscillatory root) makes the
+        # secant step NaN: bisect instead (a NaN speed would reach LAPACK, which can hang)
+        c = jnp.where(jnp.isfinite(c), c, 0.5 * (a + b))
         c = jnp.clip(c, jnp.minimum(a, b), jnp.maximum(a, b))
         fc = f(c)
         same_as_b = jnp.sign(fc) == jnp.sign(fb)

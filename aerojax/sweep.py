@@ -1,0 +1,234 @@
+"""Batched parameter sweeps of the stability boundaries (the paper's §3.4, Fig. 33).
+
+:func:`sweep` takes a base wing and a grid over one or more of its fields (e.g. μ × a_h,
+Fig. 33(a)) and solves flutter and divergence at every point in one jit-compiled,
+vmapped call per chunk of points, so memory stays bounded however large the grid. The
+batch is sharded across every device JAX sees (``jax.sharding`` mesh over the batch,
+``shard_map``): all GPUs of a machine, or all hosts of a cluster after
+``jax.distributed.initialize()``. Results do not depend on the number of devices.
+
+Optional sensitivities ``∂U_F/∂p`` come from the exact implicit-function-theorem
+derivatives of :func:`aerojax.flutter` (forward mode, one pass for all parameters).
+
+Points are never NaN without a reason: ``status`` (a :class:`~aerojax.Status`) says
+whether flutter was found below ``u_max``; ``divergence_first`` marks points where the
+wing diverges statically before (or without) fluttering.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from functools import partial
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+from jaxtyping import Array, Bool, Float, Int
+
+from ._errors import AerojaxInputError
+from ._precision import require_x64
+from .assembly import check_modes
+from .flutter import DEFAULT_N_GRID, Status, _check_search, divergence, flutter
+from .wing import NondimensionalWing, Wing
+
+#: Points per jitted call (bounded memory); rounded up to a multiple of the device count.
+DEFAULT_CHUNK = 2048
+
+
+class SweepResult(eqx.Module):
+    """Flutter and divergence over a parameter grid (Fig. 33).
+
+    Every array has the grid's shape ``(len(axes[0]), len(axes[1]), …)``.
+
+    Attributes:
+        names: the swept fields, in axis order (static).
+        axes: the 1-D grid values of each swept field.
+        speed: flutter speed U_F [m/s]; inf where ``status != FOUND``.
+        frequency: flutter frequency ω_F [rad/s]; NaN where not found.
+        status: flutter :class:`~aerojax.Status` code per point.
+        divergence_speed: U_D [m/s]; inf where none below u_max.
+        divergence_status: divergence :class:`~aerojax.Status` code.
+        sensitivities: ``{field: ∂U_F/∂field}`` [m/s per unit of the field] for the
+            requested fields; NaN where flutter was not found.
+    """
+
+    names: tuple[str, ...] = eqx.field(static=True)
+    axes: tuple[Float[Array, " _"], ...]
+    speed: Float[Array, "..."]
+    frequency: Float[Array, "..."]
+    status: Int[Array, "..."]
+    divergence_speed: Float[Array, "..."]
+    divergence_status: Int[Array, "..."]
+    sensitivities: dict[str, Float[Array, "..."]]
+
+    @property
+    def frequency_hz(self) -> Float[Array, "..."]:
+        return self.frequency / (2 * jnp.pi)
+
+    @property
+    def found(self) -> Bool[Array, "..."]:
+        """Flutter found below u_max."""
+        return self.status == Status.FOUND
+
+    @property
+    def divergence_first(self) -> Bool[Array, "..."]:
+        """Static divergence occurs at a lower speed than flutter (or flutter not found)."""
+        div = self.divergence_status == Status.FOUND
+        return div & (self.divergence_speed < self.speed)
+
+    @property
+    def critical_speed(self) -> Float[Array, "..."]:
+        """min(U_F, U_D): the first instability of either kind [m/s]."""
+        return jnp.minimum(self.speed, self.divergence_speed)
+
+    def grid(self) -> dict[str, np.ndarray]:
+        """Each swept field's value at every point (meshgrid, 'ij' indexing)."""
+        mesh = np.meshgrid(*[np.asarray(a) for a in self.axes], indexing="ij")
+        return dict(zip(self.names, mesh))
+
+
+def _fields(base) -> tuple[str, ...]:
+    return tuple(f for f in base.__dataclass_fields__ if f not in ("pitch_rate_moment", "name"))
+
+
+def _check_names(base, names: Sequence[str], what: str) -> None:
+    allowed = _fields(base)
+    for n in names:
+        if n not in allowed:
+            raise AerojaxInputError(
+                f"{what} = {n!r} is not allowed: it must be a field of {type(base).__name__} "
+                f"({', '.join(allowed)})")
+
+
+def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, values):
+    """Flutter and its sensitivities at one grid point (a vector of values)."""
+    wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
+
+    def speed(p):
+        res = flutter(wing.replace(**p), modes, u_max=u_max, n_grid=n_grid, rtol=rtol)
+        return res.speed, res
+
+    start = {n: getattr(wing, n) for n in sens}
+    if sens:
+        grads, res = jax.jacfwd(speed, has_aux=True)(start)
+    else:
+        res, grads = speed(start)[1], {}
+    return res.speed, res.frequency, res.status, grads
+
+
+def _divergence_point(base, names, sens, modes, n_grid, u_max, rtol, values):
+    wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
+    div = divergence(wing, modes, u_max=u_max, n_grid=n_grid, rtol=rtol)
+    return div.speed, div.status
+
+
+def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, mesh):
+    fn = jax.vmap(partial(point, base, names, sens, modes, n_grid, u_max, rtol))
+    if mesh is None:
+        return fn(values)
+    spec = PartitionSpec("batch")
+    return jax.shard_map(fn, mesh=mesh, in_specs=spec, out_specs=spec)(values)
+
+
+_STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "mesh")
+# Flutter and divergence are compiled as separate programs, run one after the other:
+# in one program XLA runs their LAPACK calls concurrently, which was seen to deadlock
+# the CPU runtime (scipy-openblas 0.3.30).
+_flutter_chunk = jax.jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
+_divergence_chunk = jax.jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
+
+
+def _validate_grid(base, grid: Mapping[str, np.ndarray]) -> None:
+    """Every corner of the box is a valid wing (each constraint is monotone per field)."""
+    names = list(grid)
+    for corner in itertools.product(*[(a.min(), a.max()) for a in grid.values()]):
+        base.replace(**{n: float(v) for n, v in zip(names, corner)})
+
+
+def sweep(base: NondimensionalWing | Wing, grid: Mapping[str, Sequence[float]],
+          modes=(4, 2, 2), *, sensitivities: Sequence[str] = (), u_max: float | None = None,
+          n_grid: int = DEFAULT_N_GRID, rtol: float = 1e-12,
+          chunk_size: int = DEFAULT_CHUNK, devices: Sequence | None = None,
+          progress: bool | None = None) -> SweepResult:
+    """Flutter and divergence of ``base`` over the tensor grid ``grid`` (Fig. 33).
+
+    Args:
+        base: the wing whose other fields stay fixed. With a
+            :class:`~aerojax.NondimensionalWing` (the paper's Fig. 33 convention,
+            MODEL.md §5) the stiffnesses follow the mass as μ varies.
+        grid: ``{field: 1-D values}``, e.g. ``{"mu": np.linspace(20, 60, 41),
+            "a_h": np.linspace(-0.5, 0.5, 41)}``; the sweep covers their tensor product.
+        modes: (flap, torsion, lag) mode counts.
+        sensitivities: fields ``p`` of ``base`` for which ``∂U_F/∂p`` is returned at
+            every point (exact, implicit function theorem).
+        u_max: upper end of every search [m/s]; default 2 × each point's
+            ``reference_speed()``.
+        n_grid, rtol: search grid size and tolerance, as in :func:`aerojax.flutter`.
+        chunk_size: points per compiled call (memory bound).
+        devices: devices to shard over (default: all of ``jax.devices()``).
+        progress: show a tqdm progress bar over chunks (default: when > 4 chunks).
+
+    Returns:
+        :class:`SweepResult`.
+    """
+    require_x64()
+    modes = check_modes(modes)
+    _check_search(u_max, n_grid, rtol)
+    if not isinstance(base, NondimensionalWing | Wing):
+        raise AerojaxInputError(
+            f"base = {base!r} is not allowed: it must be an aerojax.NondimensionalWing or Wing")
+    if not isinstance(grid, Mapping) or not grid:
+        raise AerojaxInputError(f"grid = {grid!r} is not allowed: it must be a non-empty "
+                                "mapping {field: 1-D values}")
+    if not isinstance(chunk_size, int) or chunk_size < 1:
+        raise AerojaxInputError(f"chunk_size = {chunk_size!r} is not allowed: it must be an "
+                                "integer >= 1")
+    names = tuple(grid)
+    sens = tuple(sensitivities)
+    _check_names(base, names, "grid field")
+    _check_names(base, sens, "sensitivity")
+    axes = {}
+    for n in names:
+        a = np.asarray(grid[n], dtype=np.float64)
+        if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)):
+            raise AerojaxInputError(
+                f"grid[{n!r}] = {grid[n]!r} is not allowed: it must be a non-empty 1-D "
+                "sequence of finite numbers")
+        axes[n] = a
+    _validate_grid(base, axes)
+
+    shape = tuple(a.size for a in axes.values())
+    points = np.stack([m.ravel() for m in np.meshgrid(*axes.values(), indexing="ij")], -1)
+    devices = list(jax.devices() if devices is None else devices)
+    mesh = Mesh(np.array(devices), ("batch",)) if len(devices) > 1 else None
+    per_call = math.ceil(min(chunk_size, len(points)) / len(devices)) * len(devices)
+    n_chunks = math.ceil(len(points) / per_call)
+    padded = np.concatenate([points, np.repeat(points[-1:], n_chunks * per_call - len(points),
+                                               axis=0)])
+    sharding = None if mesh is None else NamedSharding(mesh, PartitionSpec("batch"))
+    chunks = range(n_chunks)
+    if progress or (progress is None and n_chunks > 4):
+        from tqdm.auto import tqdm
+
+        chunks = tqdm(chunks, desc=f"sweep {'×'.join(map(str, shape))}", unit="chunk")
+    u_static = None if u_max is None else float(u_max)
+    outs = []
+    for c in chunks:
+        values = jnp.asarray(padded[c * per_call:(c + 1) * per_call])
+        if sharding is not None:
+            values = jax.device_put(values, sharding)
+        args = (base, values, names, sens, modes, n_grid, u_static, float(rtol), mesh)
+        out = jax.tree.map(np.asarray, _flutter_chunk(*args))
+        outs.append((*out[:3], *map(np.asarray, _divergence_chunk(*args)), out[3]))
+    joined = jax.tree.map(lambda *x: np.concatenate(x)[: len(points)].reshape(shape), *outs)
+    speed, freq, status, div, div_status, grads = joined
+    return SweepResult(
+        names=names, axes=tuple(jnp.asarray(a) for a in axes.values()),
+        speed=jnp.asarray(speed), frequency=jnp.asarray(freq), status=jnp.asarray(status),
+        divergence_speed=jnp.asarray(div), divergence_status=jnp.asarray(div_status),
+        sensitivities={k: jnp.asarray(v) for k, v in grads.items()},
+    )

@@ -17,6 +17,7 @@ wing diverges statically before (or without) fluttering.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -131,7 +132,9 @@ def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, mesh)
     if mesh is None:
         return fn(values)
     spec = PartitionSpec("batch")
-    return jax.shard_map(fn, mesh=mesh, in_specs=spec, out_specs=spec)(values)
+    # check_vma=False: the search loops carry per-device values with replicated constants
+    return jax.shard_map(fn, mesh=mesh, in_specs=spec, out_specs=spec,
+                         check_vma=False)(values)
 
 
 _STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "mesh")
@@ -140,6 +143,21 @@ _STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "mesh")
 # the CPU runtime (scipy-openblas 0.3.30).
 _flutter_chunk = jax.jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
 _divergence_chunk = jax.jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
+
+
+@functools.lru_cache(maxsize=None)
+def _warm_lapack() -> None:
+    """Call each LAPACK kernel the sweep uses once, serially, before any concurrent use.
+
+    jaxlib's CPU LAPACK kernels initialize lazily; first calls from several XLA threads at
+    once (sharded devices, or independent loops of one program) were seen to deadlock.
+    """
+    a = jnp.asarray(np.random.default_rng(0).random((4, 12, 12)))
+    for x in (a, a + 0j):
+        jnp.linalg.eig(x)[0].block_until_ready()
+        jnp.linalg.eigvals(x).block_until_ready()
+        jnp.linalg.solve(x, x).block_until_ready()
+        jnp.linalg.det(x).block_until_ready()
 
 
 def _validate_grid(base, grid: Mapping[str, np.ndarray]) -> None:
@@ -216,6 +234,7 @@ def sweep(base: NondimensionalWing | Wing, grid: Mapping[str, Sequence[float]],
 
         chunks = tqdm(chunks, desc=f"sweep {'×'.join(map(str, shape))}", unit="chunk")
     u_static = None if u_max is None else float(u_max)
+    _warm_lapack()
     outs = []
     for c in chunks:
         values = jnp.asarray(padded[c * per_call:(c + 1) * per_call])

@@ -22,6 +22,7 @@ The three layers are kept apart so that another state matrix can be plugged in:
 """
 
 import enum
+import math
 from functools import partial
 
 import equinox as eqx
@@ -30,12 +31,12 @@ import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float, Int
 
 from ._errors import check_scalar
-from ._precision import require_x64
 from ._implicit import eigenpair, implicit_root
+from ._precision import require_x64
 from ._root import first_crossing, illinois
-from .assembly import Modes, assemble, check_modes
+from .assembly import Modes, assemble
 from .stability import linear_state_matrix
-from .wing import AnyWing, Wing, as_wing
+from .wing import AnyWing, Wing
 
 #: Default search limit, in multiples of :meth:`Wing.reference_speed`.
 DEFAULT_U_MAX_FACTOR = 2.0
@@ -71,6 +72,7 @@ class FlutterResult(eqx.Module):
     Attributes:
         speed: flutter speed U_F [m/s]; inf unless ``status == FOUND``.
         frequency: flutter frequency ω_F = Im λ [rad/s] (nan unless found).
+        reduced_frequency: k_F = ω_F b / U_F [-] (nan unless found).
         eigenvalue: the critical eigenvalue λ at U_F [1/s].
         eigenvector: its modal shape (W, Θ) normalized to unit largest entry, real there.
         status: a :class:`Status` code (int array; vmapped results carry one each).
@@ -83,6 +85,7 @@ class FlutterResult(eqx.Module):
     eigenvector: Complex[Array, "... n"]
     status: Int[Array, "..."]
     u_max: Float[Array, "..."]
+    reduced_frequency: Float[Array, "..."] = math.nan
 
     @property
     def frequency_hz(self) -> Float[Array, "..."]:
@@ -131,9 +134,19 @@ def critical_eigenpair(wing: Wing, speed, modes: Modes, *, state=linear_state_ma
 
 def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
     """``−det(K_s⁻¹ K(U))``: negative below the first divergence speed, 0 at it."""
-    k_u = assemble(wing, speed, modes, include_lag=False).stiffness
-    k_0 = assemble(wing, 0.0, modes, include_lag=False).stiffness
+    k_u = _static_stiffness(wing, speed, modes)
+    k_0 = _static_stiffness(wing, 0.0, modes)
     return -jnp.linalg.det(jnp.linalg.solve(k_0, k_u))
+
+
+def _static_stiffness(wing, speed, modes):
+    """K(U) of a :class:`Wing` (quasi-steady assembly) or any model of
+    :mod:`aerojax.unsteady` (steady loads: the same for every aerodynamic model)."""
+    if isinstance(wing, Wing):
+        return assemble(wing, speed, modes, include_lag=False).stiffness
+    from .unsteady import static_stiffness
+
+    return static_stiffness(wing, speed, modes)
 
 
 def _search(margin, wing, modes, u_max, n_grid, rtol):
@@ -173,8 +186,8 @@ def _boundary(search_margin, condition, wing, modes, u_max, n_grid, rtol):
     return root, status, jnp.where(found, 0.0, jnp.nan)
 
 
-def _flutter_condition(wing, speed, modes):
-    return critical_eigenpair(wing, speed, modes)[0].real
+def _flutter_condition(wing, speed, modes, *, state=linear_state_matrix):
+    return critical_eigenpair(wing, speed, modes, state=state)[0].real
 
 
 def _u_max(wing, u_max):
@@ -182,18 +195,21 @@ def _u_max(wing, u_max):
     return jnp.asarray(u_max, dtype=jnp.float64)
 
 
-@partial(jax.jit, static_argnames=("modes", "n_grid"))
-def _flutter(wing, modes, u_max, n_grid, rtol):
+@partial(jax.jit, static_argnames=("modes", "n_grid", "aero"))
+def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady"):
     u_max = _u_max(wing, u_max)
-    root, status, nan = _boundary(flutter_margin, _flutter_condition, wing, modes, u_max,
+    state = partial(linear_state_matrix, aero=aero)
+    root, status, nan = _boundary(partial(flutter_margin, state=state),
+                                  partial(_flutter_condition, state=state), wing, modes, u_max,
                                   n_grid, rtol)
-    lam, vec = critical_eigenpair(wing, root, modes)
+    lam, vec = critical_eigenpair(wing, root, modes, state=state)
     shape = vec[: modes.linear]
     shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
     # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
     return FlutterResult(
         speed=root + jnp.where(status == Status.FOUND, 0.0, jnp.inf),
         frequency=lam.imag + nan,
+        reduced_frequency=lam.imag * wing.semichord / root + nan,
         eigenvalue=lam + nan,
         eigenvector=shape + nan,
         status=status,
@@ -221,33 +237,50 @@ def _check_search(u_max, n_grid, rtol):
 
 
 def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
-            rtol: float = 1e-12) -> FlutterResult:
-    """Flutter speed and frequency of ``wing`` (quasi-steady aerodynamics).
+            rtol: float = 1e-12, aero: str = "quasi_steady") -> FlutterResult:
+    """Flutter speed and frequency of ``wing``.
 
     Args:
-        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        wing: a :class:`Wing`, :class:`NondimensionalWing` or
+            :class:`~aerojax.TypicalSection` (whose ``modes`` are ignored).
         modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2).
         u_max: upper end of the search [m/s]; default 2 × ``wing.reference_speed()``.
         n_grid: speeds of the bracketing grid in (0, u_max].
         rtol: relative tolerance on the flutter speed.
+        aero: ``"quasi_steady"`` (MODEL.md §3, the paper's), ``"wagner"`` (Wagner/Jones
+            augmented state space, :mod:`aerojax.wagner`; same eigenvalue search) or
+            ``"theodorsen"`` (exact C(k), p-k search refined to the matched point,
+            :mod:`aerojax.pk`). Derivatives by the implicit function theorem for all three.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
     """
     require_x64()
-    modes = check_modes(modes)
+    from .unsteady import check_aero, model_and_modes
+
+    aero = check_aero(aero)
+    model, modes = model_and_modes(wing, modes)
     _check_search(u_max, n_grid, rtol)
-    return _flutter(as_wing(wing), modes, u_max, n_grid, rtol)
+    if aero == "theodorsen":
+        from .pk import pk_result
+
+        return pk_result(model, modes, aero, u_max, n_grid, rtol)
+    return _flutter(model, modes, u_max, n_grid, rtol, aero)
 
 
 def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
-               rtol: float = 1e-12) -> DivergenceResult:
+               rtol: float = 1e-12, aero: str = "quasi_steady") -> DivergenceResult:
     """Divergence speed of ``wing``: the lowest U with det K(U) = 0 (MODEL.md §7).
 
     Arguments as for :func:`flutter`. For strip theory it equals the closed form
-    ``Wing.divergence_speed_closed_form`` whatever the mode counts.
+    ``Wing.divergence_speed_closed_form`` whatever the mode counts. Divergence is static
+    (k = 0, where C(0) = 1 and Wagner's φ(∞) = 1), so ``aero`` is checked but all three
+    models give the same speed.
     """
     require_x64()
-    modes = check_modes(modes)
+    from .unsteady import check_aero, model_and_modes
+
+    check_aero(aero)
+    model, modes = model_and_modes(wing, modes)
     _check_search(u_max, n_grid, rtol)
-    return _divergence(as_wing(wing), modes, u_max, n_grid, rtol)
+    return _divergence(model, modes, u_max, n_grid, rtol)

@@ -149,7 +149,7 @@ class LCOResult(eqx.Module):
     def window_tip_rate(self) -> Float[Array, "... 3 p"]:
         """Tip flap, twist and lag rates over the last window (phase portraits)."""
         return jnp.einsum("fn,...pn->...fp", tip_shapes(self.modes),
-                          self.window_y[..., self.modes.total:])
+                          self.window_y[..., self.modes.total:2 * self.modes.total])
 
 
 def _peak(s: Float[Array, "p ..."]) -> Float[Array, "..."]:
@@ -219,10 +219,10 @@ class _Carry(eqx.Module):
 
 
 @partial(jax.jit, static_argnames=("modes", "n_per_segment", "n_segments", "n_stations",
-                                   "solver", "max_steps"))
+                                   "solver", "max_steps", "aero"))
 def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
-         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio):
-    rhs = first_order_rhs(wing, speed, modes)
+         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero="quasi_steady"):
+    rhs = first_order_rhs(wing, speed, modes, aero=aero)
     tips = tip_shapes(modes)
     n = modes.total
     span = wing.span
@@ -259,7 +259,7 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     init = _Carry(
         k=jnp.array(0), t=jnp.array(0.0), y=y0, amp_prev=jnp.full(3, jnp.inf),
         measure0=jnp.array(jnp.inf), status=jnp.array(LCOStatus.NOT_CONVERGED, jnp.int32),
-        done=jnp.array(False), window=jnp.zeros((n_per_segment, 2 * n)),
+        done=jnp.array(False), window=jnp.zeros((n_per_segment, y0.shape[-1])),
         hist_t=jnp.full(n_segments, jnp.inf), hist_amp=jnp.full((3, n_segments), jnp.inf),
     )
     c = jax.lax.while_loop(lambda c: ~c.done, body, init)
@@ -286,7 +286,7 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
         decay_ratio=DEFAULT_DECAY_RATIO, n_stations: int = DEFAULT_N_STATIONS,
         solver: str = "dopri8", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
         max_steps: int = DEFAULT_MAX_STEPS,
-        runaway_limit=DEFAULT_RUNAWAY_LIMIT) -> LCOResult:
+        runaway_limit=DEFAULT_RUNAWAY_LIMIT, aero: str = "quasi_steady") -> LCOResult:
     """Integrate the nonlinear wing at ``speed`` until it decays, settles on a limit cycle
     or runs away (Figs. 14–23); see the module docstring for the criteria.
 
@@ -306,11 +306,19 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
         n_stations: spanwise stations (root to tip, equally spaced) of the outputs. Static.
         solver, rtol, atol, max_steps, runaway_limit: as in :func:`aerojax.simulate`
             (``max_steps`` is per window).
+        aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag Wagner
+            model; ``window_y`` then also holds the aerodynamic lag states).
 
     Returns:
         :class:`LCOResult`.
     """
     require_x64()
+    from .unsteady import check_aero
+
+    if check_aero(aero) == "theodorsen":
+        raise AerojaxInputError(
+            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
+            "frequency-domain model): use 'wagner', its time-domain counterpart")
     modes = check_modes(modes)
     check_scalar("speed", speed, nonnegative=True)
     for name, value in (("t_max", t_max), ("segment", segment), ("sample_dt", sample_dt)):
@@ -332,9 +340,9 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
                   runaway_limit=runaway_limit)
     return _lco(as_wing(wing), jnp.asarray(speed, dtype=jnp.float64),
-                initial_state(y0, modes), modes, float(segment), n_per_segment, n_segments,
-                n_stations, solver, rtol, atol, max_steps, runaway_limit, lco_rtol,
-                decay_ratio)
+                initial_state(y0, modes, aero), modes, float(segment), n_per_segment,
+                n_segments, n_stations, solver, rtol, atol, max_steps, runaway_limit, lco_rtol,
+                decay_ratio, aero)
 
 
 class NodalLine(eqx.Module):

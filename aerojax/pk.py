@@ -213,9 +213,9 @@ def critical_mode(model, modes, aero, speed, p):
 
 
 def _pk_result(model, modes, aero, u_max, n_grid, rtol):
-    from .flutter import FlutterResult, Status
+    from .flutter import FlutterResult, Status, _u_max
 
-    u_max = jnp.asarray(u_max, dtype=jnp.float64)
+    u_max = _u_max(model, u_max)
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
@@ -241,6 +241,7 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol):
     return FlutterResult(
         speed=y[0] + jnp.where(status == Status.FOUND, 0.0, jnp.inf),
         frequency=y[1] + nan,
+        reduced_frequency=y[1] * model.semichord / y[0] + nan,
         eigenvalue=1j * y[1] + nan,  # Re λ = 0 at flutter; differentiable through ω_F
         eigenvector=shape + nan,  # (no derivative: the p-k eigenvector is not tracked)
         status=status,

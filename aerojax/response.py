@@ -90,8 +90,17 @@ def tip_flap_state(modes, amplitude=1e-3) -> Float[Array, " 2n"]:
     return jnp.zeros(2 * modes.total).at[0].set(w1)
 
 
-def first_order_rhs(wing: Wing, speed, modes: Modes, *, nonlinear: bool = True):
-    """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion."""
+def first_order_rhs(wing: Wing, speed, modes: Modes, *, nonlinear: bool = True,
+                    aero: str = "quasi_steady"):
+    """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion.
+
+    ``aero="wagner"``: Wagner/Jones aerodynamics with ``y = (q, q̇, z₁, z₂)``, two lag
+    states per flap/torsion mode (:func:`aerojax.wagner.first_order_rhs`).
+    """
+    if aero == "wagner":
+        from .wagner import first_order_rhs as wagner_rhs
+
+        return wagner_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
     system = assemble(wing, speed, modes)
     n = modes.total
     inv_mass = jnp.linalg.inv(system.mass)
@@ -199,10 +208,10 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing, solver: str, rto
 
 
 @partial(jax.jit, static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps",
-                                   "nonlinear"))
+                                   "nonlinear", "aero"))
 def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
-              max_steps, runaway_limit, nonlinear):
-    rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear)
+              max_steps, runaway_limit, nonlinear, aero="quasi_steady"):
+    rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear, aero=aero)
     ts = jnp.linspace(0.0, t_end, n_save)
     sol, status = integrate(rhs, y0, 0.0, t_end, ts, modes=modes, wing=wing, solver=solver,
                             rtol=rtol, atol=atol, max_steps=max_steps,
@@ -210,7 +219,7 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
     ys = sol.ys[:-1]
     q = ys[:, : modes.total]
     tip = tip_shapes(modes) @ q.T
-    tip_rate = tip_shapes(modes) @ ys[:, modes.total:].T
+    tip_rate = tip_shapes(modes) @ ys[:, modes.total:2 * modes.total].T
     xi = np.linspace(0.0, 1.0, n_stations)
     fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
     return TimeResponse(
@@ -236,8 +245,17 @@ def check_options(*, solver, rtol, atol, max_steps, runaway_limit):
             f"max_steps = {max_steps!r} is not allowed: it must be a positive integer")
 
 
-def initial_state(y0, modes: Modes):
-    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state`."""
+def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
+    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state`.
+
+    With ``aero="wagner"`` the 2·(flap+torsion) aerodynamic lag states follow, zero (wake
+    at rest) unless ``y0`` already holds them.
+    """
+    if aero == "wagner":
+        n_lag = 2 * modes.linear
+        if y0 is not None and jnp.shape(y0) == (2 * modes.total + n_lag,):
+            return jnp.asarray(y0, dtype=jnp.float64)
+        return jnp.concatenate([initial_state(y0, modes), jnp.zeros(n_lag)])
     if y0 is None:
         return tip_flap_state(modes)
     y0 = jnp.asarray(y0, dtype=jnp.float64)
@@ -251,7 +269,8 @@ def initial_state(y0, modes: Modes):
 def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: int = 2001,
              n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
-             runaway_limit=DEFAULT_RUNAWAY_LIMIT, nonlinear: bool = True) -> TimeResponse:
+             runaway_limit=DEFAULT_RUNAWAY_LIMIT, nonlinear: bool = True,
+             aero: str = "quasi_steady") -> TimeResponse:
     """Integrate the nonlinear aeroelastic equations from rest-plus-disturbance.
 
     Args:
@@ -268,11 +287,19 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
         max_steps: step budget; exhausting it gives status ``MAX_STEPS``.
         runaway_limit: stop when tip |w|/L, |θ| [rad] or |v|/L exceeds it (``RUNAWAY``).
         nonlinear: include the Hodges–Dowell quadratic terms (False: the linear model).
+        aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag
+            Wagner model, :mod:`aerojax.wagner`; ``y`` then also holds the lag states).
 
     Returns:
         :class:`TimeResponse`.
     """
     require_x64()
+    from .unsteady import check_aero
+
+    if check_aero(aero) == "theodorsen":
+        raise AerojaxInputError(
+            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
+            "frequency-domain model): use 'wagner', its time-domain counterpart")
     modes = check_modes(modes)
     check_scalar("speed", speed, nonnegative=True)
     check_scalar("t_end", t_end, positive=True)
@@ -285,6 +312,6 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
     if n_stations == 1:
         raise AerojaxInputError("n_stations = 1 is not allowed: it must be 0 or >= 2")
     return _simulate(as_wing(wing), jnp.asarray(speed, dtype=jnp.float64),
-                     initial_state(y0, modes), jnp.asarray(t_end, dtype=jnp.float64),
+                     initial_state(y0, modes, aero), jnp.asarray(t_end, dtype=jnp.float64),
                      modes, n_save, n_stations, solver, rtol, atol, max_steps,
-                     runaway_limit, nonlinear)
+                     runaway_limit, nonlinear, aero)

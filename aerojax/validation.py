@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import jax.numpy as jnp
 import numpy as np
 
 from .assembly import Modes, check_modes
@@ -60,30 +59,15 @@ class ValidationRow:
 
 
 def _flutter(model, modes, aero):
-    from .pk import pk_result
+    from .flutter import flutter
 
-    u_max = 2.0 * float(model.reference_speed())
-    return pk_result(model, modes, aero, u_max, 48, 1e-12)
+    return flutter(model, modes, aero=aero)
 
 
 def _divergence_speed(model, modes) -> float:
     from .flutter import divergence
 
-    if not isinstance(model, TypicalSection):
-        return float(divergence(model, modes).speed)
-    from ._root import first_crossing, illinois
-    from .unsteady import static_stiffness
-
-    k0 = static_stiffness(model, 0.0, modes)
-
-    def margin(u):
-        return -jnp.linalg.det(jnp.linalg.solve(k0, static_stiffness(model, u, modes)))
-
-    u_max = 2.0 * float(model.reference_speed())
-    grid = jnp.linspace(1e-3 * u_max, u_max, 48)
-    bracket = first_crossing(grid, jnp.stack([margin(u) for u in grid]))
-    refined = illinois(margin, bracket, rtol=1e-13)
-    return float(refined.root) if bool(bracket.found) else math.inf
+    return float(divergence(model, modes).speed)
 
 
 def _speed_scale(section: TypicalSection) -> float:

@@ -296,3 +296,82 @@ def test_float32_inputs_are_promoted():
                           r_alpha=np.float32(0.5), frequency_ratio=0.4)
     assert sec.mass.dtype == jnp.float64 and sec.a_h.dtype == jnp.float64
     assert theodorsen(np.float32(0.3)).dtype == jnp.complex128
+
+
+# --- the public entry points with aero= ---------------------------------------------
+@pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+def test_public_flutter_with_each_model(aero):
+    sec = hodges_pierce()
+    res = aerojax.flutter(sec, aero=aero)
+    ref = pk_result(sec, SECTION_MODES, aero, float(res.u_max), 48, 1e-12)
+    assert int(res.status) == aerojax.Status.FOUND
+    assert abs(res.speed - ref.speed) < 1e-9 * ref.speed  # state space = p-k at Re p = 0
+    assert abs(res.frequency - ref.frequency) < 1e-8 * ref.frequency
+    assert abs(res.reduced_frequency - res.frequency * sec.semichord / res.speed) < 1e-14
+    assert abs(ref.reduced_frequency - res.reduced_frequency) < 1e-8
+
+
+def test_wagner_state_space_flutter_derivatives_via_public_api():
+    """aero="wagner" goes through the eigenvalue search and its implicit derivatives."""
+    def speed(mu):
+        return aerojax.flutter(hodges_pierce(mu=mu), aero="wagner").speed
+
+    h = 1e-4
+    fd = (speed(20.0 + h) - speed(20.0 - h)) / (2 * h)
+    assert abs(jax.grad(speed)(20.0) - fd) < 1e-6 * abs(fd)
+    ref = jax.grad(lambda mu: pk_result(hodges_pierce(mu=mu), SECTION_MODES, "wagner", 9.0,
+                                        48, 1e-12).speed)(20.0)
+    assert abs(jax.grad(speed)(20.0) - ref) < 1e-8 * abs(ref)
+
+
+def test_wing_flutter_gradient_with_theodorsen():
+    wing = aerojax.goland_wing()
+
+    def speed(gj):
+        return aerojax.flutter(wing.replace(gj=gj), (3, 2, 1), aero="theodorsen").speed
+
+    h = 1e-4 * 0.987e6
+    fd = (speed(0.987e6 + h) - speed(0.987e6 - h)) / (2 * h)
+    assert abs(jax.grad(speed)(0.987e6) - fd) < 1e-6 * abs(fd)
+
+
+@pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+def test_typical_section_divergence_is_the_closed_form(aero):
+    sec = hodges_pierce()
+    res = aerojax.divergence(sec, aero=aero)
+    assert abs(res.speed / sec.divergence_speed_closed_form - 1) < 1e-9
+
+
+def test_public_entry_points_reject_unknown_aero():
+    for fn in (aerojax.flutter, aerojax.divergence):
+        with pytest.raises(aerojax.AerojaxInputError, match="aero"):
+            fn(hodges_pierce(), aero="doublet_lattice")
+
+
+# --- time integration with Wagner aerodynamics (aerojax.simulate / aerojax.lco) --------
+def test_simulate_with_wagner_decays_and_grows_at_the_eigenvalue_rate():
+    wing, modes = aerojax.paper_wing(1), (3, 2, 2)
+    u_f = float(aerojax.flutter(wing, modes, aero="wagner").speed)
+    for factor, t_end in ((0.95, 0.3), (1.005, 0.4)):
+        speed = factor * u_f
+        res = aerojax.simulate(wing, speed, modes, t_end=t_end, aero="wagner",
+                               nonlinear=False, n_save=1201)
+        assert int(res.status) == aerojax.ResponseStatus.COMPLETED
+        assert res.y.shape[1] == 2 * 7 + 2 * 5  # (q, q̇) of 3-2-2 modes and 2×5 lag states
+        lam = np.asarray(aerojax.eigenvalues(wing, [speed], modes, aero="wagner",
+                                             track=False).values[0])
+        rate = lam.real[lam.imag > 1.0].max()
+        twist = np.abs(np.asarray(res.tip_twist))
+        n = twist.size
+        measured = np.log(twist[3 * n // 4:].max() / twist[n // 2: 3 * n // 4].max()) / (t_end / 4)
+        assert np.sign(measured) == np.sign(rate) == np.sign(factor - 1)
+        assert abs(measured / rate - 1) < 0.1
+
+
+def test_lco_with_wagner_decays_below_flutter_and_rejects_theodorsen():
+    wing, modes = aerojax.paper_wing(1), (3, 2, 2)
+    u_f = float(aerojax.flutter(wing, modes, aero="wagner").speed)
+    res = aerojax.lco(wing, 0.97 * u_f, modes, aero="wagner")
+    assert int(res.status) == aerojax.LCOStatus.DECAYED
+    with pytest.raises(aerojax.AerojaxInputError, match="theodorsen"):
+        aerojax.lco(wing, u_f, modes, aero="theodorsen")

@@ -115,3 +115,38 @@ def test_cli_validate_prints_the_table(table, monkeypatch, capsys):
     monkeypatch.setattr(aerojax.validation, "validation_table", lambda: broken)
     assert main(["validate"]) == 1
     assert "FAIL" in capsys.readouterr().out
+
+
+def _cli_json(args, capsys):
+    import json
+
+    from aerojax.cli import main
+
+    assert main(args) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_cli_flutter_with_presets_and_aero(monkeypatch, capsys):
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
+    goland = _cli_json(["flutter", "--wing", "goland", "--aero", "theodorsen",
+                        "--modes", "4", "2", "1", "--json"], capsys)
+    assert goland["aero"] == "theodorsen" and goland["status"] == "found"
+    assert abs(goland["flutter_speed"] / 137.2 - 1) < 0.02
+    assert abs(2 * np.pi * goland["flutter_frequency_hz"] / 70.7 - 1) < 0.02
+    lpw = _cli_json(["flutter", "--wing", "typical-section-lpw", "--aero", "wagner", "--json"],
+                    capsys)
+    assert abs(lpw["flutter_speed"] / 6.2851 - 1) < 1e-3
+    assert lpw["divergence_status"] == "not_found"  # elastic axis at the quarter chord
+    hale = _cli_json(["flutter", "--wing", str(EXAMPLES / "hale.toml"), "--aero", "theodorsen",
+                      "--modes", "4", "2", "1", "--json"], capsys)
+    assert abs(hale["flutter_speed"] / 32.21 - 1) < 0.03
+    assert abs(hale["divergence_speed"] / 37.29 - 1) < 0.02
+
+
+def test_cli_rejects_unknown_aero(monkeypatch, capsys):
+    from aerojax.cli import main
+
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
+    assert main(["flutter", "--wing", "goland", "--aero", "vortex"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--aero" in err

@@ -10,13 +10,28 @@ from pathlib import Path
 DEFAULT_MODES = (4, 2, 2)
 
 
+#: ``--wing`` preset names (aerojax.benchmark_wings.BENCHMARK_WINGS; BENCHMARKS.md).
+WING_PRESETS = ("goland", "hale", "typical-section-lpw", "typical-section-hp")
+
+
 def add_wing_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--case 1|2`` (the paper's Table 1 wings) or ``--wing FILE.toml`` — one required."""
+    """``--case 1|2`` (the paper's Table 1 wings) or ``--wing NAME|FILE.toml`` — one
+    required; NAME is a benchmark preset (:data:`WING_PRESETS`)."""
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--case", type=int, choices=(1, 2),
                        help="the paper's Table 1 wing (1 or 2)")
-    group.add_argument("--wing", metavar="FILE.toml", type=Path,
-                       help="a wing file (see examples/case1_nondimensional.toml)")
+    group.add_argument("--wing", metavar="NAME|FILE.toml", type=Path,
+                       help="a benchmark preset (" + ", ".join(WING_PRESETS) + ") or a wing "
+                       "file (see examples/case1_nondimensional.toml, examples/goland.toml)")
+
+
+def add_aero_argument(parser: argparse.ArgumentParser) -> None:
+    """``--aero quasi_steady|theodorsen|wagner`` (default quasi_steady, the paper's)."""
+    parser.add_argument("--aero", choices=("quasi_steady", "theodorsen", "wagner"),
+                        default="quasi_steady",
+                        help="aerodynamic model: quasi_steady (the paper's, default), "
+                        "theodorsen (exact C(k), p-k search) or wagner (R.T. Jones' two-lag "
+                        "state space)")
 
 
 def add_modes_argument(parser: argparse.ArgumentParser) -> None:
@@ -31,6 +46,8 @@ def wing_from_args(args):
     import aerojax
 
     if args.wing is not None:
+        if str(args.wing) in WING_PRESETS:
+            return aerojax.benchmark_wing(str(args.wing))
         return aerojax.load_wing(args.wing)
     return aerojax.paper_wing(args.case)
 
@@ -38,6 +55,8 @@ def wing_from_args(args):
 def wing_label(args, wing) -> str:
     """How reports name the wing: ``case 1`` or the file path and its name."""
     if args.wing is not None:
+        if str(args.wing) in WING_PRESETS:
+            return wing.name
         return f"{wing.name} from {args.wing}"
     return f"case {args.case}"
 

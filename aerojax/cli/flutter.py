@@ -26,6 +26,7 @@ def register(subparsers) -> None:
         "(quasi-steady strip theory, MODEL.md §7), searched on (0, u_max].")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
+    _common.add_aero_argument(parser)
     parser.add_argument("--u-max", type=float, default=None, metavar="M/S",
                         help="upper end of the speed search [m/s] "
                         "(default: 2 x the wing's reference speed b*omega_alpha*sqrt(mu))")
@@ -35,7 +36,7 @@ def register(subparsers) -> None:
 
 
 def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
-                   case: int | None = None) -> dict:
+                   case: int | None = None, aero: str = "quasi_steady") -> dict:
     """Flutter and divergence of ``wing`` as a JSON-ready dict.
 
     Keys: ``wing`` (label), ``modes`` ([flap, torsion, lag]), ``u_max`` [m/s],
@@ -43,16 +44,18 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     ([Re, Im] in 1/s), ``status`` (the flutter search's status: ``found``, ``not_found``,
     ``unstable_at_start``, ``not_converged``), ``divergence_speed`` [m/s],
     ``divergence_status``, ``divergence_speed_closed_form`` [m/s] (MODEL.md §8), and
-    ``paper`` (Table 2's values for a paper case and mode combination, else null).
+    ``paper`` (Table 2's values for a paper case and mode combination, else null),
+    ``aero`` (the aerodynamic model) and ``flutter_reduced_frequency`` (k_F = ω_F b/U_F).
     Values not found are None (JSON null).
     """
     import aerojax
     from aerojax.flutter import status_label
     from aerojax.paper_data import table2
+    from aerojax.unsteady import as_model
 
-    label = label if label is not None else aerojax.as_wing(wing).name
-    wing = aerojax.as_wing(wing)
-    fl = aerojax.flutter(wing, modes, u_max=u_max)
+    label = label if label is not None else as_model(wing).name
+    wing = as_model(wing)  # a Wing or a TypicalSection
+    fl = aerojax.flutter(wing, modes, u_max=u_max, aero=aero)
     dv = aerojax.divergence(wing, modes, u_max=u_max)
     found = bool(fl.found)
     lam = complex(fl.eigenvalue)
@@ -71,6 +74,9 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
             wing.divergence_speed_closed_form),
         "paper": None if paper is None else {
             "table": "Table 2", "flutter_speed": paper[0], "divergence_speed": paper[1]},
+        "aero": aero,
+        "flutter_reduced_frequency": (_common.finite_or_none(fl.reduced_frequency)
+                                      if found else None),
     }
 
 
@@ -79,7 +85,7 @@ def build_report(args) -> dict:
     wing = _common.wing_from_args(args)
     modes = _common.modes_from_args(args)
     return flutter_report(wing, modes, u_max=args.u_max, label=_common.wing_label(args, wing),
-                          case=args.case)
+                          case=args.case, aero=args.aero)
 
 
 _COLUMN = 44  # where the paper comparison starts in the text summary

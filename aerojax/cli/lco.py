@@ -22,6 +22,7 @@ def register(subparsers) -> None:
         "until it decays, settles on a limit cycle, runs away or reaches --t-max.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
+    _common.add_aero_argument(parser)
     speed = parser.add_mutually_exclusive_group(required=True)
     speed.add_argument("--speed-ratio", type=float, metavar="R",
                        help="speed as a multiple of the linear flutter speed U_F")
@@ -49,7 +50,7 @@ def speed_from_args(args, wing, modes):
     import aerojax
     from aerojax._errors import check_scalar
 
-    result = aerojax.flutter(wing, modes)
+    result = aerojax.flutter(wing, modes, aero=getattr(args, "aero", "quasi_steady"))
     u_f = _common.finite_or_none(result.speed)
     if args.speed is not None:
         check_scalar("--speed", args.speed, nonnegative=True)
@@ -94,7 +95,8 @@ def result_row(result, u_f) -> dict:
     }
 
 
-def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label) -> tuple[dict, object]:
+def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label,
+               aero: str = "quasi_steady") -> tuple[dict, object]:
     """Run :func:`aerojax.lco`; the report dict and the result.
 
     Keys: ``wing``, ``modes``, ``flutter_speed`` [m/s], ``speed`` [m/s], ``speed_ratio``
@@ -104,17 +106,18 @@ def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label) -> tuple[dict
     static lag offset), ``frequency_hz`` (LCO frequency, tip flap), ``t_end`` [s],
     ``nodal_station_m`` and ``nodal_chord_position_m`` (the flap nodal line: span station
     where the section rotates about a node and the node's distance aft of the leading
-    edge). Amplitudes of a runaway are null.
+    edge), ``aero`` (the aerodynamic model). Amplitudes of a runaway are null.
     """
     import aerojax
     from aerojax.lco import nodal_line
 
-    result = aerojax.lco(wing, speed, modes, y0=y0, t_max=t_max, rtol=rtol)
+    result = aerojax.lco(wing, speed, modes, y0=y0, t_max=t_max, rtol=rtol, aero=aero)
     line = nodal_line(result, wing)
     report = {"wing": label, "modes": list(modes), "flutter_speed": u_f}
     report.update(result_row(result, u_f))
     report["nodal_station_m"] = _common.finite_or_none(line.station)
     report["nodal_chord_position_m"] = _common.finite_or_none(line.chord_position)
+    report["aero"] = aero
     return report, result
 
 
@@ -150,12 +153,14 @@ def run(args) -> int:
     speed, u_f = speed_from_args(args, wing, modes)
     y0 = initial_state_from_args(args, modes)
     report, result = lco_report(wing, modes, speed, u_f, y0=y0, t_max=args.t_max,
-                                rtol=args.rtol, label=_common.wing_label(args, wing))
+                                rtol=args.rtol, label=_common.wing_label(args, wing),
+                                aero=args.aero)
     if args.plot:
         from aerojax.plots.nonlinear import lco_figure
 
         t_end = max(float(result.t_end), 0.05)
         response = aerojax.simulate(wing, speed, modes, t_end=t_end, y0=y0, rtol=args.rtol,
+                                    aero=args.aero,
                                     n_save=int(min(20001, max(2001, t_end / 1e-4))))
         title = (f"{report['wing']}, U = {speed:.2f} m/s"
                  + (f" = {report['speed_ratio']:.3f} U_F" if report["speed_ratio"] else "")

@@ -20,6 +20,7 @@ def register(subparsers) -> None:
         "tracked into continuous branches; flutter and divergence marked.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
+    _common.add_aero_argument(parser)
     parser.add_argument("--plot", metavar="OUT.png", default=None,
                         help="write the three-panel figure here (png, pdf, svg, ...)")
     parser.add_argument("--u-min", type=float, default=0.0, metavar="M/S",
@@ -33,7 +34,7 @@ def register(subparsers) -> None:
 
 
 def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = None,
-                   points: int = DEFAULT_POINTS):
+                   points: int = DEFAULT_POINTS, aero: str = "quasi_steady"):
     """Tracked eigenvalue branches on ``points`` speeds in [u_min, u_max], with the flutter
     and divergence results (searched on their default range).
 
@@ -44,14 +45,15 @@ def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = Non
     import aerojax
     from aerojax import AerojaxInputError
     from aerojax._errors import check_scalar
+    from aerojax.unsteady import as_model
 
-    wing = aerojax.as_wing(wing)
+    wing = as_model(wing)  # a Wing or a TypicalSection
     check_scalar("u_min", u_min, nonnegative=True)
     if u_max is not None:
         check_scalar("u_max", u_max, positive=True)
     if isinstance(points, bool) or not isinstance(points, int) or points < 3:
         raise AerojaxInputError(f"points = {points!r} is not allowed: it must be an integer >= 3")
-    fl = aerojax.flutter(wing, modes)
+    fl = aerojax.flutter(wing, modes, aero=aero)
     dv = aerojax.divergence(wing, modes)
     if u_max is None:
         found = [float(r.speed) for r in (fl, dv) if bool(r.found)]
@@ -59,7 +61,7 @@ def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = Non
     if not u_max > u_min:
         raise AerojaxInputError(
             f"u_max = {u_max!r} is not allowed: it must exceed u_min = {u_min!r}")
-    branches = aerojax.eigenvalues(wing, jnp.linspace(u_min, u_max, points), modes)
+    branches = aerojax.eigenvalues(wing, jnp.linspace(u_min, u_max, points), modes, aero=aero)
     return branches, fl, dv
 
 
@@ -91,7 +93,7 @@ def run(args) -> int:
     wing = _common.wing_from_args(args)
     modes = _common.modes_from_args(args)
     title = f"{_common.wing_label(args, wing)}, modes {modes}: linear stability"
-    options = dict(u_min=args.u_min, u_max=args.u_max, points=args.points)
+    options = dict(u_min=args.u_min, u_max=args.u_max, points=args.points, aero=args.aero)
     if args.plot is not None:
         for line in write_stability_plot(args.plot, wing, modes, title=title, **options):
             print(line)

@@ -140,3 +140,19 @@ def test_multi_device_sharding_identical_to_one_device():
     assert runs[4]["n"] == 4 and runs[4]["used"] == 4 and runs[1]["used"] == 1
     for key in ("speed", "status", "div", "dmu"):
         assert runs[4][key] == runs[1][key], key
+
+
+def test_fig33_plots(fig33a, base, tmp_path):
+    from matplotlib.figure import Figure
+
+    from aerojax.plots.sweep import sensitivity_figure, sweep_figure
+
+    fig = sweep_figure(fig33a, path=tmp_path / "a.png")
+    assert isinstance(fig, Figure) and (tmp_path / "a.png").stat().st_size > 0
+    assert fig.axes[0].get_xlabel() == "μ" and fig.axes[0].get_ylabel() == "a_h"
+    sens = sensitivity_figure(fig33a)
+    assert len([a for a in sens.axes if a.get_title()]) == 2
+    line = sweep(base.replace(x_alpha=-0.4), {"a_h": np.array([-0.3, 0.0, 0.3])}, MODES)
+    fig_b = sweep_figure(line)
+    labels = fig_b.axes[0].get_legend_handles_labels()[1]
+    assert "no flutter below u_max" in labels and "divergence first (U_D)" in labels

@@ -31,7 +31,9 @@ from .flutter import DivergenceResult, FlutterResult, Status, divergence, flutte
 from .lco import LCOResult, LCOStatus, lco
 from .response import ResponseStatus, TimeResponse, simulate
 from .stability import EigenBranches, eigenvalues, state_matrix
+from .sweep import SweepResult, sweep
 from .theodorsen import theodorsen
+from .tuning import TuningResult, tune
 from .typical_section import TypicalSection, typical_section
 from .validation import validation_table
 from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
@@ -51,4 +53,5 @@ __all__ = [
     "LCOResult", "LCOStatus", "ResponseStatus", "TimeResponse", "lco", "simulate",
     "TypicalSection", "benchmark_wing", "goland_wing", "hale_wing", "hodges_pierce_section",
     "lee_price_wong_section", "theodorsen", "typical_section", "validation_table",
+    "SweepResult", "TuningResult", "sweep", "tune",
 ]

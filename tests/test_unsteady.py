@@ -133,6 +133,7 @@ def test_flutter_speed_gradient_matches_finite_difference(aero):
     assert abs(grad - fd) < 1e-6 * abs(fd)
 
 
+@pytest.mark.slow  # ~25 s: compiling the second-order rule
 def test_flutter_speed_second_derivative_matches_finite_difference_of_gradient():
     def speed(mu):
         return pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen", 9.0, 48,

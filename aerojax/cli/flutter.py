@@ -32,6 +32,10 @@ def register(subparsers) -> None:
                         "(default: 2 x the wing's reference speed b*omega_alpha*sqrt(mu))")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the text summary")
+    parser.add_argument("--grad", default=None, metavar="P1,P2,...",
+                        help="add a 'gradient' object: dU_F/dp [m/s per unit of p] for these "
+                        "NondimensionalWing fields (e.g. mu,a_h,x_alpha; exact, implicit "
+                        "function theorem)")
     parser.set_defaults(func=run)
 
 
@@ -84,8 +88,32 @@ def build_report(args) -> dict:
     """The report of ``aerojax flutter`` for parsed ``args`` (extension point)."""
     wing = _common.wing_from_args(args)
     modes = _common.modes_from_args(args)
-    return flutter_report(wing, modes, u_max=args.u_max, label=_common.wing_label(args, wing),
-                          case=args.case, aero=args.aero)
+    report = flutter_report(wing, modes, u_max=args.u_max,
+                            label=_common.wing_label(args, wing), case=args.case, aero=args.aero)
+    if getattr(args, "grad", None):
+        report["gradient"] = flutter_gradient(wing, modes, args.grad.split(","),
+                                              u_max=args.u_max, aero=args.aero)
+    return report
+
+
+def flutter_gradient(wing, modes, names, *, u_max=None, aero="quasi_steady") -> dict:
+    """``{p: dU_F/dp}`` [m/s per unit of p] over NondimensionalWing fields ``names``."""
+    import jax
+
+    import aerojax
+    from aerojax._errors import AerojaxInputError
+
+    nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
+    if not isinstance(nd, aerojax.NondimensionalWing):
+        raise AerojaxInputError("--grad is not allowed for this wing: it needs a wing with "
+                                "nondimensional parameters (a paper case or a wing file)")
+    fields = [f for f in nd.__dataclass_fields__ if f not in ("pitch_rate_moment", "name")]
+    for n in names:
+        if n not in fields:
+            raise AerojaxInputError(f"--grad {n!r} is not allowed: it must be a comma-separated "
+                                    f"list of {', '.join(fields)}")
+    g = jax.grad(lambda w: aerojax.flutter(w, modes, u_max=u_max, aero=aero).speed)(nd)
+    return {n: _common.finite_or_none(getattr(g, n)) for n in names}
 
 
 _COLUMN = 44  # where the paper comparison starts in the text summary

@@ -26,6 +26,7 @@ from jaxtyping import Array, Float
 from ._errors import AerojaxInputError, check_scalar, is_concrete
 from ._precision import require_x64
 from .assembly import ModalSystem
+from .wing import Wing
 
 
 def _f64(x):
@@ -89,19 +90,11 @@ class TypicalSection(eqx.Module):
     def chord(self) -> Scalar:
         return 2 * self.semichord
 
-    @property
-    def static_moment(self) -> Scalar:
-        """S = m x_α b [kg]."""
-        return self.mass * self.x_alpha * self.semichord
-
-    @property
-    def r_alpha(self) -> Scalar:
-        return jnp.sqrt(self.inertia / self.mass) / self.semichord
-
-    @property
-    def mu(self) -> Scalar:
-        """μ = m/(πρb²)."""
-        return self.mass / (jnp.pi * self.rho * self.semichord**2)
+    # The section properties shared with the wing, by the same formulas (MODEL.md §5):
+    # S = m x_α b, r_α = √(I_α/m)/b, μ = m/(πρb²).
+    static_moment = Wing.static_moment
+    r_alpha = Wing.r_alpha
+    mu = Wing.mu
 
     @property
     def omega_plunge(self) -> Scalar:
@@ -113,18 +106,11 @@ class TypicalSection(eqx.Module):
         """ω_α = √(K_α/I_α) [rad/s] (named as the wing's, so speed scales agree)."""
         return jnp.sqrt(self.k_pitch / self.inertia)
 
-    @property
-    def divergence_speed_closed_form(self) -> Scalar:
-        """U_D = b ω_α √(μ r_α² / (1 + 2a_h)) [m/s] (Hodges & Pierce Eq. 5.x); inf for
-        a_h ≤ −½ or in vacuum."""
-        e = 1 + 2 * self.a_h
-        u2 = self.k_pitch / (2 * jnp.pi * self.rho * self.semichord**2 * (self.a_h + 0.5))
-        return jnp.where((e > 0) & (self.rho > 0), jnp.sqrt(jnp.abs(u2)), jnp.inf)
-
-    def reference_speed(self) -> Scalar:
-        """b ω_α √μ [m/s], the speed scale used to size searches (as for the wing)."""
-        rho = jnp.where(self.rho > 0, self.rho, 1.0)
-        return self.omega_torsion * jnp.sqrt(self.mass / (jnp.pi * rho))
+    #: U_D = b ω_α √(μ r_α² / (1 + 2a_h)) [m/s] (Hodges & Pierce Ch. 5; the wing's
+    #: strip-theory formula with K_α = I_α ω_α²); inf for a_h ≤ −½ or in vacuum.
+    divergence_speed_closed_form = Wing.divergence_speed_closed_form
+    #: b ω_α √μ [m/s], the speed scale that sizes the searches (as for the wing).
+    reference_speed = Wing.reference_speed
 
     def structural_system(self) -> ModalSystem:
         """Linear structural M, C, K on q = (h, α)."""

@@ -59,30 +59,30 @@ class SweepResult(eqx.Module):
 
     names: tuple[str, ...] = eqx.field(static=True)
     axes: tuple[Float[Array, " _"], ...]
-    speed: Float[Array, "..."]
-    frequency: Float[Array, "..."]
-    status: Int[Array, "..."]
-    divergence_speed: Float[Array, "..."]
-    divergence_status: Int[Array, "..."]
-    sensitivities: dict[str, Float[Array, "..."]]
+    speed: Float[Array, ...]
+    frequency: Float[Array, ...]
+    status: Int[Array, ...]
+    divergence_speed: Float[Array, ...]
+    divergence_status: Int[Array, ...]
+    sensitivities: dict[str, Float[Array, ...]]
 
     @property
-    def frequency_hz(self) -> Float[Array, "..."]:
+    def frequency_hz(self) -> Float[Array, ...]:
         return self.frequency / (2 * jnp.pi)
 
     @property
-    def found(self) -> Bool[Array, "..."]:
+    def found(self) -> Bool[Array, ...]:
         """Flutter found below u_max."""
         return self.status == Status.FOUND
 
     @property
-    def divergence_first(self) -> Bool[Array, "..."]:
+    def divergence_first(self) -> Bool[Array, ...]:
         """Static divergence occurs at a lower speed than flutter (or flutter not found)."""
         div = self.divergence_status == Status.FOUND
         return div & (self.divergence_speed < self.speed)
 
     @property
-    def critical_speed(self) -> Float[Array, "..."]:
+    def critical_speed(self) -> Float[Array, ...]:
         """min(U_F, U_D): the first instability of either kind [m/s]."""
         return jnp.minimum(self.speed, self.divergence_speed)
 
@@ -145,7 +145,7 @@ _flutter_chunk = jax.jit(partial(_batched, _flutter_point), static_argnames=_STA
 _divergence_chunk = jax.jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _warm_lapack() -> None:
     """Call each LAPACK kernel the sweep uses once, serially, before any concurrent use.
 

@@ -16,12 +16,12 @@ import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-import aerojax as aj  # noqa: E402  (float64 first)
+import baseline_numpy as base_np  # noqa: E402
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
-import baseline_numpy as base_np  # noqa: E402
+import aerojax as aj  # noqa: E402  (float64 first)
 from aerojax.sweep import sweep  # noqa: E402
 
 

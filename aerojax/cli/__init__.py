@@ -23,7 +23,8 @@ import tomllib
 from pathlib import Path
 
 #: Sub-command modules of :mod:`aerojax.cli`, in the order ``aerojax --help`` lists them.
-COMMANDS = ["flutter", "table2", "stability", "paper", "validate", "lco", "bifurcation", "sweep", "tune"]
+COMMANDS = ["flutter", "table2", "stability", "paper", "validate", "lco", "bifurcation",
+            "sweep", "tune"]
 
 #: Exit code for bad input (argparse's convention).
 EXIT_USAGE = 2

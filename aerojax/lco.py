@@ -51,6 +51,7 @@ from .response import (
     DEFAULT_RUNAWAY_LIMIT,
     ResponseStatus,
     check_options,
+    check_time_domain_aero,
     field_shapes,
     first_order_rhs,
     initial_state,
@@ -313,12 +314,7 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
         :class:`LCOResult`.
     """
     require_x64()
-    from .unsteady import check_aero
-
-    if check_aero(aero) == "theodorsen":
-        raise AerojaxInputError(
-            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
-            "frequency-domain model): use 'wagner', its time-domain counterpart")
+    check_time_domain_aero(aero)
     modes = check_modes(modes)
     check_scalar("speed", speed, nonnegative=True)
     for name, value in (("t_max", t_max), ("segment", segment), ("sample_dt", sample_dt)):

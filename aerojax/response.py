@@ -266,6 +266,17 @@ def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
     return y0
 
 
+def check_time_domain_aero(aero: str) -> str:
+    """Validate an aerodynamic model for time integration: quasi-steady or Wagner."""
+    from .unsteady import check_aero
+
+    if check_aero(aero) == "theodorsen":
+        raise AerojaxInputError(
+            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
+            "frequency-domain model): use 'wagner', its time-domain counterpart")
+    return aero
+
+
 def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: int = 2001,
              n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
@@ -294,12 +305,7 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
         :class:`TimeResponse`.
     """
     require_x64()
-    from .unsteady import check_aero
-
-    if check_aero(aero) == "theodorsen":
-        raise AerojaxInputError(
-            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
-            "frequency-domain model): use 'wagner', its time-domain counterpart")
+    check_time_domain_aero(aero)
     modes = check_modes(modes)
     check_scalar("speed", speed, nonnegative=True)
     check_scalar("t_end", t_end, positive=True)

@@ -376,3 +376,5 @@ def test_lco_with_wagner_decays_below_flutter_and_rejects_theodorsen():
     assert int(res.status) == aerojax.LCOStatus.DECAYED
     with pytest.raises(aerojax.AerojaxInputError, match="theodorsen"):
         aerojax.lco(wing, u_f, modes, aero="theodorsen")
+    with pytest.raises(aerojax.AerojaxInputError, match="theodorsen"):
+        aerojax.simulate(wing, u_f, modes, t_end=0.1, aero="theodorsen")

@@ -21,7 +21,6 @@ The three layers are kept apart so that another state matrix can be plugged in:
 (:func:`_search`).
 """
 
-import enum
 import math
 from functools import partial
 
@@ -34,6 +33,7 @@ from ._errors import check_scalar
 from ._implicit import eigenpair, implicit_root
 from ._precision import require_x64
 from ._root import first_crossing, illinois
+from ._status import StatusCode
 from .assembly import Modes, assemble
 from .stability import linear_state_matrix
 from .wing import AnyWing, Wing
@@ -48,17 +48,13 @@ _GRID_START = 1e-3
 _OSCILLATORY = 1e-9
 
 
-class Status(enum.IntEnum):
+class Status(StatusCode):
     """Outcome of a stability search."""
 
     FOUND = 0  #: the boundary was found and refined to tolerance
     NOT_FOUND = 1  #: stable over the whole search range (0, u_max]
     UNSTABLE_AT_START = 2  #: already unstable at the lowest searched speed
     NOT_CONVERGED = 3  #: bracketed, but the refinement did not reach rtol
-
-    @property
-    def label(self) -> str:
-        return self.name.lower()
 
 
 def status_label(status) -> str:

@@ -31,7 +31,6 @@ algebraically, its amplitude changes by less than ``lco_rtol`` per window, and i
 reported as ``LCO`` with the (tiny) amplitude of the disturbance's flutter-mode content.
 """
 
-import enum
 import math
 from functools import partial
 
@@ -43,6 +42,7 @@ from jaxtyping import Array, Float, Int
 
 from ._errors import AerojaxInputError, check_scalar
 from ._precision import require_x64
+from ._status import StatusCode
 from .assembly import Modes, check_modes
 from .response import (
     DEFAULT_ATOL,
@@ -70,17 +70,13 @@ DEFAULT_N_STATIONS = 33
 FIELDS = ("flap", "twist", "lag")
 
 
-class LCOStatus(enum.IntEnum):
+class LCOStatus(StatusCode):
     """Outcome of :func:`lco`."""
 
     DECAYED = 0  #: the disturbance died out (stable equilibrium)
     LCO = 1  #: a bounded periodic orbit was reached
     NOT_CONVERGED = 2  #: neither settled nor decayed by t_max (or step budget exhausted)
     RUNAWAY = 3  #: grew without bound (past runaway_limit); stopped early
-
-    @property
-    def label(self) -> str:
-        return self.name.lower()
 
 
 def status_label(status) -> str:

@@ -20,7 +20,6 @@ outside the second-order model's validity) stops there with status ``RUNAWAY``; 
 overflows.
 """
 
-import enum
 from functools import partial
 
 import diffrax
@@ -32,6 +31,7 @@ from jaxtyping import Array, Float, Int
 
 from ._errors import AerojaxInputError, check_scalar
 from ._precision import require_x64
+from ._status import StatusCode
 from .assembly import Modes, assemble, check_modes, nonlinear_force, nonlinear_potential
 from .modes import bending_modes, torsion_modes
 from .wing import AnyWing, Wing, as_wing
@@ -51,17 +51,13 @@ _SOLVERS = {
 }
 
 
-class ResponseStatus(enum.IntEnum):
+class ResponseStatus(StatusCode):
     """Outcome of a time integration."""
 
     COMPLETED = 0  #: integrated to t_end
     RUNAWAY = 1  #: the tip deflection passed ``runaway_limit``; later samples are inf
     MAX_STEPS = 2  #: the step budget ran out before t_end; later samples are inf
     FAILED = 3  #: the solver failed otherwise (step size collapse, non-finite state)
-
-    @property
-    def label(self) -> str:
-        return self.name.lower()
 
 
 def tip_shapes(modes: Modes) -> Float[Array, "3 n"]:

@@ -26,7 +26,7 @@ from jaxtyping import Array, Float
 from ._errors import AerojaxInputError, check_scalar, is_concrete
 from ._precision import require_x64
 from .assembly import ModalSystem
-from .wing import Wing
+from .wing import Label, Wing
 
 
 def _f64(x):
@@ -66,7 +66,7 @@ class TypicalSection(eqx.Module):
     cubic_pitch: Scalar = eqx.field(converter=_f64, default=0.0)
     rho: Scalar = eqx.field(converter=_f64, default=1.225)
     pitch_rate_moment: bool = eqx.field(static=True, default=False)
-    name: str = eqx.field(static=True, default="typical section")
+    name: str = eqx.field(static=True, default="typical section", converter=Label)
 
     def __check_init__(self):
         require_x64()

@@ -12,7 +12,8 @@ previous segment:
 * ``LCO``: all three changed by less than ``lco_rtol`` (relative) — a periodic orbit;
 * ``DECAYED``: ``|w_tip|/L + |θ_tip|`` amplitude fell below ``decay_ratio`` times its value in
   the first segment;
-* ``RUNAWAY``: the tip passed ``runaway_limit`` (|w|/L, |θ| [rad] or |v|/L; default 1) —
+* ``RUNAWAY``: the tip passed ``runaway_limit`` (|w|/L, |θ| [rad] or |v|/L; default 1;
+  a typical section: |h|/b or |α|, default 10) —
   detected inside the step loop by a diffrax event, so it stops at once and never
   overflows;
 * ``NOT_CONVERGED``: none of these by ``t_max`` (or the step budget ran out).
@@ -25,6 +26,14 @@ Default initial condition: the wing at rest with 1 mm of tip flap in the first f
 outcome depends on the disturbance: a large initial deflection can run away at a speed
 where the 1 mm disturbance settles on a limit cycle. The runaway thresholds quoted in
 MODEL.md §8 (~1.16 U_F case 1, ~1.06 U_F case 2) are for small disturbances.
+
+A :class:`~aerojax.TypicalSection` (e.g. Lee, Price & Wong's with cubic pitch stiffness
+β_α, a supercritical Hopf bifurcation at the linear flutter speed U*) goes through the
+same loop on ``q = (h, α)`` (:mod:`aerojax.response`): "flap" is the plunge h [m], "twist"
+the pitch α [rad], the lag is absent (zeros), there is one station (``stations = [0]``),
+the decay measure is ``|h|/b + |α|``, and the default disturbance is α₀ = 1° at rest. Its
+default windows are in pitch periods T_α = 2π/ω_α: ``segment = 20 T_α``, ``sample_dt =
+T_α/100``, ``t_max = 2000 T_α``.
 
 At U = U_F exactly the Hopf point is degenerate: the neutral oscillation decays only
 algebraically, its amplitude changes by less than ``lco_rtol`` per window, and it is
@@ -40,15 +49,14 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from ._errors import AerojaxInputError, check_scalar
+from ._errors import AerojaxInputError, check_scalar, is_concrete
 from ._precision import require_x64
 from ._status import StatusCode
-from .assembly import Modes, check_modes
+from .assembly import Modes
 from .response import (
     DEFAULT_ATOL,
     DEFAULT_MAX_STEPS,
     DEFAULT_RTOL,
-    DEFAULT_RUNAWAY_LIMIT,
     ResponseStatus,
     check_options,
     check_time_domain_aero,
@@ -56,8 +64,13 @@ from .response import (
     first_order_rhs,
     initial_state,
     integrate,
+    is_section,
+    reference_length,
+    runaway_limit_for,
+    time_domain_model,
     tip_shapes,
 )
+from .typical_section import TypicalSection
 from .wing import AnyWing, as_wing
 
 DEFAULT_SEGMENT = 0.1  #: [s] length of one convergence window (≈ 8 cycles at 84 Hz)
@@ -66,6 +79,10 @@ DEFAULT_T_MAX = 20.0  #: [s] give up (NOT_CONVERGED) after this much simulated t
 DEFAULT_LCO_RTOL = 1e-4
 DEFAULT_DECAY_RATIO = 1e-3
 DEFAULT_N_STATIONS = 33
+#: Typical-section defaults, in pitch periods T_α = 2π/ω_α: window, sampling, longest time.
+SECTION_SEGMENT_PERIODS = 20.0
+SECTION_SAMPLES_PER_PERIOD = 100
+SECTION_T_MAX_PERIODS = 2000.0
 
 FIELDS = ("flap", "twist", "lag")
 
@@ -92,7 +109,8 @@ class LCOResult(eqx.Module):
     Attributes:
         speed: freestream speed U [m/s].
         status: :class:`LCOStatus` code.
-        stations: span positions x [m], shape (k,), root to tip.
+        stations: span positions x [m], shape (k,), root to tip ([0] for a typical
+            section, whose "flap" and "twist" are the plunge h and pitch α).
         amplitude: half peak-to-peak of each field at each station over the last window,
             shape (3, k); inf when ``RUNAWAY``.
         mean: time average over whole cycles, shape (3, k) (the static lag offset is
@@ -105,7 +123,7 @@ class LCOResult(eqx.Module):
         window_t: sample times of the last window [s], shape (p,).
         window_y: state (q, q̇) over the last window, shape (p, 2n) (phase portraits,
             cross-section motion).
-        modes: the mode counts (static).
+        modes: the mode counts, or :data:`aerojax.response.SECTION` (static).
     """
 
     speed: Float[Array, ""]
@@ -136,9 +154,12 @@ class LCOResult(eqx.Module):
         return self.frequency_hz[..., 0, -1]
 
     def window_fields(self, x) -> Float[Array, "... 3 p k"]:
-        """Flap [m], twist [rad], lag [m] over the last window at span positions ``x`` [m]."""
-        xi = np.atleast_1d(np.asarray(x, dtype=np.float64)) / float(np.asarray(
-            self.stations).reshape(-1, self.stations.shape[-1])[0, -1])
+        """Flap [m], twist [rad], lag [m] over the last window at span positions ``x`` [m]
+        (a typical section: h, α, 0 whatever ``x``)."""
+        xi = np.atleast_1d(np.asarray(x, dtype=np.float64))
+        if not is_section(self.modes):
+            xi = xi / float(np.asarray(self.stations).reshape(
+                -1, self.stations.shape[-1])[0, -1])
         shapes = field_shapes(self.modes, xi)
         q = self.window_y[..., : self.modes.total]
         return jnp.einsum("fkn,...pn->...fpk", shapes, q)
@@ -222,7 +243,7 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     rhs = first_order_rhs(wing, speed, modes, aero=aero)
     tips = tip_shapes(modes)
     n = modes.total
-    span = wing.span
+    span = reference_length(wing)
     offsets = jnp.linspace(0.0, segment, n_per_segment)
 
     def body(c: _Carry) -> _Carry:
@@ -261,7 +282,7 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     )
     c = jax.lax.while_loop(lambda c: ~c.done, body, init)
 
-    xi = np.linspace(0.0, 1.0, n_stations)
+    xi = np.zeros(1) if is_section(modes) else np.linspace(0.0, 1.0, n_stations)
     shapes = field_shapes(modes, xi)
     q = c.window[:, :n]
     fields = jnp.einsum("fkn,pn->pfk", shapes, q)  # (p, 3, k)
@@ -278,29 +299,50 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     )
 
 
-def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
-        segment=DEFAULT_SEGMENT, sample_dt=DEFAULT_SAMPLE_DT, lco_rtol=DEFAULT_LCO_RTOL,
-        decay_ratio=DEFAULT_DECAY_RATIO, n_stations: int = DEFAULT_N_STATIONS,
+def _section_time_defaults(section: TypicalSection, t_max, segment, sample_dt):
+    """Fill unset windows in pitch periods T_α = 2π/ω_α of a concrete section."""
+    if all(v is not None for v in (t_max, segment, sample_dt)):
+        return t_max, segment, sample_dt
+    omega = section.omega_torsion
+    if not is_concrete(omega):
+        raise AerojaxInputError(
+            "segment, sample_dt and t_max must be given for a traced typical section (their "
+            "defaults scale with its pitch period 2π/ω_α, which is not known here)")
+    period = 2 * math.pi / float(omega)
+    return (SECTION_T_MAX_PERIODS * period if t_max is None else t_max,
+            SECTION_SEGMENT_PERIODS * period if segment is None else segment,
+            period / SECTION_SAMPLES_PER_PERIOD if sample_dt is None else sample_dt)
+
+
+def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_max=None,
+        segment=None, sample_dt=None, lco_rtol=DEFAULT_LCO_RTOL,
+        decay_ratio=DEFAULT_DECAY_RATIO, n_stations: int | None = None,
         solver: str = "dopri8", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
         max_steps: int = DEFAULT_MAX_STEPS,
-        runaway_limit=DEFAULT_RUNAWAY_LIMIT, aero: str = "quasi_steady") -> LCOResult:
+        runaway_limit=None, aero: str = "quasi_steady") -> LCOResult:
     """Integrate the nonlinear wing at ``speed`` until it decays, settles on a limit cycle
     or runs away (Figs. 14–23); see the module docstring for the criteria.
 
     Args:
-        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        wing: a :class:`Wing`, :class:`NondimensionalWing` or
+            :class:`~aerojax.TypicalSection` (see the module docstring).
         speed: freestream speed U [m/s] (traced: ``jax.vmap`` over it for a sweep).
-        modes: (flap, torsion, lag) mode counts.
+        modes: (flap, torsion, lag) mode counts; ignored for a typical section.
         y0: initial state (q, q̇), shape (2n,) (traced); default 1 mm tip flap in flap
-            mode 1, at rest.
-        t_max: the longest simulated time [s]. Static (sets the history length).
-        segment: window length [s]; it should hold several LCO cycles. Static.
-        sample_dt: sampling interval inside a window [s]; ≲ 1/100 of the LCO period keeps
-            the refined amplitudes accurate to ~1e-7. Static.
+            mode 1, at rest; for a section (4,) = ``(h, α, ḣ, α̇)``, default α₀ = 1° at
+            rest (:func:`aerojax.response.section_pitch_state`).
+        t_max: the longest simulated time [s], default 20 s (a section: 2000 T_α). Static
+            (sets the history length).
+        segment: window length [s], default 0.1 s (a section: 20 T_α); it should hold
+            several LCO cycles. Static.
+        sample_dt: sampling interval inside a window [s], default 1e-4 s (a section:
+            T_α/100); ≲ 1/100 of the LCO period keeps the refined amplitudes accurate to
+            ~1e-7. Static.
         lco_rtol: relative change of the tip amplitudes between windows that counts as
             periodic.
         decay_ratio: amplitude ratio (to the first window) that counts as decayed.
-        n_stations: spanwise stations (root to tip, equally spaced) of the outputs. Static.
+        n_stations: spanwise stations (root to tip, equally spaced) of the outputs,
+            default 33; a section has one (leave it None, or 1). Static.
         solver, rtol, atol, max_steps, runaway_limit: as in :func:`aerojax.simulate`
             (``max_steps`` is per window).
         aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag Wagner
@@ -311,8 +353,21 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
     """
     require_x64()
     check_time_domain_aero(aero)
-    modes = check_modes(modes)
+    model, modes = time_domain_model(wing, modes)
+    runaway_limit = runaway_limit_for(modes, runaway_limit)
     check_scalar("speed", speed, nonnegative=True)
+    if is_section(modes):
+        t_max, segment, sample_dt = _section_time_defaults(model, t_max, segment, sample_dt)
+        if n_stations not in (None, 1):
+            raise AerojaxInputError(
+                f"n_stations = {n_stations!r} is not allowed for a typical section: it has no "
+                "span, so it must be None or 1")
+        n_stations = 1
+    else:
+        t_max = DEFAULT_T_MAX if t_max is None else t_max
+        segment = DEFAULT_SEGMENT if segment is None else segment
+        sample_dt = DEFAULT_SAMPLE_DT if sample_dt is None else sample_dt
+        n_stations = DEFAULT_N_STATIONS if n_stations is None else n_stations
     for name, value in (("t_max", t_max), ("segment", segment), ("sample_dt", sample_dt)):
         if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
             raise AerojaxInputError(
@@ -326,12 +381,12 @@ def lco(wing: AnyWing, speed, modes=(4, 2, 2), *, y0=None, t_max=DEFAULT_T_MAX,
     n_segments = max(1, int(math.ceil(t_max / segment - 1e-9)))
     check_scalar("lco_rtol", lco_rtol, positive=True)
     check_scalar("decay_ratio", decay_ratio, positive=True, upper=1.0, allowed="in (0, 1)")
-    if not isinstance(n_stations, int) or n_stations < 2:
+    if not isinstance(n_stations, int) or (n_stations < 2 and not is_section(modes)):
         raise AerojaxInputError(
             f"n_stations = {n_stations!r} is not allowed: it must be an integer >= 2")
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
                   runaway_limit=runaway_limit)
-    return _lco(as_wing(wing), jnp.asarray(speed, dtype=jnp.float64),
+    return _lco(model, jnp.asarray(speed, dtype=jnp.float64),
                 initial_state(y0, modes, aero), modes, float(segment), n_per_segment,
                 n_segments, n_stations, solver, rtol, atol, max_steps, runaway_limit, lco_rtol,
                 decay_ratio, aero)

@@ -1,4 +1,5 @@
-"""Nonlinear time response of the wing (MODEL.md §2, §6; the paper's §3.3, Figs. 12–13).
+"""Nonlinear time response of the wing or the typical section (MODEL.md §2, §6; the
+paper's §3.3, Figs. 12–13).
 
 The Galerkin equations ``M q̈ + C(U) q̇ + K(U) q + f_nl(q) = 0`` (flap, torsion and lag
 modes, :func:`aerojax.assemble` and :func:`aerojax.nonlinear_force`) are written in first
@@ -18,6 +19,15 @@ rad, nose up), ``v(x,t) = Σ V_j ψ_j(x/L)`` (lag, m, aft), with the mode shapes
 ``runaway_limit`` (default: tip flap or lag of one span, or one radian of twist — far
 outside the second-order model's validity) stops there with status ``RUNAWAY``; it never
 overflows.
+
+A :class:`~aerojax.TypicalSection` runs through the same code on ``q = (h, α)`` (plunge
+[m], down; pitch [rad], nose up; its ``modes`` argument is ignored): ``M, C, K`` are the
+one-strip quasi-steady (or Wagner) operators of :mod:`aerojax.unsteady`, ``f_nl`` its cubic
+pitch stiffness ``(0, K_α β_α α³)``. Its results carry :data:`SECTION` as ``modes``: the
+"tip" flap is the plunge h, the "tip" twist the pitch α, the lag is absent (zeros), there
+are no spanwise stations, and the runaway test reads ``|h|/b`` and ``|α|``. The default
+disturbance is α₀ = 1° at rest (:func:`section_pitch_state`, as Lee, Price & Wong start
+their cubic-stiffness runs).
 """
 
 from functools import partial
@@ -32,9 +42,10 @@ from jaxtyping import Array, Float, Int
 from ._errors import AerojaxInputError, check_scalar
 from ._precision import require_x64
 from ._status import StatusCode
-from .assembly import Modes, assemble, check_modes, nonlinear_force, nonlinear_potential
+from .assembly import Modes, assemble, check_modes, nonlinear_potential
 from .modes import bending_modes, torsion_modes
-from .wing import AnyWing, Wing, as_wing
+from .typical_section import TypicalSection
+from .wing import AnyWing, Wing
 
 #: Default tolerances of the adaptive step-size controller.
 DEFAULT_RTOL = 1e-8
@@ -43,6 +54,11 @@ DEFAULT_ATOL = 1e-12
 DEFAULT_MAX_STEPS = 1_000_000
 #: Default runaway threshold: tip |w|/L, |θ| [rad], |v|/L beyond which integration stops.
 DEFAULT_RUNAWAY_LIMIT = 1.0
+#: Default runaway threshold of a typical section: |h|/b, |α| [rad]. Higher than the
+#: wing's: the section's structure is linear in h and (for β_α ≥ 0) hardening in α, so
+#: its bounded LCOs can exceed a semi-chord of plunge (Lee–Price–Wong, β_α = 3, at
+#: 1.2 U*: |h|/b ≈ 0.9); only a softening β_α < 0 or a linear model above U* runs away.
+DEFAULT_SECTION_RUNAWAY_LIMIT = 10.0
 
 _SOLVERS = {
     "dopri8": diffrax.Dopri8,
@@ -60,14 +76,66 @@ class ResponseStatus(StatusCode):
     FAILED = 3  #: the solver failed otherwise (step size collapse, non-finite state)
 
 
+class SectionCoordinates(Modes):
+    """The typical section's coordinates ``q = (h, α)`` in the layout of :class:`Modes`:
+    one "flap" coordinate (plunge h [m]), one "torsion" coordinate (pitch α [rad]) and no
+    lag, so ``total = linear = 2``. Time-domain results of a section carry it as ``modes``
+    (:func:`check_modes` never returns a zero lag count, so it names no wing)."""
+
+    __slots__ = ()
+
+    def __str__(self) -> str:
+        return "section (h, alpha)"
+
+
+#: The coordinate layout of every typical section.
+SECTION = SectionCoordinates(1, 1, 0)
+
+
+def is_section(modes) -> bool:
+    """Whether ``modes`` is the typical section's layout :data:`SECTION`."""
+    return isinstance(modes, SectionCoordinates)
+
+
+def runaway_limit_for(modes: Modes, runaway_limit):
+    """``runaway_limit``, or its default (None): :data:`DEFAULT_RUNAWAY_LIMIT` for a wing,
+    :data:`DEFAULT_SECTION_RUNAWAY_LIMIT` for a typical section."""
+    if runaway_limit is not None:
+        return runaway_limit
+    return DEFAULT_SECTION_RUNAWAY_LIMIT if is_section(modes) else DEFAULT_RUNAWAY_LIMIT
+
+
+def time_domain_model(wing, modes) -> tuple[Wing | TypicalSection, Modes]:
+    """The dimensional model (a :class:`Wing` or :class:`TypicalSection`) and its
+    validated coordinate layout: ``modes`` for a wing, :data:`SECTION` for a section."""
+    from .unsteady import as_model
+
+    model = as_model(wing)
+    if isinstance(model, TypicalSection):
+        return model, SECTION
+    return model, check_modes(modes)
+
+
+def reference_length(model) -> Float[Array, ""]:
+    """The length that scales deflections in the runaway and decay tests: the span L of
+    a wing, the semi-chord b of a typical section [m]."""
+    return model.semichord if isinstance(model, TypicalSection) else model.span
+
+
 def tip_shapes(modes: Modes) -> Float[Array, "3 n"]:
-    """Rows map ``q`` to the tip flap [m], tip twist [rad] and tip lag [m]."""
+    """Rows map ``q`` to the tip flap [m], tip twist [rad] and tip lag [m] (for
+    :data:`SECTION`: plunge h, pitch α and zero)."""
     return field_shapes(modes, np.ones(1))[:, 0, :]
 
 
 def field_shapes(modes: Modes, xi) -> Float[Array, "3 k n"]:
-    """``S[f, s, :] @ q`` is field f (flap, twist, lag) at the span fractions ``xi``."""
+    """``S[f, s, :] @ q`` is field f (flap, twist, lag) at the span fractions ``xi``
+    (for :data:`SECTION`, h and α whatever ``xi``)."""
     xi = np.asarray(xi, dtype=np.float64)
+    if is_section(modes):
+        out = np.zeros((3, xi.size, 2))
+        out[0, :, 0] = out[1, :, 1] = 1.0
+        return jnp.asarray(out)
     nf, nt, nl = modes
     out = np.zeros((3, xi.size, modes.total))
     out[0, :, :nf] = bending_modes(xi, nf)
@@ -86,18 +154,32 @@ def tip_flap_state(modes, amplitude=1e-3) -> Float[Array, " 2n"]:
     return jnp.zeros(2 * modes.total).at[0].set(w1)
 
 
-def first_order_rhs(wing: Wing, speed, modes: Modes, *, nonlinear: bool = True,
-                    aero: str = "quasi_steady"):
+#: Default initial pitch of a typical section [rad] (1°, as Lee, Price & Wong).
+DEFAULT_SECTION_PITCH = float(np.radians(1.0))
+
+
+def section_pitch_state(pitch=DEFAULT_SECTION_PITCH) -> Float[Array, " 4"]:
+    """The default initial state of a typical section: at rest, pitched by ``pitch`` [rad]
+    (default 1°), no plunge: ``y0 = (h, α, ḣ, α̇) = (0, pitch, 0, 0)``."""
+    return jnp.zeros(4).at[1].set(jnp.asarray(pitch, dtype=jnp.float64))
+
+
+def first_order_rhs(wing: Wing | TypicalSection, speed, modes: Modes, *,
+                    nonlinear: bool = True, aero: str = "quasi_steady"):
     """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion.
 
-    ``aero="wagner"``: Wagner/Jones aerodynamics with ``y = (q, q̇, z₁, z₂)``, two lag
-    states per flap/torsion mode (:func:`aerojax.wagner.first_order_rhs`).
+    ``wing`` is a :class:`Wing` (``modes`` its mode counts) or a :class:`TypicalSection`
+    (``modes`` = :data:`SECTION`, ``q = (h, α)``). ``aero="wagner"``: Wagner/Jones
+    aerodynamics with ``y = (q, q̇, z₁, z₂)``, two lag states per flap/torsion mode (per
+    plunge/pitch coordinate) (:func:`aerojax.wagner.first_order_rhs`).
     """
+    from .unsteady import quasi_steady_system, structural_nonlinear_force
+
     if aero == "wagner":
         from .wagner import first_order_rhs as wagner_rhs
 
         return wagner_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
-    system = assemble(wing, speed, modes)
+    system = quasi_steady_system(wing, speed, modes)
     n = modes.total
     inv_mass = jnp.linalg.inv(system.mass)
     k_over_m = inv_mass @ system.stiffness
@@ -107,7 +189,7 @@ def first_order_rhs(wing: Wing, speed, modes: Modes, *, nonlinear: bool = True,
         q, qd = y[:n], y[n:]
         acc = -(k_over_m @ q + c_over_m @ qd)
         if nonlinear:
-            acc = acc - inv_mass @ nonlinear_force(wing, q, modes)
+            acc = acc - inv_mass @ structural_nonlinear_force(wing, q, modes)
         return jnp.concatenate([qd, acc])
 
     return rhs
@@ -133,19 +215,22 @@ def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[
 
 
 class TimeResponse(eqx.Module):
-    """Time history of the wing (Figs. 12–13).
+    """Time history of the wing (Figs. 12–13) or of a typical section.
 
     Attributes:
         ts: save times [s], shape (s,).
-        y: state ``(q, q̇)`` at ``ts``, shape (s, 2n); samples after an early stop are inf.
-        tip: tip flap [m], twist [rad], lag [m] at ``ts``, shape (3, s).
+        y: state ``(q, q̇)`` at ``ts``, shape (s, 2n) (Wagner: then the lag states);
+            samples after an early stop are inf. A section: ``(h, α, ḣ, α̇)`` (+ 4).
+        tip: tip flap [m], twist [rad], lag [m] at ``ts``, shape (3, s); a section: plunge
+            h [m], pitch α [rad], zeros.
         tip_rate: their time derivatives [m/s, rad/s, m/s], shape (3, s) (phase portraits).
-        stations: span positions x [m] of ``fields``, shape (k,) (k = 0 unless requested).
+        stations: span positions x [m] of ``fields``, shape (k,) (k = 0 unless requested;
+            always 0 for a section).
         fields: flap [m], twist [rad], lag [m] at ``stations``, shape (3, s, k).
         status: :class:`ResponseStatus` code.
         n_steps: accepted steps taken.
         t_stop: t_end, or the last save time before an early stop [s].
-        modes: the mode counts (static).
+        modes: the mode counts, or :data:`SECTION` for a typical section (static).
     """
 
     ts: Float[Array, " s"]
@@ -172,13 +257,14 @@ class TimeResponse(eqx.Module):
         return self.tip[..., 2, :]
 
 
-def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing, solver: str, rtol, atol,
-              max_steps: int, runaway_limit):
+def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection, solver: str,
+              rtol, atol, max_steps: int, runaway_limit):
     """One diffrax solve of ``rhs`` from (t0, y0), saving at ``ts``; returns the solution
     and a :class:`ResponseStatus` code. Internal building block of :func:`simulate` and
     :func:`aerojax.lco.lco`."""
     tips = tip_shapes(modes)
-    scale = jnp.array([1.0 / wing.span, 1.0, 1.0 / wing.span])
+    length = reference_length(wing)
+    scale = jnp.array([1.0 / length, 1.0, 1.0 / length])
     n = modes.total
 
     def runaway(t, y, args, **kwargs):
@@ -219,7 +305,8 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
     xi = np.linspace(0.0, 1.0, n_stations)
     fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
     return TimeResponse(
-        ts=ts, y=ys, tip=tip, tip_rate=tip_rate, stations=wing.span * jnp.asarray(xi),
+        ts=ts, y=ys, tip=tip, tip_rate=tip_rate,
+        stations=reference_length(wing) * jnp.asarray(xi),
         fields=fields,
         status=status, n_steps=sol.stats["num_accepted_steps"],
         t_stop=jnp.where(status == ResponseStatus.COMPLETED, t_end,
@@ -242,24 +329,27 @@ def check_options(*, solver, rtol, atol, max_steps, runaway_limit):
 
 
 def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
-    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state`.
+    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state` (for
+    :data:`SECTION`: :func:`section_pitch_state`, ``(h, α, ḣ, α̇) = (0, 1°, 0, 0)``).
 
     With ``aero="wagner"`` the 2·(flap+torsion) aerodynamic lag states follow, zero (wake
     at rest) unless ``y0`` already holds them.
     """
-    if aero == "wagner":
-        n_lag = 2 * modes.linear
-        if y0 is not None and jnp.shape(y0) == (2 * modes.total + n_lag,):
-            return jnp.asarray(y0, dtype=jnp.float64)
-        return jnp.concatenate([initial_state(y0, modes), jnp.zeros(n_lag)])
+    n_lag = 2 * modes.linear if aero == "wagner" else 0
     if y0 is None:
-        return tip_flap_state(modes)
+        y0 = section_pitch_state() if is_section(modes) else tip_flap_state(modes)
     y0 = jnp.asarray(y0, dtype=jnp.float64)
+    if n_lag and y0.shape == (2 * modes.total + n_lag,):
+        return y0
     if y0.shape != (2 * modes.total,):
+        what = ("(h, α, ḣ, α̇) of the typical section" if is_section(modes) else
+                f"the modal displacements then velocities for modes {modes}")
+        lags = (f", or ({2 * modes.total + n_lag},) with the {n_lag} Wagner lag states "
+                "appended" if n_lag else "")
         raise AerojaxInputError(
             f"y0 has shape {y0.shape}, which is not allowed: it must be (2n,) = "
-            f"({2 * modes.total},), the modal displacements then velocities for modes {modes}")
-    return y0
+            f"({2 * modes.total},), {what}{lags}")
+    return jnp.concatenate([y0, jnp.zeros(n_lag)])
 
 
 def check_time_domain_aero(aero: str) -> str:
@@ -276,24 +366,33 @@ def check_time_domain_aero(aero: str) -> str:
 def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: int = 2001,
              n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
-             runaway_limit=DEFAULT_RUNAWAY_LIMIT, nonlinear: bool = True,
+             runaway_limit=None, nonlinear: bool = True,
              aero: str = "quasi_steady") -> TimeResponse:
     """Integrate the nonlinear aeroelastic equations from rest-plus-disturbance.
 
     Args:
-        wing: a :class:`Wing` or :class:`NondimensionalWing`.
+        wing: a :class:`Wing`, :class:`NondimensionalWing` or
+            :class:`~aerojax.TypicalSection` (``q = (h, α)``; see the module docstring for
+            what its result holds).
         speed: freestream speed U [m/s] (traced: vmap over it).
-        modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2).
+        modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2); ignored for a
+            typical section.
         t_end: simulated time [s]; saves at ``n_save`` equally spaced times in [0, t_end].
         y0: initial state ``(q, q̇)`` of shape (2n,) (traced: vmap over it); default
-            :func:`tip_flap_state` — the wing at rest with 1 mm of tip flap in flap mode 1.
+            :func:`tip_flap_state` — the wing at rest with 1 mm of tip flap in flap mode 1;
+            for a section (4,) = ``(h, α, ḣ, α̇)``, default :func:`section_pitch_state`
+            (α₀ = 1° at rest). With Wagner aerodynamics the lag states may follow
+            (default zero: the wake at rest).
         n_stations: also save the spanwise fields at this many equally spaced stations
-            (root and tip included); 0 = tip only.
+            (root and tip included); 0 = tip only (the only value for a section).
         solver: "dopri8" (default), "dopri5" or "tsit5" — explicit adaptive Runge–Kutta.
         rtol, atol: tolerances of the PI step-size controller.
         max_steps: step budget; exhausting it gives status ``MAX_STEPS``.
-        runaway_limit: stop when tip |w|/L, |θ| [rad] or |v|/L exceeds it (``RUNAWAY``).
-        nonlinear: include the Hodges–Dowell quadratic terms (False: the linear model).
+        runaway_limit: stop when tip |w|/L, |θ| [rad] or |v|/L exceeds it (``RUNAWAY``),
+            default 1; for a section |h|/b or |α| [rad], default 10
+            (:data:`DEFAULT_SECTION_RUNAWAY_LIMIT`).
+        nonlinear: include the Hodges–Dowell quadratic terms, or the section's cubic pitch
+            stiffness (False: the linear model).
         aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag
             Wagner model, :mod:`aerojax.wagner`; ``y`` then also holds the lag states).
 
@@ -302,7 +401,8 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
     """
     require_x64()
     check_time_domain_aero(aero)
-    modes = check_modes(modes)
+    model, modes = time_domain_model(wing, modes)
+    runaway_limit = runaway_limit_for(modes, runaway_limit)
     check_scalar("speed", speed, nonnegative=True)
     check_scalar("t_end", t_end, positive=True)
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
@@ -313,7 +413,11 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
                 f"{name} = {value!r} is not allowed: it must be an integer >= {low}")
     if n_stations == 1:
         raise AerojaxInputError("n_stations = 1 is not allowed: it must be 0 or >= 2")
-    return _simulate(as_wing(wing), jnp.asarray(speed, dtype=jnp.float64),
+    if is_section(modes) and n_stations != 0:
+        raise AerojaxInputError(
+            f"n_stations = {n_stations!r} is not allowed for a typical section: it has no "
+            "span, so it must be 0 (h and α are in TimeResponse.tip)")
+    return _simulate(model, jnp.asarray(speed, dtype=jnp.float64),
                      initial_state(y0, modes, aero), jnp.asarray(t_end, dtype=jnp.float64),
                      modes, n_save, n_stations, solver, rtol, atol, max_steps,
                      runaway_limit, nonlinear, aero)

@@ -29,7 +29,15 @@ from jaxtyping import Array, Float
 
 from ._errors import AerojaxInputError
 from .aerodynamics import quasi_steady_section
-from .assembly import Modes, _project, check_modes, structural_system
+from .assembly import (
+    ModalSystem,
+    Modes,
+    _project,
+    assemble,
+    check_modes,
+    nonlinear_force,
+    structural_system,
+)
 from .modes import mode_integrals
 from .typical_section import TypicalSection
 from .wing import NondimensionalWing, Wing
@@ -67,6 +75,24 @@ def model_and_modes(model, modes) -> tuple[Wing | TypicalSection, Modes]:
     if isinstance(model, TypicalSection):
         return model, SECTION_MODES
     return model, check_modes(modes)
+
+
+def quasi_steady_system(model, speed, modes: Modes) -> ModalSystem:
+    """Quasi-steady ``M, C(U), K(U)`` on ALL coordinates: :func:`aerojax.assemble` for a
+    wing (flap, torsion and lag), the one-strip :class:`SplitSystem` with 𝒞 = 1 on
+    ``q = (h, α)`` for a typical section."""
+    if isinstance(model, TypicalSection):
+        return ModalSystem(*split_system(model, speed, SECTION_MODES).with_factor(1.0))
+    return assemble(model, speed, modes)
+
+
+def structural_nonlinear_force(model, q, modes: Modes) -> Array:
+    """``f_nl(q)``: the Hodges–Dowell terms of a wing (:func:`aerojax.nonlinear_force`) or
+    the cubic pitch stiffness of a typical section
+    (:meth:`TypicalSection.nonlinear_force`)."""
+    if isinstance(model, TypicalSection):
+        return model.nonlinear_force(q)
+    return nonlinear_force(model, q, modes)
 
 
 def block_sizes(model, modes: Modes) -> tuple[int, int]:

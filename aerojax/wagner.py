@@ -114,9 +114,7 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
     (:func:`aerojax.nonlinear_force`) or the cubic pitch stiffness of a
     :class:`~aerojax.typical_section.TypicalSection`. Returns ``(rhs, N)``.
     """
-    from .assembly import nonlinear_force
-    from .typical_section import TypicalSection
-    from .unsteady import split_system
+    from .unsteady import split_system, structural_nonlinear_force
 
     a = full_state_matrix(model, speed, modes)
     lag, n_all = _full_structure(model, modes)
@@ -127,15 +125,10 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
                           [jnp.zeros((n_all - n, n)), lag.mass]])
     inv_mass = jnp.linalg.inv(mass)
 
-    def force(q):
-        if isinstance(model, TypicalSection):
-            return model.nonlinear_force(q)
-        return nonlinear_force(model, q, modes)
-
     def rhs(t, y, args=None):
         dy = a @ y
         if nonlinear:
-            acc = inv_mass @ force(y[:n_all])
+            acc = inv_mass @ structural_nonlinear_force(model, y[:n_all], modes)
             dy = dy.at[n_all:2 * n_all].add(-acc)
         return dy
 

@@ -57,7 +57,7 @@ DEFAULT_RUNAWAY_LIMIT = 1.0
 #: Default runaway threshold of a typical section: |h|/b, |α| [rad]. Higher than the
 #: wing's: the section's structure is linear in h and (for β_α ≥ 0) hardening in α, so
 #: its bounded LCOs can exceed a semi-chord of plunge (Lee–Price–Wong, β_α = 3, at
-#: 1.2 U*: |h|/b ≈ 0.9); only a softening β_α < 0 or a linear model above U* runs away.
+#: 1.2 U*: |h|/b ≈ 1.1); only a softening β_α < 0 or a linear model above U* runs away.
 DEFAULT_SECTION_RUNAWAY_LIMIT = 10.0
 
 _SOLVERS = {

@@ -2,12 +2,16 @@
 
     aerojax lco --case 1 --speed-ratio 1.05 --json
     aerojax lco --case 2 --speed 105 --plot lco.png
+    aerojax lco --wing typical-section-lpw --cubic-pitch 3 --aero wagner --speed-ratio 1.1
 
 Integrates the nonlinear equations from the default disturbance (1 mm tip flap in flap
 mode 1; ``--tip-flap`` changes it) until the response decays, settles on a limit cycle,
-runs away or reaches ``--t-max`` (:func:`aerojax.lco`). With ``--json`` it prints ONE JSON
-object (keys in :func:`lco_report`); ``--plot FILE`` draws the tip histories and phase
-portraits of the run.
+runs away or reaches ``--t-max`` (:func:`aerojax.lco`). A typical section
+(``--wing typical-section-lpw|typical-section-hp``) starts from ``--pitch`` degrees (default
+1) at rest, takes its cubic pitch stiffness β_α from ``--cubic-pitch`` (default: the
+preset's, 0 = linear) and reports its plunge h as the "tip flap" and its pitch α as the "tip
+twist". With ``--json`` it prints ONE JSON object (keys in :func:`lco_report`); ``--plot
+FILE`` draws the tip histories and phase portraits of the run.
 """
 
 from __future__ import annotations
@@ -17,9 +21,10 @@ from . import _common
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
-        "lco", help="limit-cycle oscillation of a wing at one speed",
-        description="Integrate the nonlinear wing (Hodges-Dowell, quasi-steady aerodynamics) "
-        "until it decays, settles on a limit cycle, runs away or reaches --t-max.")
+        "lco", help="limit-cycle oscillation of a wing or typical section at one speed",
+        description="Integrate the nonlinear wing (Hodges-Dowell terms) or typical section "
+        "(cubic pitch stiffness) until it decays, settles on a limit cycle, runs away or "
+        "reaches --t-max.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
     _common.add_aero_argument(parser)
@@ -28,6 +33,11 @@ def register(subparsers) -> None:
                        help="speed as a multiple of the linear flutter speed U_F")
     speed.add_argument("--speed", type=float, metavar="M/S", help="speed [m/s]")
     add_lco_options(parser)
+    parser.add_argument("--pitch", type=float, default=None, metavar="DEG",
+                        help="typical section only: initial pitch [deg] at rest (default 1)")
+    parser.add_argument("--cubic-pitch", type=float, default=None, metavar="BETA",
+                        help="typical section only: cubic pitch stiffness K_a(a + BETA a^3) "
+                        "[1/rad^2] (default: the preset's, 0)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the text summary")
     parser.add_argument("--plot", metavar="FILE.png", default=None,
@@ -37,9 +47,10 @@ def register(subparsers) -> None:
 
 def add_lco_options(parser) -> None:
     """Options shared with ``aerojax bifurcation``."""
-    parser.add_argument("--t-max", type=float, default=20.0, metavar="S",
-                        help="longest simulated time [s] (default 20)")
-    parser.add_argument("--tip-flap", type=float, default=1.0, metavar="MM",
+    parser.add_argument("--t-max", type=float, default=None, metavar="S",
+                        help="longest simulated time [s] (default 20; a typical section: "
+                        "2000 pitch periods 2pi/omega_alpha)")
+    parser.add_argument("--tip-flap", type=float, default=None, metavar="MM",
                         help="initial tip flap deflection in flap mode 1 [mm] (default 1)")
     parser.add_argument("--rtol", type=float, default=1e-8,
                         help="integrator relative tolerance (default 1e-8)")
@@ -64,11 +75,47 @@ def speed_from_args(args, wing, modes):
 
 
 def initial_state_from_args(args, modes):
-    from aerojax._errors import check_scalar
-    from aerojax.response import tip_flap_state
+    """The initial state: ``--tip-flap`` for a wing, ``--pitch`` for a typical section
+    (``modes`` = :data:`aerojax.response.SECTION`)."""
+    import math
 
-    check_scalar("--tip-flap", args.tip_flap, positive=True)
-    return tip_flap_state(modes, args.tip_flap * 1e-3)
+    from aerojax._errors import AerojaxInputError, check_scalar
+    from aerojax.response import is_section, section_pitch_state, tip_flap_state
+
+    pitch = getattr(args, "pitch", None)
+    if is_section(modes):
+        if args.tip_flap is not None:
+            raise AerojaxInputError(
+                f"--tip-flap = {args.tip_flap!r} is not allowed for a typical section: give "
+                "its initial pitch with --pitch DEG")
+        pitch = 1.0 if pitch is None else pitch
+        check_scalar("--pitch", pitch, positive=True)
+        return section_pitch_state(math.radians(pitch))
+    if pitch is not None:
+        raise AerojaxInputError(
+            f"--pitch = {pitch!r} is not allowed for a wing: it is a typical section's "
+            "initial pitch; a wing's disturbance is --tip-flap MM")
+    tip_flap = 1.0 if args.tip_flap is None else args.tip_flap
+    check_scalar("--tip-flap", tip_flap, positive=True)
+    return tip_flap_state(modes, tip_flap * 1e-3)
+
+
+def model_from_args(args):
+    """The wing or typical section of ``--case`` / ``--wing``, with ``--cubic-pitch``."""
+    from aerojax import AerojaxInputError, TypicalSection
+    from aerojax._errors import check_scalar
+    from aerojax.unsteady import as_model
+
+    model = as_model(_common.wing_from_args(args))
+    beta = getattr(args, "cubic_pitch", None)
+    if beta is None:
+        return model
+    if not isinstance(model, TypicalSection):
+        raise AerojaxInputError(
+            f"--cubic-pitch = {beta!r} is not allowed for a wing: it is the cubic pitch "
+            "stiffness of a typical section (--wing typical-section-lpw|typical-section-hp)")
+    check_scalar("--cubic-pitch", beta)
+    return model.replace(cubic_pitch=beta)
 
 
 def result_row(result, u_f) -> dict:
@@ -99,7 +146,8 @@ def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label,
                aero: str = "quasi_steady") -> tuple[dict, object]:
     """Run :func:`aerojax.lco`; the report dict and the result.
 
-    Keys: ``wing``, ``modes``, ``flutter_speed`` [m/s], ``speed`` [m/s], ``speed_ratio``
+    Keys: ``wing``, ``modes`` (null for a typical section), ``flutter_speed`` [m/s],
+    ``speed`` [m/s], ``speed_ratio``
     (U/U_F), ``status`` (``decayed``, ``lco``, ``not_converged``, ``runaway``),
     ``tip_flap_amplitude_m``, ``tip_twist_amplitude_deg``, ``tip_lag_amplitude_m`` (half
     peak-to-peak), ``tip_flap_mean_m``, ``tip_twist_mean_deg``, ``tip_lag_mean_m`` (the
@@ -107,16 +155,28 @@ def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label,
     ``nodal_station_m`` and ``nodal_chord_position_m`` (the flap nodal line: span station
     where the section rotates about a node and the node's distance aft of the leading
     edge), ``aero`` (the aerodynamic model). Amplitudes of a runaway are null.
+
+    For a typical section (``modes`` = :data:`aerojax.response.SECTION`) the "tip flap" is
+    the plunge h [m], the "tip twist" the pitch α, the lag and the nodal line are null,
+    and ``cubic_pitch`` (β_α [1/rad²]) is added.
     """
     import aerojax
     from aerojax.lco import nodal_line
+    from aerojax.response import is_section
 
+    section = is_section(modes)
     result = aerojax.lco(wing, speed, modes, y0=y0, t_max=t_max, rtol=rtol, aero=aero)
-    line = nodal_line(result, wing)
-    report = {"wing": label, "modes": list(modes), "flutter_speed": u_f}
+    report = {"wing": label, "modes": None if section else list(modes), "flutter_speed": u_f}
     report.update(result_row(result, u_f))
-    report["nodal_station_m"] = _common.finite_or_none(line.station)
-    report["nodal_chord_position_m"] = _common.finite_or_none(line.chord_position)
+    if section:
+        for key in ("tip_lag_amplitude_m", "tip_lag_mean_m"):
+            report[key] = None
+        report["nodal_station_m"] = report["nodal_chord_position_m"] = None
+        report["cubic_pitch"] = float(wing.cubic_pitch)
+    else:
+        line = nodal_line(result, wing)
+        report["nodal_station_m"] = _common.finite_or_none(line.station)
+        report["nodal_chord_position_m"] = _common.finite_or_none(line.chord_position)
     report["aero"] = aero
     return report, result
 
@@ -126,8 +186,19 @@ def format_text(report: dict) -> str:
         v = report.get(key)
         return "n/a" if v is None else f"{v * scale:{fmt}}{unit}"
 
-    modes = "-".join(str(n) for n in report["modes"])
     ratio = report.get("speed_ratio")
+    if report["modes"] is None:  # a typical section
+        return "\n".join([
+            f"aerojax lco: {report['wing']} (cubic pitch {report['cubic_pitch']:g}), "
+            f"U = {report['speed']:.5g} m/s" + (f" ({ratio:.4f} U_F)" if ratio else ""),
+            f"  status             {report['status']} (after {report['t_end']:.5g} s simulated)",
+            f"  plunge h           amplitude {num('tip_flap_amplitude_m', 1, '.5g', ' m')}, "
+            f"mean {num('tip_flap_mean_m', 1, '.3g', ' m')}",
+            f"  pitch alpha        amplitude {num('tip_twist_amplitude_deg', 1, '.5g', ' deg')}, "
+            f"mean {num('tip_twist_mean_deg', 1, '.3g', ' deg')}",
+            f"  frequency          {num('frequency_hz', 1, '.5g', ' Hz')}",
+        ])
+    modes = "-".join(str(n) for n in report["modes"])
     lines = [
         f"aerojax lco: {report['wing']}, modes {modes}, U = {report['speed']:.4f} m/s"
         + (f" ({ratio:.4f} U_F)" if ratio else ""),
@@ -147,10 +218,13 @@ def format_text(report: dict) -> str:
 
 def run(args) -> int:
     import aerojax
+    from aerojax.response import check_time_domain_aero, time_domain_model
 
-    wing = aerojax.as_wing(_common.wing_from_args(args))
+    check_time_domain_aero(args.aero)  # before the flutter search
+    wing = model_from_args(args)
     modes = _common.modes_from_args(args)
     speed, u_f = speed_from_args(args, wing, modes)
+    wing, modes = time_domain_model(wing, modes)  # a section: modes = response.SECTION
     y0 = initial_state_from_args(args, modes)
     report, result = lco_report(wing, modes, speed, u_f, y0=y0, t_max=args.t_max,
                                 rtol=args.rtol, label=_common.wing_label(args, wing),

@@ -42,7 +42,7 @@ from jaxtyping import Array, Float, Int
 from ._errors import AerojaxInputError, check_scalar
 from ._precision import require_x64
 from ._status import StatusCode
-from .assembly import Modes, assemble, check_modes, nonlinear_potential
+from .assembly import Modes, check_modes
 from .modes import bending_modes, torsion_modes
 from .typical_section import TypicalSection
 from .wing import AnyWing, Wing
@@ -200,15 +200,19 @@ def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[
 
     ``M`` includes the apparent (added) air mass, ``K`` the aerodynamic stiffness at
     ``speed``; at ``speed = 0`` without structural damping this is a constant of motion.
+    A :class:`TypicalSection` (``y = (h, α, ḣ, α̇)``, ``modes`` ignored) gives J/m with
+    ``V_nl = ¼K_αβ_αα⁴``.
     """
-    modes = check_modes(modes)
-    system = assemble(wing, speed, modes)
+    from .unsteady import quasi_steady_system, structural_nonlinear_potential
+
+    model, modes = time_domain_model(wing, modes)
+    system = quasi_steady_system(model, speed, modes)
     n = modes.total
 
     def one(y):
         q, qd = y[:n], y[n:]
         return (0.5 * qd @ system.mass @ qd + 0.5 * q @ system.stiffness @ q
-                + nonlinear_potential(wing, q, modes))
+                + structural_nonlinear_potential(model, q, modes))
 
     flat = jnp.reshape(y, (-1, 2 * n))
     return jnp.reshape(jax.vmap(one)(flat), jnp.shape(y)[:-1])

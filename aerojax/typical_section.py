@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
@@ -122,9 +123,14 @@ class TypicalSection(eqx.Module):
             jnp.array([[self.k_plunge, zero], [zero, self.k_pitch]]),
         )
 
+    def nonlinear_potential(self, q: Float[Array, " 2"]) -> Float[Array, ""]:
+        """Potential of the cubic pitch stiffness beyond the linear one: ¼ K_α β_α α⁴ [J/m]."""
+        return 0.25 * self.k_pitch * self.cubic_pitch * q[1] ** 4
+
     def nonlinear_force(self, q: Float[Array, " 2"]) -> Float[Array, " 2"]:
-        """Cubic pitch restoring force beyond the linear stiffness: (0, K_α β_α α³)."""
-        return jnp.stack([jnp.zeros_like(q[1]), self.k_pitch * self.cubic_pitch * q[1] ** 3])
+        """Cubic pitch restoring force beyond the linear stiffness: (0, K_α β_α α³), the
+        gradient of :meth:`nonlinear_potential` (as the wing's f_nl is of its V_nl)."""
+        return jax.grad(self.nonlinear_potential)(q)
 
     def replace(self, **changes) -> TypicalSection:
         return dataclasses.replace(self, **changes)

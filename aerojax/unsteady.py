@@ -36,6 +36,7 @@ from .assembly import (
     assemble,
     check_modes,
     nonlinear_force,
+    nonlinear_potential,
     structural_system,
 )
 from .modes import mode_integrals
@@ -93,6 +94,14 @@ def structural_nonlinear_force(model, q, modes: Modes) -> Array:
     if isinstance(model, TypicalSection):
         return model.nonlinear_force(q)
     return nonlinear_force(model, q, modes)
+
+
+def structural_nonlinear_potential(model, q, modes: Modes) -> Array:
+    """``V_nl(q)`` whose gradient is :func:`structural_nonlinear_force` [J, or J/m for a
+    typical section]."""
+    if isinstance(model, TypicalSection):
+        return model.nonlinear_potential(q)
+    return nonlinear_potential(model, q, modes)
 
 
 def block_sizes(model, modes: Modes) -> tuple[int, int]:

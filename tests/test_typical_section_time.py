@@ -23,7 +23,7 @@ import aerojax
 from aerojax.benchmark_wings import lee_price_wong_section
 from aerojax.cli import main
 from aerojax.lco import LCOStatus
-from aerojax.response import SECTION, ResponseStatus, section_pitch_state
+from aerojax.response import SECTION, ResponseStatus, energy, section_pitch_state
 
 BETA = 3.0  #: Lee, Price & Wong's hardening cubic pitch coefficient
 LPW = lee_price_wong_section(cubic_pitch=BETA)
@@ -148,6 +148,9 @@ def test_still_air_energy_is_conserved_with_the_cubic_stiffness():
          + 0.5 * np.einsum("si,ij,sj->s", q, stiffness, q) + quartic)
     assert np.max(np.abs(e / e[0] - 1)) < 1e-8
     assert quartic[0] > 0.25 * e[0]  # the cubic stiffness holds a good part of the energy
+    np.testing.assert_allclose(np.asarray(energy(LPW, r.y, None)), e, rtol=1e-13)
+    force = np.asarray(LPW.nonlinear_force(jnp.array([0.1, 0.3])))
+    np.testing.assert_allclose(force, [0.0, float(LPW.k_pitch) * BETA * 0.027], rtol=1e-14)
 
 
 def test_wagner_simulate_equals_the_direct_diffrax_integration():

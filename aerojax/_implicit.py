@@ -104,3 +104,16 @@ def _implicit_root_jvp(search, condition, primals, tangents):
     # where not, so that grad and jvp alike report "no derivative".
     d_root = -d_p / safe * jnp.where(found, 1.0, jnp.nan)
     return (root, status), (d_root, _float0_like(status))
+
+
+@jax.custom_jvp
+def nan_tangent_unless(keep, x):
+    """``x`` unchanged, with its tangent NaN where ``keep`` is False (a root that a later
+    check rejected has no derivative)."""
+    return x
+
+
+@nan_tangent_unless.defjvp
+def _nan_tangent_unless_jvp(primals, tangents):
+    keep, x = primals
+    return x, tangents[1] * jnp.where(keep, 1.0, jnp.nan)

@@ -30,12 +30,13 @@ import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float, Int
 
 from ._errors import check_scalar
-from ._implicit import eigenpair, implicit_root
+from ._implicit import eigenpair, implicit_root, nan_tangent_unless
 from ._precision import require_x64
 from ._root import first_crossing, illinois
 from ._status import StatusCode
 from .assembly import Modes, assemble
-from .stability import linear_state_matrix
+from .routh import divergence_search, routh_search
+from .stability import linear_state_matrix, linear_system
 from .wing import AnyWing, Wing
 
 #: Default search limit, in multiples of :meth:`Wing.reference_speed`.
@@ -145,8 +146,9 @@ def _static_stiffness(wing, speed, modes):
     return static_stiffness(wing, speed, modes)
 
 
-def _search(margin, wing, modes, u_max, n_grid, rtol):
-    """First sign change of ``margin(wing, U, modes)`` in (0, u_max], refined.
+def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
+    """First sign change of ``margin(wing, U, modes)`` on ``n_grid`` speeds in
+    (0, u_max], refined by Illinois.
 
     Returns ``(root, status)``: ``root`` is the refined crossing (finite, the last
     iterate even when ``status != FOUND``). Not differentiable; see :func:`_boundary`.
@@ -162,22 +164,36 @@ def _search(margin, wing, modes, u_max, n_grid, rtol):
     return refined.root, status.astype(jnp.int32)
 
 
-def _boundary(search_margin, condition, wing, modes, u_max, n_grid, rtol):
+def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
+    """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.routh`."""
+    root, status, _ = routh_search(linear_system, wing, modes, u_max, n_grid, rtol,
+                                   start=_GRID_START)
+    return root, status
+
+
+def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
+    """Divergence as the first zero of the polynomial ``det(K₀⁻¹K(U))`` in U²
+    (:func:`aerojax.routh.divergence_search`)."""
+    return divergence_search(_static_stiffness, wing, modes, u_max, n_grid, rtol,
+                             start=_GRID_START)
+
+
+def _boundary(search, condition, wing, modes, u_max, n_grid, rtol):
     """The stability boundary as a differentiable function of ``wing``.
 
-    ``search_margin`` drives the (non-differentiated) search; ``condition(wing, U,
-    modes)`` is the smooth equation the implicit function theorem differentiates.
-    Returns ``(root, status, nan_unless_found)``; ``root`` carries the exact tangent
-    where found and NaN elsewhere.
+    ``search(wing, modes, u_max, n_grid, rtol) -> (root, status)`` is never
+    differentiated; ``condition(wing, U, modes)`` is the smooth equation the implicit
+    function theorem differentiates. Returns ``(root, status, nan_unless_found)``;
+    ``root`` carries the exact tangent where found and NaN elsewhere.
     """
 
-    def search(params):  # traced values enter through params, never by closure
-        return _search(search_margin, params[0], modes, params[1], n_grid, params[2])
+    def search_params(params):  # traced values enter through params, never by closure
+        return search(params[0], modes, params[1], n_grid, params[2])
 
     def cond(u, params):
         return condition(params[0], u, modes)
 
-    root, status = implicit_root(search, cond, (wing, u_max, rtol))
+    root, status = implicit_root(search_params, cond, (wing, u_max, rtol))
     found = status == Status.FOUND
     return root, status, jnp.where(found, 0.0, jnp.nan)
 
@@ -191,14 +207,28 @@ def _u_max(wing, u_max):
     return jnp.asarray(u_max, dtype=jnp.float64)
 
 
-@partial(jax.jit, static_argnames=("modes", "n_grid", "aero"))
-def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady"):
+#: Flutter search methods: "routh" (quasi-steady only) and "grid" (any state matrix).
+METHODS = ("auto", "routh", "grid")
+#: A Routh-found crossing must leave the critical eigenvalue within this fraction of
+#: |λ| of the imaginary axis, or the result is NOT_CONVERGED (a cross-check by LAPACK).
+_ROUTH_CHECK = 1e-7
+
+
+@partial(jax.jit, static_argnames=("modes", "n_grid", "aero", "method"))
+def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
     u_max = _u_max(wing, u_max)
     state = partial(linear_state_matrix, aero=aero)
-    root, status, nan = _boundary(partial(flutter_margin, state=state),
-                                  partial(_flutter_condition, state=state), wing, modes, u_max,
-                                  n_grid, rtol)
+    search = (_routh_flutter_search if method == "routh"
+              else partial(_grid_search, partial(flutter_margin, state=state)))
+    root, status, nan = _boundary(search, partial(_flutter_condition, state=state), wing,
+                                  modes, u_max, n_grid, rtol)
     lam, vec = critical_eigenpair(wing, root, modes, state=state)
+    if method == "routh":
+        off_axis = jnp.abs(lam.real) > _ROUTH_CHECK * jnp.abs(lam)
+        status = jnp.where((status == Status.FOUND) & off_axis, Status.NOT_CONVERGED,
+                           status).astype(jnp.int32)
+        nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
+        root = nan_tangent_unless(status == Status.FOUND, root)
     shape = vec[: modes.linear]
     shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
     # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
@@ -216,10 +246,26 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady"):
 @partial(jax.jit, static_argnames=("modes", "n_grid"))
 def _divergence(wing, modes, u_max, n_grid, rtol):
     u_max = _u_max(wing, u_max)
-    root, status, _ = _boundary(divergence_margin, divergence_margin, wing, modes, u_max,
-                                n_grid, rtol)
+    root, status, _ = _boundary(_polynomial_divergence_search, divergence_margin,
+                                wing, modes, u_max, n_grid, rtol)
     speed = root + jnp.where(status == Status.FOUND, 0.0, jnp.inf)
     return DivergenceResult(speed=speed, status=status, u_max=u_max)
+
+
+def _check_method(method, aero: str) -> str:
+    """Validate a flutter search method; resolve ``"auto"`` for ``aero``."""
+    from ._errors import AerojaxInputError
+
+    if method not in METHODS:
+        raise AerojaxInputError(
+            f"method = {method!r} is not allowed: it must be one of {', '.join(METHODS)}")
+    if method == "routh" and aero != "quasi_steady":
+        raise AerojaxInputError(
+            f"method = 'routh' is not allowed with aero = {aero!r}: the Routh search needs "
+            "the quasi-steady polynomial structure; use 'grid' or 'auto'")
+    if method == "auto":
+        return {"quasi_steady": "routh", "wagner": "grid"}.get(aero, "grid")
+    return method
 
 
 def _check_search(u_max, n_grid, rtol):
@@ -233,7 +279,8 @@ def _check_search(u_max, n_grid, rtol):
 
 
 def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
-            rtol: float = 1e-12, aero: str = "quasi_steady") -> FlutterResult:
+            rtol: float = 1e-12, aero: str = "quasi_steady",
+            method: str = "auto") -> FlutterResult:
     """Flutter speed and frequency of ``wing``.
 
     Args:
@@ -247,6 +294,13 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             augmented state space, :mod:`aerojax.wagner`; same eigenvalue search) or
             ``"theodorsen"`` (exact C(k), p-k search refined to the matched point,
             :mod:`aerojax.pk`). Derivatives by the implicit function theorem for all three.
+        method: the speed search. ``"routh"`` (quasi-steady only; the ``"auto"`` choice
+            there): Routh–Hurwitz test of the characteristic polynomial, exact in U
+            (:mod:`aerojax.routh`): no eigenvalue decomposition until the final eigenpair,
+            ``n_grid`` samples with cubic-Hermite detection of narrow humps between them,
+            ~10× faster than ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid``
+            speeds, first sign change (the ``"auto"`` choice for Wagner). Theodorsen
+            always uses its p-k search.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
@@ -257,11 +311,12 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
     _check_search(u_max, n_grid, rtol)
+    method = _check_method(method, aero)
     if aero == "theodorsen":
         from .pk import pk_result
 
         return pk_result(model, modes, aero, u_max, n_grid, rtol)
-    return _flutter(model, modes, u_max, n_grid, rtol, aero)
+    return _flutter(model, modes, u_max, n_grid, rtol, aero, method)
 
 
 def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,

@@ -28,6 +28,16 @@ def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
     return jnp.concatenate([top, -rhs], axis=0)
 
 
+def linear_system(wing: Wing, speed, modes: Modes) -> ModalSystem:
+    """Quasi-steady ``M, C(U), K(U)`` of the flap–torsion system (MODEL.md §3, §6) of a
+    :class:`Wing` or :class:`~aerojax.TypicalSection` (``q = (h, α)``)."""
+    if isinstance(wing, Wing):
+        return assemble(wing, speed, modes, include_lag=False)
+    from .unsteady import split_system
+
+    return ModalSystem(*split_system(wing, speed, modes).with_factor(1.0))
+
+
 def linear_state_matrix(wing: Wing, speed, modes: Modes,
                         aero: str = "quasi_steady") -> Float[Array, "k k"]:
     """State matrix of the flap–torsion system at ``speed``.
@@ -37,17 +47,13 @@ def linear_state_matrix(wing: Wing, speed, modes: Modes,
     (:mod:`aerojax.wagner`). ``wing`` may also be a :class:`~aerojax.TypicalSection`.
     Theodorsen's C(k) has no state matrix (frequency domain; see :mod:`aerojax.pk`).
     """
-    if aero == "quasi_steady" and isinstance(wing, Wing):
-        return state_matrix(assemble(wing, speed, modes, include_lag=False))
-    from .unsteady import split_system
-
-    split = split_system(wing, speed, modes)
     if aero == "quasi_steady":
-        return state_matrix(ModalSystem(*split.with_factor(1.0)))
+        return state_matrix(linear_system(wing, speed, modes))
     if aero == "wagner":
+        from .unsteady import split_system
         from .wagner import wagner_state_matrix
 
-        return wagner_state_matrix(split)
+        return wagner_state_matrix(split_system(wing, speed, modes))
     raise AerojaxInputError(
         f"aero = {aero!r} is not allowed here: a state matrix exists for 'quasi_steady' and "
         "'wagner' (Theodorsen's C(k) is frequency-domain: use the p-k search)")

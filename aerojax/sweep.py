@@ -34,6 +34,8 @@ from ._errors import AerojaxInputError
 from ._precision import require_x64
 from .assembly import check_modes
 from .flutter import DEFAULT_N_GRID, Status, _check_search, divergence, flutter
+from .typical_section import TypicalSection
+from .unsteady import check_aero
 from .wing import NondimensionalWing, Wing
 
 #: Points per jitted call (bounded memory); rounded up to a multiple of the device count.
@@ -105,12 +107,13 @@ def _check_names(base, names: Sequence[str], what: str) -> None:
                 f"({', '.join(allowed)})")
 
 
-def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, values):
+def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values):
     """Flutter and its sensitivities at one grid point (a vector of values)."""
     wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
 
     def speed(p):
-        res = flutter(wing.replace(**p), modes, u_max=u_max, n_grid=n_grid, rtol=rtol)
+        res = flutter(wing.replace(**p), modes, u_max=u_max, n_grid=n_grid, rtol=rtol,
+                      aero=aero)
         return res.speed, res
 
     start = {n: getattr(wing, n) for n in sens}
@@ -121,14 +124,14 @@ def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, values):
     return res.speed, res.frequency, res.status, grads
 
 
-def _divergence_point(base, names, sens, modes, n_grid, u_max, rtol, values):
+def _divergence_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values):
     wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
     div = divergence(wing, modes, u_max=u_max, n_grid=n_grid, rtol=rtol)
     return div.speed, div.status
 
 
-def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, mesh):
-    fn = jax.vmap(partial(point, base, names, sens, modes, n_grid, u_max, rtol))
+def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, aero, mesh):
+    fn = jax.vmap(partial(point, base, names, sens, modes, n_grid, u_max, rtol, aero))
     if mesh is None:
         return fn(values)
     spec = PartitionSpec("batch")
@@ -137,7 +140,7 @@ def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, mesh)
                          check_vma=False)(values)
 
 
-_STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "mesh")
+_STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "aero", "mesh")
 # Flutter and divergence are compiled as separate programs, run one after the other:
 # in one program XLA runs their LAPACK calls concurrently, which was seen to deadlock
 # the CPU runtime (scipy-openblas 0.3.30).
@@ -167,17 +170,18 @@ def _validate_grid(base, grid: Mapping[str, np.ndarray]) -> None:
         base.replace(**{n: float(v) for n, v in zip(names, corner)})
 
 
-def sweep(base: NondimensionalWing | Wing, grid: Mapping[str, Sequence[float]],
+def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, Sequence[float]],
           modes=(4, 2, 2), *, sensitivities: Sequence[str] = (), u_max: float | None = None,
           n_grid: int = DEFAULT_N_GRID, rtol: float = 1e-12,
           chunk_size: int = DEFAULT_CHUNK, devices: Sequence | None = None,
-          progress: bool | None = None) -> SweepResult:
+          progress: bool | None = None, aero: str = "quasi_steady") -> SweepResult:
     """Flutter and divergence of ``base`` over the tensor grid ``grid`` (Fig. 33).
 
     Args:
         base: the wing whose other fields stay fixed. With a
             :class:`~aerojax.NondimensionalWing` (the paper's Fig. 33 convention,
-            MODEL.md §5) the stiffnesses follow the mass as μ varies.
+            MODEL.md §5) the stiffnesses follow the mass as μ varies. A
+            :class:`~aerojax.TypicalSection` sweeps its own fields (modes ignored).
         grid: ``{field: 1-D values}``, e.g. ``{"mu": np.linspace(20, 60, 41),
             "a_h": np.linspace(-0.5, 0.5, 41)}``; the sweep covers their tensor product.
         modes: (flap, torsion, lag) mode counts.
@@ -189,16 +193,20 @@ def sweep(base: NondimensionalWing | Wing, grid: Mapping[str, Sequence[float]],
         chunk_size: points per compiled call (memory bound).
         devices: devices to shard over (default: all of ``jax.devices()``).
         progress: show a tqdm progress bar over chunks (default: when > 4 chunks).
+        aero: ``"quasi_steady"`` (the paper's), ``"theodorsen"`` or ``"wagner"``, as in
+            :func:`aerojax.flutter` (divergence is static: the same for all three).
 
     Returns:
         :class:`SweepResult`.
     """
     require_x64()
     modes = check_modes(modes)
+    aero = check_aero(aero)
     _check_search(u_max, n_grid, rtol)
-    if not isinstance(base, NondimensionalWing | Wing):
+    if not isinstance(base, NondimensionalWing | Wing | TypicalSection):
         raise AerojaxInputError(
-            f"base = {base!r} is not allowed: it must be an aerojax.NondimensionalWing or Wing")
+            f"base = {base!r} is not allowed: it must be an aerojax.NondimensionalWing, Wing "
+            "or TypicalSection")
     if not isinstance(grid, Mapping) or not grid:
         raise AerojaxInputError(f"grid = {grid!r} is not allowed: it must be a non-empty "
                                 "mapping {field: 1-D values}")
@@ -240,7 +248,7 @@ def sweep(base: NondimensionalWing | Wing, grid: Mapping[str, Sequence[float]],
         values = jnp.asarray(padded[c * per_call:(c + 1) * per_call])
         if sharding is not None:
             values = jax.device_put(values, sharding)
-        args = (base, values, names, sens, modes, n_grid, u_static, float(rtol), mesh)
+        args = (base, values, names, sens, modes, n_grid, u_static, float(rtol), aero, mesh)
         out = jax.tree.map(np.asarray, _flutter_chunk(*args))
         outs.append((*out[:3], *map(np.asarray, _divergence_chunk(*args)), out[3]))
     joined = jax.tree.map(lambda *x: np.concatenate(x)[: len(points)].reshape(shape), *outs)

@@ -43,6 +43,22 @@ def test_sweep_command_writes_csv_and_plot(tmp_path, capsys):
     assert main(["sweep", "--case", "1", "--param", "mu=20:60", "--out", str(out)]) == 2
 
 
+def test_sweep_command_aero_option(tmp_path, capsys):
+    import csv
+
+    out = tmp_path / "sw_wagner"
+    assert main(["sweep", "--case", "1", "--modes", "2", "1", "1", "--aero", "wagner",
+                 "--param", "mu=30:50:2", "--out", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    one = aj.flutter(aj.paper_wing_parameters(1).replace(mu=50.0), (2, 1, 1), aero="wagner")
+    assert float(rows[1]["flutter_speed"]) == pytest.approx(float(one.speed), rel=1e-10)
+    capsys.readouterr()
+    assert main(["sweep", "--case", "1", "--aero", "bogus", "--param", "mu=30:50:2",
+                 "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bogus" in err[0]
+
+
 def test_tune_command_reaches_target(capsys):
     assert main(["tune", "--case", "1", "--vary", "x_alpha,a_h", "--bound", "x_alpha=0:0.3",
                  "--bound", "a_h=-0.45:0", "--target-flutter-speed", "112", "--json"]) == 0

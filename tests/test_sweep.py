@@ -95,6 +95,32 @@ def test_no_flutter_and_divergence_first_are_marked(base, fig33a):
     assert np.isnan(res.sensitivities.get("mu", np.nan))  # none requested here
 
 
+@pytest.mark.parametrize("aero", ["wagner", "theodorsen"])
+def test_sweep_with_unsteady_aerodynamics_matches_single_solves(base, aero):
+    """``aero`` selects the model of issue 5 for every point (2-1-1 modes: small)."""
+    res = sweep(base, {"mu": [30.0, 50.0]}, (2, 1, 1), sensitivities=("mu",), aero=aero,
+                progress=False)
+    for i, mu in enumerate([30.0, 50.0]):
+        one = aj.flutter(base.replace(mu=mu), (2, 1, 1), aero=aero)
+        assert int(res.status[i]) == int(one.status) == Status.FOUND
+        assert float(res.speed[i]) == pytest.approx(float(one.speed), rel=1e-10)
+    quasi = sweep(base, {"mu": [30.0, 50.0]}, (2, 1, 1), progress=False)
+    assert not np.allclose(np.asarray(res.speed), np.asarray(quasi.speed), rtol=1e-3)
+    # divergence is static: the same for every model
+    np.testing.assert_allclose(np.asarray(res.divergence_speed),
+                               np.asarray(quasi.divergence_speed), rtol=1e-12)
+    with pytest.raises(aj.AerojaxInputError, match="aero = 'bogus'"):
+        sweep(base, {"mu": [30.0]}, (2, 1, 1), aero="bogus")
+
+
+def test_sweep_over_a_typical_section():
+    section = aj.benchmark_wings.hodges_pierce_section()
+    res = sweep(section, {"x_alpha": [0.1, 0.2]}, aero="theodorsen", progress=False)
+    for i, x in enumerate([0.1, 0.2]):
+        one = aj.flutter(section.replace(x_alpha=x), aero="theodorsen")
+        assert float(res.speed[i]) == pytest.approx(float(one.speed), rel=1e-10)
+
+
 def test_bad_sweep_input_names_the_parameter(base):
     with pytest.raises(aj.AerojaxInputError, match="grid field = 'nope'"):
         sweep(base, {"nope": [1.0]})

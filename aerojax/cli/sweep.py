@@ -6,7 +6,7 @@
 grid) over NondimensionalWing fields. Writes ``DIR/sweep.csv`` (one row per point: the
 swept fields, flutter speed [m/s] and frequency [Hz] — empty where not found —, status,
 divergence speed, divergence_first, and ``dU_F/d<p>`` columns for ``--sensitivities``)
-and ``DIR/sweep.png``.
+and ``DIR/sweep.png``. ``--aero`` picks the aerodynamic model (default quasi_steady).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ def register(subparsers) -> None:
         "(the paper's Fig. 33), one batched, jit-compiled call per chunk.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
+    _common.add_aero_argument(parser)
     parser.add_argument("--param", action="append", required=True, metavar="FIELD=A:B:N",
                         help="a swept field and its grid, e.g. mu=20:60:41 (repeatable)")
     parser.add_argument("--sensitivities", default="", metavar="P1,P2",
@@ -63,7 +64,8 @@ def run(args) -> int:
     nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
     grid = dict(parse_param(p) for p in args.param)
     sens = tuple(s for s in args.sensitivities.split(",") if s)
-    res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens)
+    res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens,
+                        aero=args.aero)
     args.out.mkdir(parents=True, exist_ok=True)
     points = res.grid()
     cols = list(res.names) + ["flutter_speed", "flutter_frequency_hz", "status",
@@ -85,7 +87,7 @@ def run(args) -> int:
             row += [num(res.sensitivities[s][idx]) for s in sens]
             w.writerow(row)
     if len(res.names) <= 2:
-        sweep_figure(res, title=f"{_common.wing_label(args, wing)}: flutter speed",
+        sweep_figure(res, title=f"{_common.wing_label(args, wing)}: flutter speed ({args.aero})",
                      path=args.out / "sweep.png")
     print(f"aerojax sweep: {np.size(res.speed)} points, "
           f"{int(np.sum(np.asarray(res.found)))} with flutter, "

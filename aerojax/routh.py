@@ -1,0 +1,302 @@
+"""Flutter search by the Routh–Hurwitz criterion, with no eigenvalue decomposition
+(MODEL.md §7; the paper's §3.1).
+
+For the quasi-steady model ``A(U) = [[0, I], [−M⁻¹K(U), −M⁻¹C(U)]]`` with
+``K = K₀ + U²K₁`` and ``C = C₀ + U C₁``, the coefficient ``a_k(U)`` of ``s^(n−k)`` in the
+characteristic polynomial ``det(sI − A(U))`` is a polynomial in U of degree ≤ k (each
+entry of ``A`` is homogeneous of degree ≤ 1 in (s, U) after the companion scaling). So
+``n + 1`` characteristic polynomials at Chebyshev speeds (Householder–Hessenberg reduction
+and La Budde's recurrence, pure JAX) give the polynomial at *every* speed, to rounding.
+
+The Hurwitz determinant ``Δ_{n−1} = ±∏_{i<j}(λ_i + λ_j)`` (Orlando's formula, ``a₀ = 1``)
+vanishes exactly where the spectrum holds a pair ``λ, −λ``. The Routh table gives its
+sign and, at a zero, the pair itself from the auxiliary polynomial ``c s² + d``:
+``±iω`` with ``ω² = d/c > 0`` is a flutter (Hopf) crossing, ``±σ`` a real pair (after
+divergence) that is not. The speed search therefore runs on a cheap scalar
+``h(U) = Δ_{n−1}/|Δ_{n−2}|`` (> 0 while stable): sampled densely, with cubic-Hermite
+detection of narrow "humps" (an eigenvalue that crosses and re-crosses the axis between
+two samples) and Illinois refinement. Only the final eigenpair needs LAPACK.
+"""
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._root import Bracket, first_crossing, illinois
+
+#: Resampling of a candidate interval before refinement.
+_SUBDIVISIONS = 8
+#: Most candidate crossings examined (spurious real pairs, dips that stay positive).
+_MAX_CANDIDATES = 16
+
+
+def hessenberg(a):
+    """Upper Hessenberg matrix similar to ``a`` (Householder reflections; Golub & Van
+    Loan Alg. 7.4.2), pure JAX so that it vectorizes under ``vmap``."""
+    n = a.shape[-1]
+    rows = jnp.arange(n)
+    for k in range(n - 2):
+        x = jnp.where(rows > k, a[:, k], 0.0)
+        alpha = -jnp.where(x[k + 1] >= 0, 1.0, -1.0) * jnp.linalg.norm(x)
+        v = x.at[k + 1].add(-alpha)
+        vv = jnp.sum(v * v)
+        beta = jnp.where(vv > 0, 2.0 / jnp.where(vv > 0, vv, 1.0), 0.0)
+        # elementwise products and sums rather than dots: XLA fuses them (tiny matrices)
+        a = a - beta * v[:, None] * jnp.sum(v[:, None] * a, axis=0)[None, :]
+        a = a - beta * jnp.sum(a * v[None, :], axis=1)[:, None] * v[None, :]
+    return a
+
+
+def characteristic_polynomial(a):
+    """Coefficients ``(1, a₁, …, a_n)`` of ``det(sI − a)``, highest power first.
+
+    Hessenberg reduction, then La Budde's recurrence on the leading principal minors
+    (Rehman & Ipsen, 2011: backward stable in practice).
+    """
+    h = hessenberg(a)
+    n = h.shape[-1]
+    p = [jnp.zeros(n + 1).at[0].set(1.0)]  # p_i, ascending powers
+    for i in range(n):
+        new = jnp.roll(p[i], 1) - h[i, i] * p[i]
+        product = 1.0
+        for m in range(1, i + 1):
+            product = product * h[i - m + 1, i - m]
+            new = new - h[i - m, i] * product * p[i - m]
+        p.append(new)
+    return p[n][::-1]
+
+
+def _routh_rows(coefficients):
+    """The Routh table of a real polynomial (highest power first), rows padded."""
+    n = coefficients.shape[0] - 1
+    width = n // 2 + 1
+    rows = [jnp.pad(coefficients[0::2], (0, width - len(coefficients[0::2]))),
+            jnp.pad(coefficients[1::2], (0, width - len(coefficients[1::2])))]
+    for _ in range(2, n + 1):
+        before, last = rows[-2], rows[-1]
+        new = before[1:] - before[0] * last[1:] / last[0]
+        rows.append(jnp.pad(new, (0, 1)))
+    return rows
+
+
+def routh_margin(coefficients):
+    """``(h, ω²)`` of a monic real polynomial (highest power first), via the Routh table.
+
+    ``h = Δ_{n−1}/|Δ_{n−2}|`` has the sign of the Hurwitz determinant ``Δ_{n−1}``: > 0 for
+    a stable polynomial, 0 exactly when roots ``λ, −λ`` exist. ``ω² = d/c`` from the
+    auxiliary row ``c s² + d``: at a zero of h, the pair is ``±i√ω²`` (> 0, oscillatory)
+    or real (< 0).
+    """
+    n = coefficients.shape[0] - 1
+    rows = _routh_rows(coefficients)
+    lead = jnp.stack([row[0] for row in rows])
+    sign = jnp.prod(jnp.sign(lead[1:n - 1]))
+    auxiliary = rows[n - 2]
+    return sign * lead[n - 1], auxiliary[1] / auxiliary[0]
+
+
+def routh_stable(coefficients):
+    """Routh's criterion: all roots in the open left half-plane ⇔ the first column of the
+    table is positive."""
+    return jnp.all(jnp.stack([row[0] for row in _routh_rows(coefficients)]) > 0)
+
+
+def _spd_inverse(m):
+    """Inverse of a symmetric positive definite matrix (the mass matrix) by Gauss–Jordan
+    elimination without pivoting — stable for SPD — in pure JAX (no LAPACK call, which
+    batched on the CPU can deadlock jaxlib 0.10's thread pool when two run at once)."""
+    n = m.shape[0]
+    aug = jnp.concatenate([m, jnp.eye(n)], axis=1)
+    for k in range(n):
+        row = aug[k] / aug[k, k]
+        aug = aug - jnp.outer(aug[:, k], row)
+        aug = aug.at[k].set(row)
+    return aug[:, n:]
+
+
+def _balanced_companion(system, inverse_mass, r):
+    """``A/r`` after the similarity ``(q, q̇) → (q, q̇/r)``:
+    ``[[0, I], [−M⁻¹K/r², −M⁻¹C/r]]``, eigenvalues ``s = λ/r`` of order one."""
+    n = system.mass.shape[0]
+    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
+    bottom = -jnp.concatenate([inverse_mass @ system.stiffness / r ** 2,
+                               inverse_mass @ system.damping / r], axis=1)
+    return jnp.concatenate([top, bottom], axis=0)
+
+
+def _frequency_scale(system, inverse_mass):
+    """Geometric mean of the extreme uncoupled frequencies, ``diag(M⁻¹K)`` [rad/s]."""
+    omega2 = jnp.abs(jnp.diagonal(inverse_mass @ system.stiffness))
+    omega2 = jnp.where(omega2 > 0, omega2, jnp.max(omega2))
+    return jnp.sqrt(jnp.sqrt(jnp.min(omega2) * jnp.max(omega2)))
+
+
+def _chebyshev(n_nodes: int):
+    """Nodes on [−1, 1] and the matrix taking node values to Chebyshev coefficients."""
+    j = np.arange(n_nodes)
+    x = np.cos(np.pi * (j + 0.5) / n_nodes)
+    to_coeff = 2.0 / n_nodes * np.cos(np.outer(j, np.pi * (j + 0.5) / n_nodes))
+    to_coeff[0] /= 2
+    return x, to_coeff
+
+
+def _chebyshev_basis(x, n_terms: int):
+    """``T_m(x)`` and ``T_m'(x)`` at the points ``x`` (numpy), m < n_terms."""
+    x = np.asarray(x, dtype=float)
+    t = [np.ones_like(x), x]
+    dt = [np.zeros_like(x), np.ones_like(x)]
+    for m in range(2, n_terms):
+        t.append(2 * x * t[m - 1] - t[m - 2])
+        dt.append(2 * t[m - 1] + 2 * x * dt[m - 1] - dt[m - 2])
+    return np.stack(t[:n_terms], -1), np.stack(dt[:n_terms], -1)
+
+
+def _clenshaw(coeffs, x):
+    """``Σ_m coeffs[m] T_m(x)`` (rows of coefficients), by Clenshaw's recurrence."""
+    b1 = b2 = jnp.zeros_like(coeffs[0])
+    for c in coeffs[:0:-1]:
+        b1, b2 = 2 * x * b1 - b2 + c, b1
+    return x * b1 - b2 + coeffs[0]
+
+
+def speed_polynomial(system, wing, modes, u_max):
+    """Chebyshev coefficients in U ∈ [0, u_max] of the balanced characteristic polynomial.
+
+    ``system(wing, U, modes)`` is the quasi-steady :class:`~aerojax.assembly.ModalSystem`
+    (constant mass, ``C`` linear and ``K`` quadratic in U). Returns ``(coeffs, r)``:
+    ``coeffs[m]`` multiplies ``T_m(2U/u_max − 1)``, shape ``(n + 1, n + 1)`` (m, power);
+    ``r`` is the frequency scale [rad/s] (``s = λ/r``).
+    """
+    still = system(wing, 0.0, modes)
+    inverse_mass = _spd_inverse(still.mass)
+    r = _frequency_scale(still, inverse_mass)
+    x, to_coeff = _chebyshev(2 * still.mass.shape[0] + 1)
+
+    def at(u):
+        return characteristic_polynomial(
+            _balanced_companion(system(wing, u, modes), inverse_mass, r))
+
+    values = jax.vmap(at)(u_max * (1 + jnp.asarray(x)) / 2)
+    return jnp.asarray(to_coeff) @ values, r
+
+
+def _margin(coeffs, u_max, u):
+    """``h(U)`` (> 0 stable) and ``ω²`` (scaled) at one speed."""
+    return routh_margin(_clenshaw(coeffs, 2 * u / u_max - 1))
+
+
+def _hermite_dips(u, h, dh):
+    """Intervals whose ends are both stable but whose cubic Hermite interpolant of h
+    dips below zero (a hump crossing between samples) → ``(dip, U at the cubic's
+    minimum)``."""
+    du = u[1:] - u[:-1]
+    h0, h1, m0, m1 = h[:-1], h[1:], dh[:-1] * du, dh[1:] * du
+    # p(t) = h0 + m0 t + c2 t² + c3 t³ on t ∈ [0, 1]; stationary where p'(t) = 0
+    c2 = 3 * (h1 - h0) - 2 * m0 - m1
+    c3 = 2 * (h0 - h1) + m0 + m1
+    disc = c2 ** 2 - 3 * c3 * m0
+    root = jnp.sqrt(jnp.maximum(disc, 0.0))
+    linear = jnp.abs(c3) < 1e-12 * (jnp.abs(c2) + jnp.abs(m0) + 1e-300)
+    t_lin = -m0 / jnp.where(c2 == 0, 1.0, 2 * c2)
+    safe_c3 = jnp.where(linear, 1.0, c3)
+    ts = [jnp.where(linear, t_lin, (-c2 + root) / (3 * safe_c3)),
+          jnp.where(linear, t_lin, (-c2 - root) / (3 * safe_c3))]
+
+    def value(t):
+        inside = (t > 0) & (t < 1) & (disc >= 0)
+        return jnp.where(inside, h0 + m0 * t + c2 * t ** 2 + c3 * t ** 3, jnp.inf)
+
+    v1, v2 = value(ts[0]), value(ts[1])
+    t_min = jnp.where(v1 <= v2, ts[0], ts[1])
+    dip = (h0 > 0) & (h1 > 0) & (jnp.minimum(v1, v2) <= 0.0)
+    return dip, u[:-1] + jnp.clip(t_min, 0.0, 1.0) * du
+
+
+def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float):
+    """First flutter (Hopf) crossing in [start·u_max, u_max] → ``(root, status, ω)``.
+
+    ``status``: 0 found, 1 none below u_max, 2 unstable at the start, 3 bracketed but not
+    refined to ``rtol`` (the codes of :class:`aerojax.flutter.Status`). ``ω`` [rad/s] is
+    the crossing frequency from the auxiliary polynomial.
+    """
+    coeffs, r = speed_polynomial(system, wing, modes, u_max)
+    margin = partial(_margin, coeffs, u_max)
+    h_of = lambda u: margin(u)[0]  # noqa: E731
+    x = np.linspace(2 * start - 1, 1, n_grid)
+    basis, d_basis = _chebyshev_basis(x, coeffs.shape[0])
+    grid = u_max * (1 + jnp.asarray(x)) / 2
+    h, dh = jax.vmap(lambda a, da: jax.jvp(lambda c: routh_margin(c)[0], (a,), (da,)))(
+        jnp.asarray(basis) @ coeffs, (2 / u_max) * jnp.asarray(d_basis) @ coeffs)
+    crossing = (h[:-1] > 0) & (h[1:] <= 0)
+    dip, dip_at = _hermite_dips(grid, h, dh)
+    candidate = crossing | dip
+    index = jnp.arange(n_grid - 1)
+
+    def sampled(u):
+        return jax.vmap(lambda x: jax.jvp(h_of, (x,), (jnp.ones_like(x),)))(u)
+
+    def body(carry):
+        first, sub_first, _, root, converged, count = carry
+        open_ = candidate & (index >= first)
+        i = jnp.argmax(open_)
+        # resample the candidate interval: the first crossing in it (an interval may hold
+        # several roots; Illinois alone would find any one of them)
+        sub = jnp.linspace(grid[i], grid[i + 1], _SUBDIVISIONS + 1)
+        h_sub, dh_sub = sampled(sub)
+        sub_crossing = (h_sub[:-1] > 0) & (h_sub[1:] <= 0)
+        sub_dip, sub_at = _hermite_dips(sub, h_sub, dh_sub)
+        sub_open = (sub_crossing | sub_dip) & (jnp.arange(_SUBDIVISIONS) >= sub_first)
+        j = jnp.argmax(sub_open)
+        lo, hi, h_lo, h_hi = sub[j], sub[j + 1], h_sub[j], h_sub[j + 1]
+        # a dip: bracket [lo, bottom] when its bottom (the cubic's minimum; the
+        # resampled interval is short enough for the cubic) is really unstable
+        bottom = sub_at[j]
+        h_bottom = h_of(bottom)
+        hi = jnp.where(sub_crossing[j], hi, bottom)
+        h_hi = jnp.where(sub_crossing[j], h_hi, h_bottom)
+        bracketed = open_[i] & sub_open[j] & (h_hi <= 0)
+        refined = illinois(lambda u: -h_of(u),
+                           Bracket(lo, hi, -h_lo, -h_hi, bracketed, False), rtol=rtol)
+        accept = bracketed & (margin(refined.root)[1] > 0)  # ±iω, not a real pair
+        more_here = sub_open[j] & jnp.any(sub_open & (jnp.arange(_SUBDIVISIONS) > j))
+        next_first = jnp.where(~open_[i], n_grid, jnp.where(more_here, i, i + 1))
+        next_sub = jnp.where(more_here, j + 1, 0)
+        return (next_first, next_sub, accept, jnp.where(accept, refined.root, root),
+                jnp.where(accept, refined.converged, converged), count + 1)
+
+    def cond(carry):
+        first, _, accepted, _, _, count = carry
+        return ~accepted & (first < n_grid - 1) & (count < _MAX_CANDIDATES)
+
+    init = (jnp.array(0), jnp.array(0), jnp.array(False), grid[-1], jnp.array(False),
+            jnp.array(0))
+    _, _, found, root, converged, _ = jax.lax.while_loop(cond, body, init)
+    unstable_start = ~routh_stable(jnp.asarray(basis[0]) @ coeffs)
+    status = jnp.where(unstable_start, 2, jnp.where(~found, 1, jnp.where(converged, 0, 3)))
+    omega = r * jnp.sqrt(jnp.maximum(margin(root)[1], 0.0))
+    return root, status.astype(jnp.int32), omega
+
+
+def divergence_search(stiffness, wing, modes, u_max, n_grid: int, rtol, *, start: float):
+    """First zero of ``det(K₀⁻¹K(U))`` in [start·u_max, u_max] → ``(root, status)``.
+
+    With ``K(U) = K₀ + U²K₁``, ``det(K₀⁻¹K(U)) = det(I + x B)`` with ``x = (U/u_max)²``
+    and ``B = u_max² K₀⁻¹K₁``: the polynomial ``Σ e_k(B) xᵏ`` whose coefficients are those
+    of the characteristic polynomial of ``−B``. One small pure-JAX characteristic
+    polynomial replaces a determinant per speed. ``stiffness(wing, U, modes)`` gives K(U).
+    """
+    k0 = stiffness(wing, 0.0, modes)
+    k1 = stiffness(wing, 1.0, modes) - k0
+    e = characteristic_polynomial(-(u_max ** 2) * (_spd_inverse(k0) @ k1))
+
+    def margin(u):  # −det(K₀⁻¹K(U)): negative below the first divergence speed
+        return -jnp.polyval(e[::-1], (u / u_max) ** 2)  # Σ e_k x^k: e_k at x^k
+
+    grid = jnp.linspace(start * u_max, u_max, n_grid)
+    bracket = first_crossing(grid, jax.vmap(margin)(grid))
+    refined = illinois(margin, bracket, rtol=rtol)
+    status = jnp.where(bracket.starts_positive, 2,
+                       jnp.where(~bracket.found, 1, jnp.where(refined.converged, 0, 3)))
+    return refined.root, status.astype(jnp.int32)

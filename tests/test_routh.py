@@ -1,0 +1,161 @@
+"""The Routh–Hurwitz flutter search (aerojax/routh.py) against eigenvalues and against the
+eigenvalue grid search it replaces."""
+
+import itertools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import aerojax as aj
+from aerojax import routh
+from aerojax.assembly import check_modes
+from aerojax.flutter import _static_stiffness, divergence_margin
+from aerojax.stability import linear_state_matrix, linear_system
+
+MODES = check_modes((4, 2, 2))
+
+
+def _wing(**changes):
+    return aj.as_wing(aj.paper_wing_parameters(1).replace(name="routh", **changes))
+
+
+def test_characteristic_polynomial_matches_eigenvalues():
+    rng = np.random.default_rng(0)
+    for n in (2, 5, 12):
+        a = rng.normal(size=(n, n))
+        ours = np.asarray(routh.characteristic_polynomial(jnp.asarray(a)))
+        ref = np.real(np.poly(np.linalg.eigvals(a)))
+        np.testing.assert_allclose(ours, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+
+
+def test_characteristic_polynomial_of_the_wing_companion():
+    """The balanced companion of case 1 (zero blocks: Householder pivots of sign 0)."""
+    wing = _wing()
+    for u in (1.0, 100.0, 300.0):
+        a = np.asarray(linear_state_matrix(wing, u, MODES))
+        r = 473.0
+        d = np.r_[np.ones(6), np.full(6, 1 / r)]
+        balanced = a * (d[:, None] / d[None, :]) / r
+        ours = np.asarray(routh.characteristic_polynomial(jnp.asarray(balanced)))
+        ref = np.real(np.poly(np.linalg.eigvals(balanced)))
+        np.testing.assert_allclose(ours, ref, rtol=1e-11)
+
+
+def _hurwitz_sign_from_roots(roots):
+    """sign of Δ_{n−1} = (−1)^{n(n−1)/2} ∏_{i<j}(λ_i + λ_j) (Orlando's formula, monic)."""
+    n = len(roots)
+    prod = np.prod([roots[i] + roots[j] for i, j in itertools.combinations(range(n), 2)])
+    return (-1) ** (n * (n - 1) // 2) * np.sign(prod.real)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_routh_margin_sign_is_orlandos_product(seed):
+    rng = np.random.default_rng(seed)
+    # complex pairs with mixed damping signs plus two real roots
+    sigma = rng.normal(scale=0.3, size=4)
+    omega = rng.uniform(0.5, 3.0, size=4)
+    roots = np.r_[sigma + 1j * omega, sigma - 1j * omega, -rng.uniform(0.1, 2, size=2)]
+    h, _ = routh.routh_margin(jnp.asarray(np.real(np.poly(roots))))
+    assert np.sign(float(h)) == _hurwitz_sign_from_roots(roots)
+
+
+def test_routh_margin_positive_iff_stable_and_auxiliary_frequency():
+    stable = np.r_[-0.1 + 2j, -0.1 - 2j, -0.3 + 1j, -0.3 - 1j, -1.0]
+    assert float(routh.routh_margin(jnp.asarray(np.real(np.poly(stable))))[0]) > 0
+    # a pair exactly on the axis at ±1.7i: h = 0 and the auxiliary row gives ω² = 1.7²
+    on_axis = np.r_[1.7j, -1.7j, -0.3 + 1j, -0.3 - 1j, -1.0]
+    h, omega2 = routh.routh_margin(jnp.asarray(np.real(np.poly(on_axis))))
+    assert abs(float(h)) < 1e-12
+    np.testing.assert_allclose(float(omega2), 1.7 ** 2, rtol=1e-12)
+    # a real pair ±0.8 (after divergence): h = 0 too, but ω² < 0 — not flutter
+    real_pair = np.r_[0.8, -0.8, -0.3 + 1j, -0.3 - 1j, -1.0]
+    h, omega2 = routh.routh_margin(jnp.asarray(np.real(np.poly(real_pair))))
+    assert abs(float(h)) < 1e-12
+    np.testing.assert_allclose(float(omega2), -0.8 ** 2, rtol=1e-12)
+
+
+def test_speed_polynomial_is_exact_between_nodes():
+    """The coefficients are polynomials in U of degree ≤ k: the Chebyshev fit through
+    n + 1 nodes reproduces the characteristic polynomial at any other speed."""
+    wing = _wing(mu=30.0, a_h=0.2)
+    u_max = 2 * float(wing.reference_speed())
+    coeffs, r = routh.speed_polynomial(linear_system, wing, MODES, u_max)
+    d = np.r_[np.ones(6), np.full(6, 1 / float(r))]
+    for u in (3.3, 77.7, 0.93 * u_max):
+        fitted = np.asarray(routh._clenshaw(coeffs, 2 * u / u_max - 1))
+        a = np.asarray(linear_state_matrix(wing, u, MODES)) * (d[:, None] / d[None, :]) / float(r)
+        np.testing.assert_allclose(fitted, np.real(np.poly(np.linalg.eigvals(a))), rtol=1e-10)
+
+
+@pytest.mark.parametrize("case", [1, 2])
+@pytest.mark.parametrize("modes", [(2, 1, 1), (4, 2, 2), (6, 3, 1)])
+def test_routh_equals_grid_search_on_the_paper_wings(case, modes):
+    wing = aj.paper_wing(case)
+    fast = aj.flutter(wing, modes, method="routh")
+    grid = aj.flutter(wing, modes, method="grid")
+    assert int(fast.status) == int(grid.status) == 0
+    np.testing.assert_allclose(float(fast.speed), float(grid.speed), rtol=1e-10)
+    np.testing.assert_allclose(float(fast.frequency), float(grid.frequency), rtol=1e-9)
+
+
+def test_narrow_hump_is_found_where_the_grid_steps_over_it():
+    """Case 1 with μ = 56, a_h = −0.05 (a Fig. 33(a) point): a branch crosses at
+    86.70 m/s, returns below the axis and crosses again near 99 m/s. The 48-point
+    eigenvalue grid steps over the first crossing; the Routh search (48 samples, cubic
+    Hermite dip detection, resampling) finds it, as a 1600-point grid does."""
+    wing = aj.paper_wing_parameters(1).replace(name="hump", mu=56.0, a_h=-0.05)
+    dense = float(aj.flutter(wing, n_grid=1600, method="grid").speed)
+    coarse_grid = float(aj.flutter(wing, n_grid=48, method="grid").speed)
+    fast = aj.flutter(wing, n_grid=48, method="routh")
+    assert coarse_grid > 1.05 * dense  # the hump is real and the plain grid misses it
+    assert int(fast.status) == 0
+    np.testing.assert_allclose(float(fast.speed), dense, rtol=1e-10)
+    lam = np.linalg.eigvals(np.asarray(linear_state_matrix(aj.as_wing(wing), 0.99 * dense, MODES)))
+    assert np.max(lam.real[lam.imag > 0]) < 0  # stable just below: it is the first crossing
+
+
+def test_statuses_not_found_and_unstable_at_start():
+    wing = aj.paper_wing(1)
+    below = aj.flutter(wing, u_max=90.0, method="routh")
+    assert int(below.status) == int(aj.Status.NOT_FOUND) and np.isinf(float(below.speed))
+    # the search starts at 1e-3·u_max = 150 m/s, above U_F = 102.3 m/s
+    res = aj.flutter(wing, u_max=1.5e5, method="routh")
+    grid = aj.flutter(wing, u_max=1.5e5, method="grid")
+    assert int(res.status) == int(grid.status) == int(aj.Status.UNSTABLE_AT_START)
+
+
+def test_typical_section_routh_equals_grid():
+    section = aj.benchmark_wings.hodges_pierce_section()
+    fast, grid = aj.flutter(section, method="routh"), aj.flutter(section, method="grid")
+    np.testing.assert_allclose(float(fast.speed), float(grid.speed), rtol=1e-10)
+
+
+def test_divergence_polynomial_equals_the_determinant():
+    wing = _wing(mu=35.0, a_h=0.3)
+    u_max = 400.0
+    k0 = _static_stiffness(wing, 0.0, MODES)
+    k1 = _static_stiffness(wing, 1.0, MODES) - k0
+    e = routh.characteristic_polynomial(-(u_max ** 2) * (routh._spd_inverse(k0) @ k1))
+    for u in (10.0, 150.0, 390.0):
+        np.testing.assert_allclose(-float(jnp.polyval(e[::-1], (u / u_max) ** 2)),
+                                   float(divergence_margin(wing, u, MODES)), rtol=1e-10,
+                                   atol=1e-13)
+
+
+def test_method_validation():
+    wing = aj.paper_wing(1)
+    with pytest.raises(aj.AerojaxInputError, match="method = 'bogus'"):
+        aj.flutter(wing, method="bogus")
+    with pytest.raises(aj.AerojaxInputError, match="method = 'routh' is not allowed with aero"):
+        aj.flutter(wing, method="routh", aero="wagner")
+
+
+def test_routh_search_vmaps_over_wings():
+    base = aj.paper_wing_parameters(1).replace(name="vm")
+    mus = jnp.array([25.0, 40.0, 55.0])
+    batched = jax.jit(jax.vmap(lambda m: aj.flutter(base.replace(mu=m)).speed))(mus)
+    for m, s in zip(mus, batched):
+        np.testing.assert_allclose(float(s), float(aj.flutter(base.replace(mu=m)).speed),
+                                   rtol=1e-11)

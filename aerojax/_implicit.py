@@ -32,6 +32,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from . import _dense as dense
+
 
 @partial(jax.custom_jvp, nondiff_argnums=(0,))
 def eigenpair(selector, matrix):
@@ -56,16 +58,55 @@ def eigenpair(selector, matrix):
 def _eigenpair_jvp(selector, primals, tangents):
     (matrix,), (d_matrix,) = primals, tangents
     lam, x = eigenpair(selector, matrix)
+    d_lam, d_x = _bordered_tangent(matrix, d_matrix, lam, x, jnp.linalg.solve)
+    return (lam, x), (d_lam, d_x)
+
+
+def _bordered(matrix, lam, x):
+    """``[[A − λI, −x], [e_jᵀ, 0]]``: the Jacobian of ``((A − λI)x, x_j − 1)`` in (x, λ),
+    ``j`` the entry of largest modulus (the normalization gauge)."""
     n = matrix.shape[0]
     j = jnp.argmax(jnp.abs(jax.lax.stop_gradient(x)))
     e_j = jax.nn.one_hot(j, n, dtype=matrix.dtype)
-    bordered = jnp.block([
+    return jnp.block([
         [matrix - lam * jnp.eye(n, dtype=matrix.dtype), -x[:, None]],
         [e_j[None, :].astype(x.dtype), jnp.zeros((1, 1), x.dtype)],
     ])
+
+
+def _bordered_tangent(matrix, d_matrix, lam, x, solve):
+    """``(λ̇, ẋ)``: the bordered system of the differentiated eigen-equation."""
     rhs = jnp.concatenate([-(d_matrix @ x), jnp.zeros(1, x.dtype)])
-    sol = jnp.linalg.solve(bordered, rhs)
-    return (lam, x), (sol[n], sol[:n])
+    sol = solve(_bordered(matrix, lam, x), rhs)
+    return sol[-1], sol[:-1]
+
+
+@jax.custom_jvp
+def eigenpair_near(matrix, shift):
+    """The eigenvalue of ``matrix`` nearest ``shift`` and its right eigenvector (entry of
+    largest modulus = 1), by inverse iteration — pure JAX (:mod:`aerojax._dense`), no
+    LAPACK. ``shift`` must be closer to the wanted eigenvalue than to any other (e.g.
+    ``iω`` from the Routh auxiliary polynomial at a flutter crossing); it selects the
+    branch and carries no derivative."""
+    n = matrix.shape[0]
+    shift = jax.lax.stop_gradient(shift)
+    # a tiny offset keeps A − σI invertible when σ is exact; the convergence factor per
+    # inverse iteration is |λ − σ|/|λ' − σ|, ~1e-10 here
+    sigma = shift + 1e-10 * (1 + 1j) * jnp.maximum(jnp.abs(shift), 1.0)
+    factors = dense.lu_factor(matrix - sigma * jnp.eye(n, dtype=jnp.complex128))
+    x = jnp.ones(n, dtype=jnp.complex128)
+    for _ in range(3):
+        x = dense.lu_solve(factors, x)
+        x = x / x[jnp.argmax(jnp.abs(x))]
+    return (matrix @ x)[jnp.argmax(jnp.abs(x))], x  # λ = (A x)_j with x_j = 1
+
+
+@eigenpair_near.defjvp
+def _eigenpair_near_jvp(primals, tangents):
+    (matrix, shift), (d_matrix, _) = primals, tangents
+    lam, x = eigenpair_near(matrix, shift)
+    d_lam, d_x = _bordered_tangent(matrix, d_matrix, lam, x, dense.solve)
+    return (lam, x), (d_lam, d_x)
 
 
 def _float0_like(x):
@@ -78,14 +119,15 @@ def implicit_root(search, condition, params):
     theorem on ``condition(U*, params) = 0``.
 
     Args:
-        search: ``params -> (root, status)``; any jit-traceable procedure (never
-            differentiated). ``status == 0`` means the root was found.
+        search: ``params -> (root, status, *aux)``; any jit-traceable procedure (never
+            differentiated). ``status == 0`` means the root was found; ``aux`` (float
+            arrays, e.g. a crossing frequency) is passed through with zero tangent.
         condition: ``(U, params) -> scalar``, differentiable in both arguments, zero at the
             root with ``∂condition/∂U ≠ 0`` (a transversal crossing).
         params: a PyTree of parameters (e.g. a :class:`~aerojax.Wing`).
 
     Returns:
-        ``(root, status)``; ``root``'s tangent is NaN where ``status != 0``.
+        ``(root, status, *aux)``; ``root``'s tangent is NaN where ``status != 0``.
     """
     return search(params)
 
@@ -94,7 +136,7 @@ def implicit_root(search, condition, params):
 def _implicit_root_jvp(search, condition, primals, tangents):
     (params,), (d_params,) = primals, tangents
     # Re-enter through the custom_jvp so that higher derivatives of this rule recurse.
-    root, status = implicit_root(search, condition, params)
+    root, status, *aux = implicit_root(search, condition, params)
     found = status == 0
     u = root  # finite even when not found (the search's last iterate)
     _, d_u = jax.jvp(lambda s: condition(s, params), (u,), (jnp.ones_like(u),))
@@ -103,7 +145,9 @@ def _implicit_root_jvp(search, condition, primals, tangents):
     # Linear in the tangents (so it transposes for reverse mode): × 1 where found, × NaN
     # where not, so that grad and jvp alike report "no derivative".
     d_root = -d_p / safe * jnp.where(found, 1.0, jnp.nan)
-    return (root, status), (d_root, _float0_like(status))
+    # extra search outputs (e.g. the crossing frequency) pass through without tangent
+    return (root, status, *aux), (d_root, _float0_like(status),
+                                  *(jnp.zeros_like(a) for a in aux))
 
 
 @jax.custom_jvp

@@ -5,6 +5,10 @@ Flutter: the lowest speed where an oscillatory eigenvalue's real part crosses ze
 ``g(U) = max{Re λ : Im λ > 0} = 0``. Divergence: the lowest speed where a real eigenvalue
 crosses zero, ``det K(U) = 0``. Both bracket the first sign change on a grid of
 ``n_grid`` speeds in ``(0, u_max]`` and refine it by the Illinois method to ``rtol``.
+For quasi-steady aerodynamics the flutter search runs on the Routh–Hurwitz form of the
+characteristic polynomial instead of eigenvalues (:mod:`aerojax.routh`, ``method="routh"``,
+the default there): exact in U, with detection of narrow crossings between grid speeds;
+divergence is the first zero of ``det K₀⁻¹K(U)`` as a polynomial in U².
 Failure to find one is a :class:`Status`, never an exception inside JAX or a silent NaN.
 
 Derivatives (``grad``, ``jacfwd``, ``jacrev``, ``hessian``; under ``jit`` and ``vmap``)
@@ -35,7 +39,7 @@ from ._precision import require_x64
 from ._root import first_crossing, illinois
 from ._status import StatusCode
 from .assembly import Modes, assemble
-from .routh import divergence_search, routh_search
+from .routh import crossing_eigenpair, divergence_search, routh_search
 from .stability import linear_state_matrix, linear_system
 from .wing import AnyWing, Wing
 
@@ -165,10 +169,9 @@ def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
 
 
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
-    """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.routh`."""
-    root, status, _ = routh_search(linear_system, wing, modes, u_max, n_grid, rtol,
-                                   start=_GRID_START)
-    return root, status
+    """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.routh`:
+    ``(root, status, ω)``."""
+    return routh_search(linear_system, wing, modes, u_max, n_grid, rtol, start=_GRID_START)
 
 
 def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
@@ -193,13 +196,9 @@ def _boundary(search, condition, wing, modes, u_max, n_grid, rtol):
     def cond(u, params):
         return condition(params[0], u, modes)
 
-    root, status = implicit_root(search_params, cond, (wing, u_max, rtol))
+    root, status, *aux = implicit_root(search_params, cond, (wing, u_max, rtol))
     found = status == Status.FOUND
-    return root, status, jnp.where(found, 0.0, jnp.nan)
-
-
-def _flutter_condition(wing, speed, modes, *, state=linear_state_matrix):
-    return critical_eigenpair(wing, speed, modes, state=state)[0].real
+    return root, status, jnp.where(found, 0.0, jnp.nan), *aux
 
 
 def _u_max(wing, u_max):
@@ -209,6 +208,10 @@ def _u_max(wing, u_max):
 
 #: Flutter search methods: "routh" (quasi-steady only) and "grid" (any state matrix).
 METHODS = ("auto", "routh", "grid")
+#: Largest state dimension 2·(flap + torsion modes) of the Routh search (its polynomial
+#: degree; beyond it the Routh table loses accuracy), and of its automatic choice.
+ROUTH_MAX_STATES = 24
+ROUTH_AUTO_STATES = 16
 #: A Routh-found crossing must leave the critical eigenvalue within this fraction of
 #: |λ| of the imaginary axis, or the result is NOT_CONVERGED (a cross-check by LAPACK).
 _ROUTH_CHECK = 1e-7
@@ -218,11 +221,15 @@ _ROUTH_CHECK = 1e-7
 def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
     u_max = _u_max(wing, u_max)
     state = partial(linear_state_matrix, aero=aero)
-    search = (_routh_flutter_search if method == "routh"
-              else partial(_grid_search, partial(flutter_margin, state=state)))
-    root, status, nan = _boundary(search, partial(_flutter_condition, state=state), wing,
-                                  modes, u_max, n_grid, rtol)
-    lam, vec = critical_eigenpair(wing, root, modes, state=state)
+    if method == "routh":  # pure JAX from the search to the eigenpair
+        search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
+    else:
+        search = partial(_grid_search, partial(flutter_margin, state=state))
+        pair = partial(critical_eigenpair, state=state)
+    root, status, nan, *omega = _boundary(search, lambda w, u, m: pair(w, u, m)[0].real,
+                                          wing, modes, u_max, n_grid, rtol)
+    # the Routh search already knows the crossing frequency: the eigenpair's shift
+    lam, vec = pair(wing, root, modes, *(1j * jax.lax.stop_gradient(w) for w in omega))
     if method == "routh":
         off_axis = jnp.abs(lam.real) > _ROUTH_CHECK * jnp.abs(lam)
         status = jnp.where((status == Status.FOUND) & off_axis, Status.NOT_CONVERGED,
@@ -268,6 +275,20 @@ def _check_method(method, aero: str) -> str:
     return method
 
 
+def _resolve_method(method: str, model, modes) -> str:
+    """``"routh"`` needs at most :data:`ROUTH_MAX_STATES` states (its polynomial degree);
+    ``"auto"`` falls back to the grid beyond :data:`ROUTH_AUTO_STATES`."""
+    from ._errors import AerojaxInputError
+    from .unsteady import block_sizes
+
+    states = 2 * sum(block_sizes(model, modes))
+    if method == "routh" and states > ROUTH_MAX_STATES:
+        raise AerojaxInputError(
+            f"method = 'routh' is not allowed with {states} states (modes {modes}): the "
+            f"Routh search supports at most {ROUTH_MAX_STATES}; use 'grid' or 'auto'")
+    return method
+
+
 def _check_search(u_max, n_grid, rtol):
     if u_max is not None:
         check_scalar("u_max", u_max, positive=True)
@@ -299,19 +320,22 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             (:mod:`aerojax.routh`): no eigenvalue decomposition until the final eigenpair,
             ``n_grid`` samples with cubic-Hermite detection of narrow humps between them,
             ~10× faster than ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid``
-            speeds, first sign change (the ``"auto"`` choice for Wagner). Theodorsen
-            always uses its p-k search.
+            speeds, first sign change (the ``"auto"`` choice for Wagner, and for more
+            than 16 states). Theodorsen always uses its p-k search.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
     """
     require_x64()
-    from .unsteady import check_aero, model_and_modes
+    from .unsteady import block_sizes, check_aero, model_and_modes
 
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
     _check_search(u_max, n_grid, rtol)
-    method = _check_method(method, aero)
+    auto = method == "auto"
+    method = _resolve_method(_check_method(method, aero), model, modes)
+    if auto and method == "routh" and 2 * sum(block_sizes(model, modes)) > ROUTH_AUTO_STATES:
+        method = "grid"
     if aero == "theodorsen":
         from .pk import pk_result
 

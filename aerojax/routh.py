@@ -15,7 +15,11 @@ sign and, at a zero, the pair itself from the auxiliary polynomial ``c s² + d``
 divergence) that is not. The speed search therefore runs on a cheap scalar
 ``h(U) = Δ_{n−1}/|Δ_{n−2}|`` (> 0 while stable): sampled densely, with cubic-Hermite
 detection of narrow "humps" (an eigenvalue that crosses and re-crosses the axis between
-two samples) and Illinois refinement. Only the final eigenpair needs LAPACK.
+two samples) and Illinois refinement. The eigenpair at the crossing comes from inverse
+iteration at the auxiliary frequency (:func:`crossing_eigenpair`), so the whole search is
+pure JAX: no LAPACK call, hence no CPU thread-pool deadlock, and it vectorizes under vmap.
+Valid for any model whose state matrix has this polynomial structure (the quasi-steady
+wing and typical section); Wagner's augmented states use the eigenvalue grid.
 """
 
 from functools import partial
@@ -24,6 +28,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._dense import spd_inverse
+from ._implicit import eigenpair_near
 from ._root import Bracket, first_crossing, illinois
 
 #: Resampling of a candidate interval before refinement.
@@ -37,48 +43,62 @@ def hessenberg(a):
     Loan Alg. 7.4.2), pure JAX so that it vectorizes under ``vmap``."""
     n = a.shape[-1]
     rows = jnp.arange(n)
-    for k in range(n - 2):
+
+    def step(k, a):
         x = jnp.where(rows > k, a[:, k], 0.0)
-        alpha = -jnp.where(x[k + 1] >= 0, 1.0, -1.0) * jnp.linalg.norm(x)
+        alpha = -jnp.where(x[k + 1] >= 0, 1.0, -1.0) * jnp.sqrt(jnp.sum(x * x))
         v = x.at[k + 1].add(-alpha)
         vv = jnp.sum(v * v)
         beta = jnp.where(vv > 0, 2.0 / jnp.where(vv > 0, vv, 1.0), 0.0)
-        # elementwise products and sums rather than dots: XLA fuses them (tiny matrices)
         a = a - beta * v[:, None] * jnp.sum(v[:, None] * a, axis=0)[None, :]
-        a = a - beta * jnp.sum(a * v[None, :], axis=1)[:, None] * v[None, :]
-    return a
+        return a - beta * jnp.sum(a * v[None, :], axis=1)[:, None] * v[None, :]
+
+    return jax.lax.fori_loop(0, max(n - 2, 0), step, a)
 
 
 def characteristic_polynomial(a):
     """Coefficients ``(1, a₁, …, a_n)`` of ``det(sI − a)``, highest power first.
 
     Hessenberg reduction, then La Budde's recurrence on the leading principal minors
-    (Rehman & Ipsen, 2011: backward stable in practice).
+    (Rehman & Ipsen, 2011: backward stable in practice),
+    ``p_{i+1} = (s − h_ii) p_i − Σ_m h_{i−m,i} (h_{i,i−1}⋯h_{i−m+1,i−m}) p_{i−m}``.
     """
     h = hessenberg(a)
     n = h.shape[-1]
-    p = [jnp.zeros(n + 1).at[0].set(1.0)]  # p_i, ascending powers
-    for i in range(n):
-        new = jnp.roll(p[i], 1) - h[i, i] * p[i]
-        product = 1.0
-        for m in range(1, i + 1):
-            product = product * h[i - m + 1, i - m]
-            new = new - h[i - m, i] * product * p[i - m]
-        p.append(new)
+    m = jnp.arange(1, n + 1)  # the recurrence's lag
+    sub = jnp.concatenate([jnp.ones(1), jnp.diagonal(h, -1)])  # sub[j] = h[j, j−1]
+
+    def step(i, p):  # p: (n+1, n+1), row j = p_j in ascending powers
+        active = m <= i
+        rows = jnp.clip(i - m, 0, n)
+        products = jnp.cumprod(jnp.where(active, sub[jnp.clip(i - m + 1, 0, n - 1)], 1.0))
+        weights = jnp.where(active, h[jnp.clip(i - m, 0, n - 1), i] * products, 0.0)
+        new = jnp.roll(p[i], 1) - h[i, i] * p[i] - weights @ p[rows]
+        return p.at[i + 1].set(new)
+
+    p = jax.lax.fori_loop(0, n, step, jnp.zeros((n + 1, n + 1)).at[0, 0].set(1.0))
     return p[n][::-1]
 
 
-def _routh_rows(coefficients):
-    """The Routh table of a real polynomial (highest power first), rows padded."""
+def _routh_table(coefficients):
+    """First column of the Routh table of a real polynomial (highest power first) and
+    its row ``n − 2`` (the auxiliary row ``c s² + d``)."""
     n = coefficients.shape[0] - 1
     width = n // 2 + 1
-    rows = [jnp.pad(coefficients[0::2], (0, width - len(coefficients[0::2]))),
-            jnp.pad(coefficients[1::2], (0, width - len(coefficients[1::2])))]
-    for _ in range(2, n + 1):
-        before, last = rows[-2], rows[-1]
-        new = before[1:] - before[0] * last[1:] / last[0]
-        rows.append(jnp.pad(new, (0, 1)))
-    return rows
+    first = jnp.pad(coefficients[0::2], (0, width - len(coefficients[0::2])))
+    second = jnp.pad(coefficients[1::2], (0, width - len(coefficients[1::2])))
+
+    def step(k, carry):
+        before, last, lead, auxiliary = carry
+        new = jnp.pad(before[1:] - before[0] * last[1:] / last[0], (0, 1))
+        return (last, new, lead.at[k].set(new[0]),
+                jnp.where(k == n - 2, new, auxiliary))
+
+    lead = jnp.zeros(n + 1).at[0].set(first[0]).at[1].set(second[0])
+    auxiliary = first if n == 2 else second if n == 3 else jnp.zeros(width)
+    _, _, lead, auxiliary = jax.lax.fori_loop(2, n + 1, step,
+                                              (first, second, lead, auxiliary))
+    return lead, auxiliary
 
 
 def routh_margin(coefficients):
@@ -90,30 +110,15 @@ def routh_margin(coefficients):
     or real (< 0).
     """
     n = coefficients.shape[0] - 1
-    rows = _routh_rows(coefficients)
-    lead = jnp.stack([row[0] for row in rows])
+    lead, auxiliary = _routh_table(coefficients)
     sign = jnp.prod(jnp.sign(lead[1:n - 1]))
-    auxiliary = rows[n - 2]
     return sign * lead[n - 1], auxiliary[1] / auxiliary[0]
 
 
 def routh_stable(coefficients):
     """Routh's criterion: all roots in the open left half-plane ⇔ the first column of the
     table is positive."""
-    return jnp.all(jnp.stack([row[0] for row in _routh_rows(coefficients)]) > 0)
-
-
-def _spd_inverse(m):
-    """Inverse of a symmetric positive definite matrix (the mass matrix) by Gauss–Jordan
-    elimination without pivoting — stable for SPD — in pure JAX (no LAPACK call, which
-    batched on the CPU can deadlock jaxlib 0.10's thread pool when two run at once)."""
-    n = m.shape[0]
-    aug = jnp.concatenate([m, jnp.eye(n)], axis=1)
-    for k in range(n):
-        row = aug[k] / aug[k, k]
-        aug = aug - jnp.outer(aug[:, k], row)
-        aug = aug.at[k].set(row)
-    return aug[:, n:]
+    return jnp.all(_routh_table(coefficients)[0] > 0)
 
 
 def _balanced_companion(system, inverse_mass, r):
@@ -170,7 +175,7 @@ def speed_polynomial(system, wing, modes, u_max):
     ``r`` is the frequency scale [rad/s] (``s = λ/r``).
     """
     still = system(wing, 0.0, modes)
-    inverse_mass = _spd_inverse(still.mass)
+    inverse_mass = spd_inverse(still.mass)
     r = _frequency_scale(still, inverse_mass)
     x, to_coeff = _chebyshev(2 * still.mass.shape[0] + 1)
 
@@ -289,7 +294,7 @@ def divergence_search(stiffness, wing, modes, u_max, n_grid: int, rtol, *, start
     """
     k0 = stiffness(wing, 0.0, modes)
     k1 = stiffness(wing, 1.0, modes) - k0
-    e = characteristic_polynomial(-(u_max ** 2) * (_spd_inverse(k0) @ k1))
+    e = characteristic_polynomial(-(u_max ** 2) * (spd_inverse(k0) @ k1))
 
     def margin(u):  # −det(K₀⁻¹K(U)): negative below the first divergence speed
         return -jnp.polyval(e[::-1], (u / u_max) ** 2)  # Σ e_k x^k: e_k at x^k
@@ -300,3 +305,20 @@ def divergence_search(stiffness, wing, modes, u_max, n_grid: int, rtol, *, start
     status = jnp.where(bracket.starts_positive, 2,
                        jnp.where(~bracket.found, 1, jnp.where(refined.converged, 0, 3)))
     return refined.root, status.astype(jnp.int32)
+
+
+def crossing_eigenpair(system, wing, speed, modes, shift=None):
+    """The eigenvalue on (or nearest) the imaginary axis at a flutter crossing and its
+    state-space eigenvector, in pure JAX and differentiable
+    (:func:`aerojax._implicit.eigenpair_near`). The shift ``iω`` [1/s] is the search's
+    crossing frequency, or else comes from the Routh auxiliary polynomial at ``speed``;
+    no full eigen-decomposition is needed."""
+    current = system(wing, speed, modes)
+    inverse_mass = spd_inverse(current.mass)
+    if shift is None:
+        still = system(wing, 0.0, modes)
+        r = jax.lax.stop_gradient(_frequency_scale(still, spd_inverse(still.mass)))
+        balanced = jax.lax.stop_gradient(_balanced_companion(current, inverse_mass, r))
+        _, omega2 = routh_margin(characteristic_polynomial(balanced))
+        shift = 1j * r * jnp.sqrt(jnp.maximum(omega2, 0.0))
+    return eigenpair_near(_balanced_companion(current, inverse_mass, 1.0), shift)

@@ -137,7 +137,7 @@ def test_divergence_polynomial_equals_the_determinant():
     u_max = 400.0
     k0 = _static_stiffness(wing, 0.0, MODES)
     k1 = _static_stiffness(wing, 1.0, MODES) - k0
-    e = routh.characteristic_polynomial(-(u_max ** 2) * (routh._spd_inverse(k0) @ k1))
+    e = routh.characteristic_polynomial(-(u_max ** 2) * (routh.spd_inverse(k0) @ k1))
     for u in (10.0, 150.0, 390.0):
         np.testing.assert_allclose(-float(jnp.polyval(e[::-1], (u / u_max) ** 2)),
                                    float(divergence_margin(wing, u, MODES)), rtol=1e-10,
@@ -159,3 +159,38 @@ def test_routh_search_vmaps_over_wings():
     for m, s in zip(mus, batched):
         np.testing.assert_allclose(float(s), float(aj.flutter(base.replace(mu=m)).speed),
                                    rtol=1e-11)
+
+
+def test_dense_solve_matches_numpy():
+    from aerojax._dense import solve, spd_inverse
+
+    rng = np.random.default_rng(3)
+    for n in (1, 4, 13):
+        a = rng.normal(size=(n, n)) + 1j * rng.normal(size=(n, n))
+        b = rng.normal(size=n)
+        np.testing.assert_allclose(np.asarray(solve(jnp.asarray(a), jnp.asarray(b))),
+                                   np.linalg.solve(a, b), rtol=1e-11, atol=1e-12)
+        m = rng.normal(size=(n, n))
+        spd = m @ m.T + n * np.eye(n)
+        np.testing.assert_allclose(np.asarray(spd_inverse(jnp.asarray(spd))),
+                                   np.linalg.inv(spd), rtol=1e-11, atol=1e-13)
+
+
+def test_eigenpair_near_equals_lapack_eigenpair_and_its_derivative():
+    from aerojax._implicit import eigenpair, eigenpair_near
+    from aerojax.flutter import _critical_index
+
+    a = linear_state_matrix(aj.as_wing(aj.paper_wing(1)), 102.3, MODES)
+    lam, x = eigenpair(_critical_index, a)
+    lam2, x2 = eigenpair_near(a, 1j * lam.imag)
+    np.testing.assert_allclose(complex(lam2), complex(lam), rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(x2), np.asarray(x), atol=1e-12)
+    da = jnp.asarray(np.random.default_rng(0).normal(size=a.shape))
+    ref = jax.jvp(lambda m: eigenpair(_critical_index, m), (a,), (da,))[1]
+    ours = jax.jvp(lambda m: eigenpair_near(m, 1j * lam.imag), (a,), (da,))[1]
+    np.testing.assert_allclose(complex(ours[0]), complex(ref[0]), rtol=1e-10)
+    np.testing.assert_allclose(np.asarray(ours[1]), np.asarray(ref[1]), atol=1e-9)
+    # reverse mode through the pure-JAX solve (linear in the tangent)
+    g = jax.grad(lambda m: eigenpair_near(m, 1j * lam.imag)[0].real)(a)
+    g_ref = jax.grad(lambda m: eigenpair(_critical_index, m)[0].real)(a)
+    np.testing.assert_allclose(np.asarray(g), np.asarray(g_ref), rtol=1e-9, atol=1e-12)

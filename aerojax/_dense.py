@@ -1,0 +1,60 @@
+"""Small dense linear algebra in pure JAX: no LAPACK call, so it vectorizes under
+``vmap`` into plain fused array code and never meets jaxlib 0.10's CPU LAPACK thread-pool
+deadlock (two batched LAPACK calls running at once, e.g. on several host devices).
+Meant for the 2–40-dimensional modal systems of aerojax, not for large matrices."""
+
+import jax
+import jax.numpy as jnp
+
+
+def spd_inverse(m):
+    """Inverse of a symmetric positive definite matrix (a mass or stiffness matrix) by
+    Gauss–Jordan elimination without pivoting, which is stable for SPD matrices."""
+    n = m.shape[0]
+    aug = jnp.concatenate([m, jnp.eye(n, dtype=m.dtype)], axis=1)
+    for k in range(n):
+        row = aug[k] / aug[k, k]
+        aug = aug - jnp.outer(aug[:, k], row)
+        aug = aug.at[k].set(row)
+    return aug[:, n:]
+
+
+def lu_factor(a):
+    """``(lu, perm)``: Gaussian elimination with partial pivoting, ``a[perm] = L U`` (unit
+    lower L below the diagonal of ``lu``, U on and above it)."""
+    n = a.shape[0]
+    rows = jnp.arange(n)
+
+    def step(k, carry):
+        a, perm = carry
+        p = jnp.argmax(jnp.where(rows >= k, jnp.abs(a[:, k]), -1.0))
+        a = a.at[p].set(a[k]).at[k].set(a[p])
+        perm = perm.at[p].set(perm[k]).at[k].set(perm[p])
+        factors = jnp.where(rows > k, a[:, k] / a[k, k], 0.0)
+        a = a - factors[:, None] * jnp.where(rows > k, a[k], 0.0)[None, :]
+        return a.at[:, k].set(jnp.where(rows > k, factors, a[:, k])), perm  # L's column k
+
+    return jax.lax.fori_loop(0, n, step, (a, rows))
+
+
+def lu_solve(factors, b):
+    """``a⁻¹ b`` from :func:`lu_factor` (linear in ``b``, so it transposes for ``grad``)."""
+    lu, perm = factors
+    n = lu.shape[0]
+    rows = jnp.arange(n)
+
+    def forward(k, y):
+        return y.at[k].add(-jnp.sum(jnp.where(rows < k, lu[k] * y, 0.0)))
+
+    def backward(i, x):
+        k = n - 1 - i
+        return x.at[k].set((x[k] - jnp.sum(jnp.where(rows > k, lu[k] * x, 0.0))) / lu[k, k])
+
+    y = jax.lax.fori_loop(0, n, forward, b[perm].astype(jnp.result_type(lu, b)))
+    return jax.lax.fori_loop(0, n, backward, y)
+
+
+def solve(a, b):
+    """``a⁻¹ b`` (real or complex, ``b`` a vector) by Gaussian elimination with partial
+    pivoting."""
+    return lu_solve(lu_factor(a), b)

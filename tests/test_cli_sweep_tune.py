@@ -60,8 +60,13 @@ def test_sweep_command_aero_option(tmp_path, capsys):
 
 
 def test_tune_command_reaches_target(capsys):
-    assert main(["tune", "--case", "1", "--vary", "x_alpha,a_h", "--bound", "x_alpha=0:0.3",
-                 "--bound", "a_h=-0.45:0", "--target-flutter-speed", "112", "--json"]) == 0
+    """The issue's command: ``aerojax tune --case 1 --vary x_alpha,a_h
+    --target-flutter-speed 120`` (default bounds)."""
+    assert main(["tune", "--case", "1", "--vary", "x_alpha,a_h", "--target-flutter-speed",
+                 "120", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["status"] == "found"
-    assert abs(report["flutter_speed"] / 112 - 1) <= 1e-4
+    assert abs(report["flutter_speed"] / 120 - 1) <= 1e-4
+    wing = aj.paper_wing_parameters(1).replace(**{k: report["values"][k]
+                                                  for k in ("x_alpha", "a_h")})
+    assert float(aj.flutter(wing).speed) == pytest.approx(report["flutter_speed"], rel=1e-10)

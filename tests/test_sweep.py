@@ -150,9 +150,6 @@ _MULTI = textwrap.dedent("""
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="concurrent jaxlib CPU LAPACK calls (eig on 4 simulated host "
-                   "devices) deadlock nondeterministically in this environment (jax 0.10.2, "
-                   "scipy-openblas 0.3.30); the subprocess then times out", strict=False)
 def test_multi_device_sharding_identical_to_one_device():
     import json
 
@@ -164,8 +161,11 @@ def test_multi_device_sharding_identical_to_one_device():
                              capture_output=True, text=True, timeout=180, check=True)
         runs[n] = json.loads(out.stdout.strip().splitlines()[-1])
     assert runs[4]["n"] == 4 and runs[4]["used"] == 4 and runs[1]["used"] == 1
-    for key in ("speed", "status", "div", "dmu"):
-        assert runs[4][key] == runs[1][key], key
+    assert runs[4]["status"] == runs[1]["status"]
+    # the same points, the same searches: equal to the search tolerance (rtol 1e-12) —
+    # not bit for bit, since XLA vectorizes a 1-point and a 4-point batch differently
+    for key in ("speed", "div", "dmu"):
+        np.testing.assert_allclose(runs[4][key], runs[1][key], rtol=1e-10, err_msg=key)
 
 
 def test_fig33_plots(fig33a, base, tmp_path):

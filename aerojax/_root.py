@@ -67,3 +67,20 @@ def illinois(f, bracket: Bracket, *, rtol: float = 1e-13, max_iter: int = 80) ->
     root = jnp.where(fa == 0, a, b)
     converged = (jnp.abs(b - a) <= rtol * jnp.abs(b)) | (fb == 0) | (fa == 0)
     return Refined(root, converged, it)
+
+
+def search_status(starts_positive, found, converged):
+    """The :class:`aerojax.flutter.Status` code of a first-root search: 2 already past
+    the boundary at the first speed, 1 no crossing, 0 refined to tolerance, 3 bracketed
+    but not refined."""
+    return jnp.where(starts_positive, 2,
+                     jnp.where(~found, 1, jnp.where(converged, 0, 3))).astype(jnp.int32)
+
+
+def first_root(f, grid, *, rtol):
+    """First sign change (≤ 0 → > 0) of the scalar ``f`` on ``grid``, refined by
+    :func:`illinois` → ``(root, status)`` (:func:`search_status`)."""
+    bracket = first_crossing(grid, jax.vmap(f)(grid))
+    refined = illinois(f, bracket, rtol=rtol)
+    return refined.root, search_status(bracket.starts_positive, bracket.found,
+                                       refined.converged)

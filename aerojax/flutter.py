@@ -22,7 +22,7 @@ are NaN (the speed is inf there and has none).
 The three layers are kept apart so that another state matrix can be plugged in:
 ``state`` (wing, speed, modes → first-order matrix A), the margins built on it
 (:func:`flutter_margin`, :func:`divergence_margin`), and the generic search
-(:func:`_search`).
+(:func:`_grid_search`, or :mod:`aerojax.routh` for quasi-steady flutter).
 """
 
 import math
@@ -36,10 +36,10 @@ from jaxtyping import Array, Complex, Float, Int
 from ._errors import check_scalar
 from ._implicit import eigenpair, implicit_root, nan_tangent_unless
 from ._precision import require_x64
-from ._root import first_crossing, illinois
+from ._root import first_root
 from ._status import StatusCode
 from .assembly import Modes, assemble
-from .routh import crossing_eigenpair, divergence_search, routh_search
+from .routh import crossing_eigenpair, divergence_polynomial, routh_search
 from .stability import linear_state_matrix, linear_system
 from .wing import AnyWing, Wing
 
@@ -158,14 +158,7 @@ def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
     iterate even when ``status != FOUND``). Not differentiable; see :func:`_boundary`.
     """
     grid = jnp.linspace(_GRID_START * u_max, u_max, n_grid)
-    values = jax.vmap(lambda u: margin(wing, u, modes))(grid)
-    bracket = first_crossing(grid, values)
-    refined = illinois(lambda u: margin(wing, u, modes), bracket, rtol=rtol)
-    status = jnp.where(
-        bracket.starts_positive, Status.UNSTABLE_AT_START,
-        jnp.where(~bracket.found, Status.NOT_FOUND,
-                  jnp.where(refined.converged, Status.FOUND, Status.NOT_CONVERGED)))
-    return refined.root, status.astype(jnp.int32)
+    return first_root(lambda u: margin(wing, u, modes), grid, rtol=rtol)
 
 
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
@@ -176,9 +169,9 @@ def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
 
 def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
     """Divergence as the first zero of the polynomial ``det(K₀⁻¹K(U))`` in U²
-    (:func:`aerojax.routh.divergence_search`)."""
-    return divergence_search(_static_stiffness, wing, modes, u_max, n_grid, rtol,
-                             start=_GRID_START)
+    (:func:`aerojax.routh.divergence_polynomial`)."""
+    margin = divergence_polynomial(_static_stiffness, wing, modes, u_max)
+    return first_root(margin, jnp.linspace(_GRID_START * u_max, u_max, n_grid), rtol=rtol)
 
 
 def _boundary(search, condition, wing, modes, u_max, n_grid, rtol):
@@ -212,8 +205,8 @@ METHODS = ("auto", "routh", "grid")
 #: degree; beyond it the Routh table loses accuracy), and of its automatic choice.
 ROUTH_MAX_STATES = 24
 ROUTH_AUTO_STATES = 16
-#: A Routh-found crossing must leave the critical eigenvalue within this fraction of
-#: |λ| of the imaginary axis, or the result is NOT_CONVERGED (a cross-check by LAPACK).
+#: A Routh-found crossing must leave the critical eigenvalue (by inverse iteration) within
+#: this fraction of |λ| of the imaginary axis, or the result is NOT_CONVERGED.
 _ROUTH_CHECK = 1e-7
 
 
@@ -259,9 +252,12 @@ def _divergence(wing, modes, u_max, n_grid, rtol):
     return DivergenceResult(speed=speed, status=status, u_max=u_max)
 
 
-def _check_method(method, aero: str) -> str:
-    """Validate a flutter search method; resolve ``"auto"`` for ``aero``."""
+def _resolve_method(method, aero: str, model, modes) -> str:
+    """Validate a flutter search method and resolve ``"auto"``: ``"routh"`` needs the
+    quasi-steady model and at most :data:`ROUTH_MAX_STATES` states (its polynomial
+    degree); ``"auto"`` takes it up to :data:`ROUTH_AUTO_STATES`, else the grid."""
     from ._errors import AerojaxInputError
+    from .unsteady import block_sizes
 
     if method not in METHODS:
         raise AerojaxInputError(
@@ -270,22 +266,13 @@ def _check_method(method, aero: str) -> str:
         raise AerojaxInputError(
             f"method = 'routh' is not allowed with aero = {aero!r}: the Routh search needs "
             "the quasi-steady polynomial structure; use 'grid' or 'auto'")
-    if method == "auto":
-        return {"quasi_steady": "routh", "wagner": "grid"}.get(aero, "grid")
-    return method
-
-
-def _resolve_method(method: str, model, modes) -> str:
-    """``"routh"`` needs at most :data:`ROUTH_MAX_STATES` states (its polynomial degree);
-    ``"auto"`` falls back to the grid beyond :data:`ROUTH_AUTO_STATES`."""
-    from ._errors import AerojaxInputError
-    from .unsteady import block_sizes
-
     states = 2 * sum(block_sizes(model, modes))
     if method == "routh" and states > ROUTH_MAX_STATES:
         raise AerojaxInputError(
             f"method = 'routh' is not allowed with {states} states (modes {modes}): the "
             f"Routh search supports at most {ROUTH_MAX_STATES}; use 'grid' or 'auto'")
+    if method == "auto":
+        return "routh" if aero == "quasi_steady" and states <= ROUTH_AUTO_STATES else "grid"
     return method
 
 
@@ -316,26 +303,24 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             ``"theodorsen"`` (exact C(k), p-k search refined to the matched point,
             :mod:`aerojax.pk`). Derivatives by the implicit function theorem for all three.
         method: the speed search. ``"routh"`` (quasi-steady only; the ``"auto"`` choice
-            there): Routh–Hurwitz test of the characteristic polynomial, exact in U
-            (:mod:`aerojax.routh`): no eigenvalue decomposition until the final eigenpair,
-            ``n_grid`` samples with cubic-Hermite detection of narrow humps between them,
-            ~10× faster than ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid``
-            speeds, first sign change (the ``"auto"`` choice for Wagner, and for more
-            than 16 states). Theodorsen always uses its p-k search.
+            there up to 16 states): Routh–Hurwitz test of the characteristic polynomial,
+            exact in U (:mod:`aerojax.routh`): no eigenvalue decomposition (the eigenpair
+            by inverse iteration at the crossing frequency), ``n_grid`` samples with
+            cubic-Hermite detection of narrow humps between them, ~10× faster than
+            ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid`` speeds, first
+            sign change (the ``"auto"`` choice for Wagner, and for more than 16 states).
+            Theodorsen always uses its p-k search.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
     """
     require_x64()
-    from .unsteady import block_sizes, check_aero, model_and_modes
+    from .unsteady import check_aero, model_and_modes
 
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
     _check_search(u_max, n_grid, rtol)
-    auto = method == "auto"
-    method = _resolve_method(_check_method(method, aero), model, modes)
-    if auto and method == "routh" and 2 * sum(block_sizes(model, modes)) > ROUTH_AUTO_STATES:
-        method = "grid"
+    method = _resolve_method(method, aero, model, modes)
     if aero == "theodorsen":
         from .pk import pk_result
 

@@ -30,7 +30,8 @@ import numpy as np
 
 from ._dense import spd_inverse
 from ._implicit import eigenpair_near
-from ._root import Bracket, first_crossing, illinois
+from ._root import Bracket, illinois, search_status
+from .stability import companion
 
 #: Resampling of a candidate interval before refinement.
 _SUBDIVISIONS = 8
@@ -124,11 +125,8 @@ def routh_stable(coefficients):
 def _balanced_companion(system, inverse_mass, r):
     """``A/r`` after the similarity ``(q, q̇) → (q, q̇/r)``:
     ``[[0, I], [−M⁻¹K/r², −M⁻¹C/r]]``, eigenvalues ``s = λ/r`` of order one."""
-    n = system.mass.shape[0]
-    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
-    bottom = -jnp.concatenate([inverse_mass @ system.stiffness / r ** 2,
-                               inverse_mass @ system.damping / r], axis=1)
-    return jnp.concatenate([top, bottom], axis=0)
+    return companion(inverse_mass @ system.stiffness / r ** 2,
+                     inverse_mass @ system.damping / r)
 
 
 def _frequency_scale(system, inverse_mass):
@@ -222,9 +220,8 @@ def _hermite_dips(u, h, dh):
 def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float):
     """First flutter (Hopf) crossing in [start·u_max, u_max] → ``(root, status, ω)``.
 
-    ``status``: 0 found, 1 none below u_max, 2 unstable at the start, 3 bracketed but not
-    refined to ``rtol`` (the codes of :class:`aerojax.flutter.Status`). ``ω`` [rad/s] is
-    the crossing frequency from the auxiliary polynomial.
+    ``status``: :func:`aerojax._root.search_status`. ``ω`` [rad/s] is the crossing
+    frequency from the auxiliary polynomial.
     """
     coeffs, r = speed_polynomial(system, wing, modes, u_max)
     margin = partial(_margin, coeffs, u_max)
@@ -279,13 +276,12 @@ def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float)
             jnp.array(0))
     _, _, found, root, converged, _ = jax.lax.while_loop(cond, body, init)
     unstable_start = ~routh_stable(jnp.asarray(basis[0]) @ coeffs)
-    status = jnp.where(unstable_start, 2, jnp.where(~found, 1, jnp.where(converged, 0, 3)))
     omega = r * jnp.sqrt(jnp.maximum(margin(root)[1], 0.0))
-    return root, status.astype(jnp.int32), omega
+    return root, search_status(unstable_start, found, converged), omega
 
 
-def divergence_search(stiffness, wing, modes, u_max, n_grid: int, rtol, *, start: float):
-    """First zero of ``det(K₀⁻¹K(U))`` in [start·u_max, u_max] → ``(root, status)``.
+def divergence_polynomial(stiffness, wing, modes, u_max):
+    """``U ↦ −det(K₀⁻¹K(U))`` (negative below the first divergence speed) as a polynomial.
 
     With ``K(U) = K₀ + U²K₁``, ``det(K₀⁻¹K(U)) = det(I + x B)`` with ``x = (U/u_max)²``
     and ``B = u_max² K₀⁻¹K₁``: the polynomial ``Σ e_k(B) xᵏ`` whose coefficients are those
@@ -295,16 +291,7 @@ def divergence_search(stiffness, wing, modes, u_max, n_grid: int, rtol, *, start
     k0 = stiffness(wing, 0.0, modes)
     k1 = stiffness(wing, 1.0, modes) - k0
     e = characteristic_polynomial(-(u_max ** 2) * (spd_inverse(k0) @ k1))
-
-    def margin(u):  # −det(K₀⁻¹K(U)): negative below the first divergence speed
-        return -jnp.polyval(e[::-1], (u / u_max) ** 2)  # Σ e_k x^k: e_k at x^k
-
-    grid = jnp.linspace(start * u_max, u_max, n_grid)
-    bracket = first_crossing(grid, jax.vmap(margin)(grid))
-    refined = illinois(margin, bracket, rtol=rtol)
-    status = jnp.where(bracket.starts_positive, 2,
-                       jnp.where(~bracket.found, 1, jnp.where(refined.converged, 0, 3)))
-    return refined.root, status.astype(jnp.int32)
+    return lambda u: -jnp.polyval(e[::-1], (u / u_max) ** 2)  # Σ e_k x^k: e_k at x^k
 
 
 def crossing_eigenpair(system, wing, speed, modes, shift=None):
@@ -314,10 +301,10 @@ def crossing_eigenpair(system, wing, speed, modes, shift=None):
     crossing frequency, or else comes from the Routh auxiliary polynomial at ``speed``;
     no full eigen-decomposition is needed."""
     current = system(wing, speed, modes)
-    inverse_mass = spd_inverse(current.mass)
+    inverse_mass = spd_inverse(current.mass)  # M does not depend on U
     if shift is None:
         still = system(wing, 0.0, modes)
-        r = jax.lax.stop_gradient(_frequency_scale(still, spd_inverse(still.mass)))
+        r = jax.lax.stop_gradient(_frequency_scale(still, inverse_mass))
         balanced = jax.lax.stop_gradient(_balanced_companion(current, inverse_mass, r))
         _, omega2 = routh_margin(characteristic_polynomial(balanced))
         shift = 1j * r * jnp.sqrt(jnp.maximum(omega2, 0.0))

@@ -16,26 +16,30 @@ from jaxtyping import Array, Complex, Float
 
 from ._errors import AerojaxInputError
 from ._precision import require_x64
-from .assembly import ModalSystem, Modes, assemble
+from .assembly import ModalSystem, Modes
 from .wing import AnyWing, Wing
+
+
+def companion(stiffness_term, damping_term) -> Float[Array, "2n 2n"]:
+    """``[[0, I], [−S, −D]]`` from ``S = M⁻¹K`` and ``D = M⁻¹C`` (possibly scaled)."""
+    n = stiffness_term.shape[0]
+    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
+    return jnp.concatenate([top, -jnp.concatenate([stiffness_term, damping_term], 1)], 0)
 
 
 def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
     """``A = [[0, I], [−M⁻¹K, −M⁻¹C]]`` of the first-order form."""
     n = system.mass.shape[0]
     rhs = jnp.linalg.solve(system.mass, jnp.concatenate([system.stiffness, system.damping], 1))
-    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
-    return jnp.concatenate([top, -rhs], axis=0)
+    return companion(rhs[:, :n], rhs[:, n:])
 
 
 def linear_system(wing: Wing, speed, modes: Modes) -> ModalSystem:
     """Quasi-steady ``M, C(U), K(U)`` of the flap–torsion system (MODEL.md §3, §6) of a
     :class:`Wing` or :class:`~aerojax.TypicalSection` (``q = (h, α)``)."""
-    if isinstance(wing, Wing):
-        return assemble(wing, speed, modes, include_lag=False)
-    from .unsteady import split_system
+    from .unsteady import quasi_steady_system
 
-    return ModalSystem(*split_system(wing, speed, modes).with_factor(1.0))
+    return quasi_steady_system(wing, speed, modes, include_lag=False)
 
 
 def linear_state_matrix(wing: Wing, speed, modes: Modes,

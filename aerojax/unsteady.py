@@ -78,13 +78,14 @@ def model_and_modes(model, modes) -> tuple[Wing | TypicalSection, Modes]:
     return model, check_modes(modes)
 
 
-def quasi_steady_system(model, speed, modes: Modes) -> ModalSystem:
-    """Quasi-steady ``M, C(U), K(U)`` on ALL coordinates: :func:`aerojax.assemble` for a
-    wing (flap, torsion and lag), the one-strip :class:`SplitSystem` with 𝒞 = 1 on
+def quasi_steady_system(model, speed, modes: Modes, *, include_lag: bool = True
+                        ) -> ModalSystem:
+    """Quasi-steady ``M, C(U), K(U)``: :func:`aerojax.assemble` for a wing (flap, torsion
+    and, with ``include_lag``, lag), the one-strip :class:`SplitSystem` with 𝒞 = 1 on
     ``q = (h, α)`` for a typical section."""
     if isinstance(model, TypicalSection):
         return ModalSystem(*split_system(model, speed, SECTION_MODES).with_factor(1.0))
-    return assemble(model, speed, modes)
+    return assemble(model, speed, modes, include_lag=include_lag)
 
 
 def structural_nonlinear_force(model, q, modes: Modes) -> Array:

@@ -9,6 +9,7 @@ aerodynamics, Galerkin assumed modes. Importing aerojax enables JAX's float64 mo
 from importlib.metadata import PackageNotFoundError, version
 
 from . import _precision  # noqa: F401  (enables float64 first)
+from ._compile import compiler_options
 from ._errors import AerojaxInputError
 from ._precision import PrecisionError
 from .assembly import (
@@ -53,5 +54,5 @@ __all__ = [
     "LCOResult", "LCOStatus", "ResponseStatus", "TimeResponse", "lco", "simulate",
     "TypicalSection", "benchmark_wing", "goland_wing", "hale_wing", "hodges_pierce_section",
     "lee_price_wong_section", "theodorsen", "typical_section", "validation_table",
-    "SweepResult", "TuningResult", "sweep", "tune",
+    "SweepResult", "TuningResult", "sweep", "tune", "compiler_options",
 ]

@@ -122,8 +122,9 @@ def implicit_root(search, condition, params):
         search: ``params -> (root, status, *aux)``; any jit-traceable procedure (never
             differentiated). ``status == 0`` means the root was found; ``aux`` (float
             arrays, e.g. a crossing frequency) is passed through with zero tangent.
-        condition: ``(U, params) -> scalar``, differentiable in both arguments, zero at the
-            root with ``∂condition/∂U ≠ 0`` (a transversal crossing).
+        condition: ``(U, params, *aux) -> scalar``, differentiable in ``U`` and
+            ``params``, zero at the root with ``∂condition/∂U ≠ 0`` (a transversal
+            crossing); it receives the search's ``aux`` (e.g. to pick the branch).
         params: a PyTree of parameters (e.g. a :class:`~aerojax.Wing`).
 
     Returns:
@@ -139,8 +140,8 @@ def _implicit_root_jvp(search, condition, primals, tangents):
     root, status, *aux = implicit_root(search, condition, params)
     found = status == 0
     u = root  # finite even when not found (the search's last iterate)
-    _, d_u = jax.jvp(lambda s: condition(s, params), (u,), (jnp.ones_like(u),))
-    _, d_p = jax.jvp(lambda p: condition(u, p), (params,), (d_params,))
+    _, d_u = jax.jvp(lambda s: condition(s, params, *aux), (u,), (jnp.ones_like(u),))
+    _, d_p = jax.jvp(lambda p: condition(u, p, *aux), (params,), (d_params,))
     safe = jnp.where(found, d_u, jnp.ones_like(d_u))
     # Linear in the tangents (so it transposes for reverse mode): × 1 where found, × NaN
     # where not, so that grad and jvp alike report "no derivative".

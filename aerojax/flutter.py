@@ -33,6 +33,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float, Int
 
+from ._compile import jit
 from ._errors import check_scalar
 from ._implicit import eigenpair, implicit_root, nan_tangent_unless
 from ._precision import require_x64
@@ -41,6 +42,7 @@ from ._status import StatusCode
 from .assembly import Modes, assemble
 from .routh import crossing_eigenpair, divergence_polynomial, routh_search
 from .stability import linear_state_matrix, linear_system
+from .unsteady import speed_degree
 from .wing import AnyWing, Wing
 
 #: Default search limit, in multiples of :meth:`Wing.reference_speed`.
@@ -164,7 +166,8 @@ def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
     """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.routh`:
     ``(root, status, ω)``."""
-    return routh_search(linear_system, wing, modes, u_max, n_grid, rtol, start=_GRID_START)
+    return routh_search(linear_system, wing, modes, u_max, n_grid, rtol, start=_GRID_START,
+                        degree=speed_degree(wing, modes))
 
 
 def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
@@ -177,17 +180,17 @@ def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
 def _boundary(search, condition, wing, modes, u_max, n_grid, rtol):
     """The stability boundary as a differentiable function of ``wing``.
 
-    ``search(wing, modes, u_max, n_grid, rtol) -> (root, status)`` is never
-    differentiated; ``condition(wing, U, modes)`` is the smooth equation the implicit
-    function theorem differentiates. Returns ``(root, status, nan_unless_found)``;
-    ``root`` carries the exact tangent where found and NaN elsewhere.
+    ``search(wing, modes, u_max, n_grid, rtol) -> (root, status, *aux)`` is never
+    differentiated; ``condition(wing, U, modes, *aux)`` is the smooth equation the
+    implicit function theorem differentiates. Returns ``(root, status, nan_unless_found,
+    *aux)``; ``root`` carries the exact tangent where found and NaN elsewhere.
     """
 
     def search_params(params):  # traced values enter through params, never by closure
         return search(params[0], modes, params[1], n_grid, params[2])
 
-    def cond(u, params):
-        return condition(params[0], u, modes)
+    def cond(u, params, *aux):
+        return condition(params[0], u, modes, *aux)
 
     root, status, *aux = implicit_root(search_params, cond, (wing, u_max, rtol))
     found = status == Status.FOUND
@@ -210,7 +213,7 @@ ROUTH_AUTO_STATES = 16
 _ROUTH_CHECK = 1e-7
 
 
-@partial(jax.jit, static_argnames=("modes", "n_grid", "aero", "method"))
+@partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
 def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
     u_max = _u_max(wing, u_max)
     state = partial(linear_state_matrix, aero=aero)
@@ -219,10 +222,13 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
     else:
         search = partial(_grid_search, partial(flutter_margin, state=state))
         pair = partial(critical_eigenpair, state=state)
-    root, status, nan, *omega = _boundary(search, lambda w, u, m: pair(w, u, m)[0].real,
+    # the Routh search knows the crossing frequency ω: the eigenpair's shift iω
+    def critical(w, u, m, *omega):
+        return pair(w, u, m, *(1j * jax.lax.stop_gradient(o) for o in omega))
+
+    root, status, nan, *omega = _boundary(search, lambda *a: critical(*a)[0].real,
                                           wing, modes, u_max, n_grid, rtol)
-    # the Routh search already knows the crossing frequency: the eigenpair's shift
-    lam, vec = pair(wing, root, modes, *(1j * jax.lax.stop_gradient(w) for w in omega))
+    lam, vec = critical(wing, root, modes, *omega)
     if method == "routh":
         off_axis = jnp.abs(lam.real) > _ROUTH_CHECK * jnp.abs(lam)
         status = jnp.where((status == Status.FOUND) & off_axis, Status.NOT_CONVERGED,
@@ -243,7 +249,7 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
     )
 
 
-@partial(jax.jit, static_argnames=("modes", "n_grid"))
+@partial(jit, static_argnames=("modes", "n_grid"))
 def _divergence(wing, modes, u_max, n_grid, rtol):
     u_max = _u_max(wing, u_max)
     root, status, _ = _boundary(_polynomial_divergence_search, divergence_margin,

@@ -49,6 +49,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
+from ._compile import jit
 from ._errors import AerojaxInputError, check_scalar, is_concrete
 from ._precision import require_x64
 from ._status import StatusCode
@@ -236,7 +237,7 @@ class _Carry(eqx.Module):
     hist_amp: Float[Array, "3 h"]
 
 
-@partial(jax.jit, static_argnames=("modes", "n_per_segment", "n_segments", "n_stations",
+@partial(jit, static_argnames=("modes", "n_per_segment", "n_segments", "n_stations",
                                    "solver", "max_steps", "aero"))
 def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
          rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero="quasi_steady"):

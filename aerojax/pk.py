@@ -29,6 +29,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._compile import jit
 from ._root import Bracket, illinois
 from .assembly import ModalSystem, Modes
 from .stability import state_matrix
@@ -193,7 +194,7 @@ def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
     return bracket, refined, p_root, residual
 
 
-@partial(jax.jit, static_argnames=("modes", "aero", "n_grid"))
+@partial(jit, static_argnames=("modes", "aero", "n_grid"))
 def pk_flutter_raw(model, modes, aero, u_max, n_grid, rtol):
     """Jitted p-k search; see :func:`aerojax.flutter` with ``aero=`` for the public API."""
     return pk_search(model, modes, aero, u_max, n_grid, rtol)
@@ -249,4 +250,4 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol):
     )
 
 
-pk_result = partial(jax.jit, static_argnames=("modes", "aero", "n_grid"))(_pk_result)
+pk_result = partial(jit, static_argnames=("modes", "aero", "n_grid"))(_pk_result)

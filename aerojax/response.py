@@ -39,6 +39,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
+from ._compile import jit
 from ._errors import AerojaxInputError, check_scalar
 from ._precision import require_x64
 from ._status import StatusCode
@@ -293,7 +294,7 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection,
     return sol, status.astype(jnp.int32)
 
 
-@partial(jax.jit, static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps",
+@partial(jit, static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps",
                                    "nonlinear", "aero"))
 def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
               max_steps, runaway_limit, nonlinear, aero="quasi_steady"):

@@ -4,9 +4,11 @@
 For the quasi-steady model ``A(U) = [[0, I], [−M⁻¹K(U), −M⁻¹C(U)]]`` with
 ``K = K₀ + U²K₁`` and ``C = C₀ + U C₁``, the coefficient ``a_k(U)`` of ``s^(n−k)`` in the
 characteristic polynomial ``det(sI − A(U))`` is a polynomial in U of degree ≤ k (each
-entry of ``A`` is homogeneous of degree ≤ 1 in (s, U) after the companion scaling). So
-``n + 1`` characteristic polynomials at Chebyshev speeds (Householder–Hessenberg reduction
-and La Budde's recurrence, pure JAX) give the polynomial at *every* speed, to rounding.
+entry of ``A`` is homogeneous of degree ≤ 1 in (s, U) after the companion scaling), and
+of degree ≤ ``n_w + 2n_θ`` for strip theory, where U² multiplies only the pitch angle
+(:func:`aerojax.unsteady.speed_degree`). So that many + 1 characteristic polynomials at
+Chebyshev speeds (Householder–Hessenberg reduction and La Budde's recurrence, pure JAX)
+give the polynomial at *every* speed, to rounding.
 
 The Hurwitz determinant ``Δ_{n−1} = ±∏_{i<j}(λ_i + λ_j)`` (Orlando's formula, ``a₀ = 1``)
 vanishes exactly where the spectrum holds a pair ``λ, −λ``. The Routh table gives its
@@ -41,7 +43,12 @@ _MAX_CANDIDATES = 16
 
 def hessenberg(a):
     """Upper Hessenberg matrix similar to ``a`` (Householder reflections; Golub & Van
-    Loan Alg. 7.4.2), pure JAX so that it vectorizes under ``vmap``."""
+    Loan Alg. 7.4.2), pure JAX so that it vectorizes under ``vmap``.
+
+    Each step applies ``H = I − βvvᵀ`` from both sides in one rank-2 update,
+    ``HAH = A − βv wᵀ − β(z − c v)vᵀ`` with ``w = Aᵀv``, ``z = Av``, ``c = β wᵀv``: one
+    pass over the matrix instead of two.
+    """
     n = a.shape[-1]
     rows = jnp.arange(n)
 
@@ -51,8 +58,9 @@ def hessenberg(a):
         v = x.at[k + 1].add(-alpha)
         vv = jnp.sum(v * v)
         beta = jnp.where(vv > 0, 2.0 / jnp.where(vv > 0, vv, 1.0), 0.0)
-        a = a - beta * v[:, None] * jnp.sum(v[:, None] * a, axis=0)[None, :]
-        return a - beta * jnp.sum(a * v[None, :], axis=1)[:, None] * v[None, :]
+        w, z = v @ a, a @ v
+        bv = beta * v
+        return a - bv[:, None] * w[None, :] - (z - jnp.dot(w, bv) * v)[:, None] * bv[None, :]
 
     return jax.lax.fori_loop(0, max(n - 2, 0), step, a)
 
@@ -62,44 +70,35 @@ def characteristic_polynomial(a):
 
     Hessenberg reduction, then La Budde's recurrence on the leading principal minors
     (Rehman & Ipsen, 2011: backward stable in practice),
-    ``p_{i+1} = (s − h_ii) p_i − Σ_m h_{i−m,i} (h_{i,i−1}⋯h_{i−m+1,i−m}) p_{i−m}``.
+    ``p_{i+1} = (s − h_ii) p_i − Σ_m h_{i−m,i} (h_{i,i−1}⋯h_{i−m+1,i−m}) p_{i−m}``,
+    unrolled into n(n+1)/2 fused vector updates (the matrices are small).
     """
     h = hessenberg(a)
     n = h.shape[-1]
-    m = jnp.arange(1, n + 1)  # the recurrence's lag
-    sub = jnp.concatenate([jnp.ones(1), jnp.diagonal(h, -1)])  # sub[j] = h[j, j−1]
-
-    def step(i, p):  # p: (n+1, n+1), row j = p_j in ascending powers
-        active = m <= i
-        rows = jnp.clip(i - m, 0, n)
-        products = jnp.cumprod(jnp.where(active, sub[jnp.clip(i - m + 1, 0, n - 1)], 1.0))
-        weights = jnp.where(active, h[jnp.clip(i - m, 0, n - 1), i] * products, 0.0)
-        new = jnp.roll(p[i], 1) - h[i, i] * p[i] - weights @ p[rows]
-        return p.at[i + 1].set(new)
-
-    p = jax.lax.fori_loop(0, n, step, jnp.zeros((n + 1, n + 1)).at[0, 0].set(1.0))
+    p = [jnp.zeros(n + 1, dtype=h.dtype).at[0].set(1.0)]  # p_i, ascending powers
+    products = []  # products[j] = h[i, i−1] ⋯ h[j+1, j]
+    for i in range(n):
+        products = [q * h[i, i - 1] for q in products] + [1.0]
+        new = jnp.roll(p[i], 1)  # s p_i
+        for j in range(i + 1):
+            new = new - (h[j, i] * products[j]) * p[j]
+        p.append(new)
     return p[n][::-1]
 
 
 def _routh_table(coefficients):
     """First column of the Routh table of a real polynomial (highest power first) and
-    its row ``n − 2`` (the auxiliary row ``c s² + d``)."""
+    its row ``n − 2`` (the auxiliary row ``c s² + d``), unrolled on scalars: row k is
+    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``."""
     n = coefficients.shape[0] - 1
-    width = n // 2 + 1
-    first = jnp.pad(coefficients[0::2], (0, width - len(coefficients[0::2])))
-    second = jnp.pad(coefficients[1::2], (0, width - len(coefficients[1::2])))
-
-    def step(k, carry):
-        before, last, lead, auxiliary = carry
-        new = jnp.pad(before[1:] - before[0] * last[1:] / last[0], (0, 1))
-        return (last, new, lead.at[k].set(new[0]),
-                jnp.where(k == n - 2, new, auxiliary))
-
-    lead = jnp.zeros(n + 1).at[0].set(first[0]).at[1].set(second[0])
-    auxiliary = first if n == 2 else second if n == 3 else jnp.zeros(width)
-    _, _, lead, auxiliary = jax.lax.fori_loop(2, n + 1, step,
-                                              (first, second, lead, auxiliary))
-    return lead, auxiliary
+    rows = [[coefficients[i] for i in range(0, n + 1, 2)],
+            [coefficients[i] for i in range(1, n + 1, 2)]]
+    for _ in range(2, n + 1):
+        before, last = rows[-2], rows[-1]
+        ratio = before[0] / last[0]
+        rows.append([before[j + 1] - ratio * (last[j + 1] if j + 1 < len(last) else 0.0)
+                     for j in range(len(before) - 1)])
+    return jnp.stack([row[0] for row in rows]), jnp.stack(rows[n - 2])
 
 
 def routh_margin(coefficients):
@@ -110,10 +109,21 @@ def routh_margin(coefficients):
     auxiliary row ``c s² + d``: at a zero of h, the pair is ``±i√ω²`` (> 0, oscillatory)
     or real (< 0).
     """
-    n = coefficients.shape[0] - 1
     lead, auxiliary = _routh_table(coefficients)
-    sign = jnp.prod(jnp.sign(lead[1:n - 1]))
-    return sign * lead[n - 1], auxiliary[1] / auxiliary[0]
+    return _hurwitz_sign(lead) * lead[-2], auxiliary[1] / auxiliary[0]
+
+
+def _hurwitz_sign(lead):
+    """Sign that turns the table's row n − 1 into the sign of ``Δ_{n−1}``."""
+    return jnp.prod(jnp.sign(lead[1:-2]))
+
+
+def _margin_and_slope(coefficients, d_coefficients):
+    """``(h, dh, stable)``: the margin of :func:`routh_margin`, its derivative along the
+    coefficients' tangent, and Routh's criterion, from one table (forward mode)."""
+    (lead, _), (d_lead, _) = jax.jvp(_routh_table, (coefficients,), (d_coefficients,))
+    sign = _hurwitz_sign(lead)
+    return sign * lead[-2], sign * d_lead[-2], jnp.all(lead > 0)
 
 
 def routh_stable(coefficients):
@@ -164,18 +174,20 @@ def _clenshaw(coeffs, x):
     return x * b1 - b2 + coeffs[0]
 
 
-def speed_polynomial(system, wing, modes, u_max):
+def speed_polynomial(system, wing, modes, u_max, degree=None):
     """Chebyshev coefficients in U ∈ [0, u_max] of the balanced characteristic polynomial.
 
     ``system(wing, U, modes)`` is the quasi-steady :class:`~aerojax.assembly.ModalSystem`
-    (constant mass, ``C`` linear and ``K`` quadratic in U). Returns ``(coeffs, r)``:
-    ``coeffs[m]`` multiplies ``T_m(2U/u_max − 1)``, shape ``(n + 1, n + 1)`` (m, power);
-    ``r`` is the frequency scale [rad/s] (``s = λ/r``).
+    (constant mass, ``C`` linear and ``K`` quadratic in U); ``degree`` bounds the degree
+    in U (default: the number of states n, true for any such system). Returns
+    ``(coeffs, r)``: ``coeffs[m]`` multiplies ``T_m(2U/u_max − 1)``, shape
+    ``(degree + 1, n + 1)`` (m, power); ``r`` is the frequency scale [rad/s] (``s = λ/r``).
     """
     still = system(wing, 0.0, modes)
     inverse_mass = spd_inverse(still.mass)
     r = _frequency_scale(still, inverse_mass)
-    x, to_coeff = _chebyshev(2 * still.mass.shape[0] + 1)
+    states = 2 * still.mass.shape[0]
+    x, to_coeff = _chebyshev((states if degree is None else min(degree, states)) + 1)
 
     def at(u):
         return characteristic_polynomial(
@@ -217,30 +229,35 @@ def _hermite_dips(u, h, dh):
     return dip, u[:-1] + jnp.clip(t_min, 0.0, 1.0) * du
 
 
-def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float):
+def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float,
+                 degree=None):
     """First flutter (Hopf) crossing in [start·u_max, u_max] → ``(root, status, ω)``.
 
     ``status``: :func:`aerojax._root.search_status`. ``ω`` [rad/s] is the crossing
-    frequency from the auxiliary polynomial.
+    frequency from the auxiliary polynomial. ``degree``: as for :func:`speed_polynomial`.
     """
-    coeffs, r = speed_polynomial(system, wing, modes, u_max)
+    coeffs, r = speed_polynomial(system, wing, modes, u_max, degree)
     margin = partial(_margin, coeffs, u_max)
     h_of = lambda u: margin(u)[0]  # noqa: E731
     x = np.linspace(2 * start - 1, 1, n_grid)
     basis, d_basis = _chebyshev_basis(x, coeffs.shape[0])
     grid = u_max * (1 + jnp.asarray(x)) / 2
-    h, dh = jax.vmap(lambda a, da: jax.jvp(lambda c: routh_margin(c)[0], (a,), (da,)))(
+    h, dh, stable = jax.vmap(_margin_and_slope)(
         jnp.asarray(basis) @ coeffs, (2 / u_max) * jnp.asarray(d_basis) @ coeffs)
     crossing = (h[:-1] > 0) & (h[1:] <= 0)
     dip, dip_at = _hermite_dips(grid, h, dh)
     candidate = crossing | dip
     index = jnp.arange(n_grid - 1)
 
-    def sampled(u):
-        return jax.vmap(lambda x: jax.jvp(h_of, (x,), (jnp.ones_like(x),)))(u)
+    def sampled(u):  # (h, dh/dU) at the speeds u
+        def at(u):
+            return _margin_and_slope(*jax.jvp(
+                lambda u: _clenshaw(coeffs, 2 * u / u_max - 1), (u,), (jnp.ones_like(u),)))
+
+        return jax.vmap(at)(u)[:2]
 
     def body(carry):
-        first, sub_first, _, root, converged, count = carry
+        first, sub_first, _, root, omega2, converged, count = carry
         open_ = candidate & (index >= first)
         i = jnp.argmax(open_)
         # resample the candidate interval: the first crossing in it (an interval may hold
@@ -261,23 +278,24 @@ def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float)
         bracketed = open_[i] & sub_open[j] & (h_hi <= 0)
         refined = illinois(lambda u: -h_of(u),
                            Bracket(lo, hi, -h_lo, -h_hi, bracketed, False), rtol=rtol)
-        accept = bracketed & (margin(refined.root)[1] > 0)  # ±iω, not a real pair
+        root_omega2 = margin(refined.root)[1]
+        accept = bracketed & (root_omega2 > 0)  # ±iω, not a real pair
         more_here = sub_open[j] & jnp.any(sub_open & (jnp.arange(_SUBDIVISIONS) > j))
         next_first = jnp.where(~open_[i], n_grid, jnp.where(more_here, i, i + 1))
         next_sub = jnp.where(more_here, j + 1, 0)
         return (next_first, next_sub, accept, jnp.where(accept, refined.root, root),
+                jnp.where(accept, root_omega2, omega2),
                 jnp.where(accept, refined.converged, converged), count + 1)
 
     def cond(carry):
-        first, _, accepted, _, _, count = carry
+        first, _, accepted, *_, count = carry
         return ~accepted & (first < n_grid - 1) & (count < _MAX_CANDIDATES)
 
-    init = (jnp.array(0), jnp.array(0), jnp.array(False), grid[-1], jnp.array(False),
-            jnp.array(0))
-    _, _, found, root, converged, _ = jax.lax.while_loop(cond, body, init)
-    unstable_start = ~routh_stable(jnp.asarray(basis[0]) @ coeffs)
-    omega = r * jnp.sqrt(jnp.maximum(margin(root)[1], 0.0))
-    return root, search_status(unstable_start, found, converged), omega
+    init = (jnp.array(0), jnp.array(0), jnp.array(False), grid[-1], jnp.array(0.0),
+            jnp.array(False), jnp.array(0))
+    _, _, found, root, omega2, converged, _ = jax.lax.while_loop(cond, body, init)
+    omega = r * jnp.sqrt(jnp.maximum(omega2, 0.0))
+    return root, search_status(~stable[0], found, converged), omega
 
 
 def divergence_polynomial(stiffness, wing, modes, u_max):

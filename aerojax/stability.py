@@ -14,6 +14,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float
 
+from ._compile import jit
 from ._errors import AerojaxInputError
 from ._precision import require_x64
 from .assembly import ModalSystem, Modes
@@ -128,7 +129,7 @@ class EigenBranches(eqx.Module):
         return self.values.imag / (2 * jnp.pi)
 
 
-@partial(jax.jit, static_argnames=("modes", "track", "aero"))
+@partial(jit, static_argnames=("modes", "track", "aero"))
 def _eigenvalues(wing, speeds, modes, track, aero="quasi_steady"):
     if aero == "theodorsen":
         from .pk import pk_branches

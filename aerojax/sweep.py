@@ -30,6 +30,7 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from jaxtyping import Array, Bool, Float, Int
 
+from ._compile import jit
 from ._errors import AerojaxInputError
 from ._precision import require_x64
 from .assembly import check_modes
@@ -144,8 +145,8 @@ _STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "aero", "mesh")
 # Flutter and divergence are compiled as separate programs, run one after the other:
 # in one program XLA runs their LAPACK calls concurrently, which was seen to deadlock
 # the CPU runtime (scipy-openblas 0.3.30).
-_flutter_chunk = jax.jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
-_divergence_chunk = jax.jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
+_flutter_chunk = jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
+_divergence_chunk = jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
 
 
 @functools.cache

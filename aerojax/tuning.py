@@ -25,6 +25,7 @@ import numpy as np
 import optax
 from jaxtyping import Array, Float
 
+from ._compile import jit
 from ._errors import AerojaxInputError
 from .assembly import check_modes
 from .flutter import Status, flutter
@@ -130,7 +131,7 @@ def tune(base: NondimensionalWing | Wing, vary: Sequence[str],
             obj = ((res.speed - target_speed) / scale) ** 2 + cost / scale
         return obj, (res.speed, res.status)
 
-    step_fn = jax.jit(jax.value_and_grad(objective, has_aux=True))
+    step_fn = jit(jax.value_and_grad(objective, has_aux=True))
     default = optax.adam(optax.cosine_decay_schedule(learning_rate, max(steps, 1), 0.01))
     opt = optax.apply_if_finite(optimizer or default, 20)
     x0 = (jnp.array([float(getattr(base, n)) for n in names]) - lo) / (hi - lo)

@@ -112,6 +112,18 @@ def block_sizes(model, modes: Modes) -> tuple[int, int]:
     return modes.flap, modes.torsion
 
 
+def speed_degree(model, modes: Modes) -> int:
+    """Degree in U of the quasi-steady ``det(s²M + sC(U) + K(U))``: ``n_w + 2n_θ``.
+
+    U multiplies the aerodynamic damping of every coordinate, but U² only the pitch angle
+    (the downwash ``ẇ + Uθ + b(½−a_h)θ̇``, MODEL.md §3): each flap/plunge column of the
+    matrix is linear in U, each torsion/pitch column quadratic, and the determinant's
+    degree is at most the sum of its column degrees.
+    """
+    n_w, n_t = block_sizes(model, modes)
+    return n_w + 2 * n_t
+
+
 class SplitSystem(eqx.Module):
     """``M q̈ + C₀ q̇ + K₀ q + F·𝒞[D₁ q̇ + D₀ q] = 0`` on the flap–torsion coordinates.
 

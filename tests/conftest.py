@@ -11,3 +11,12 @@ if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
     os.environ["JAX_COMPILATION_CACHE_DIR"] = tempfile.mkdtemp(prefix="aerojax-test-jit-")
 
 import aerojax  # noqa: E402,F401  (enables jax_enable_x64 before any test runs)
+from aerojax._compile import process_flag  # noqa: E402
+
+# XLA's classic CPU emitters for every program of the session, including the eager
+# gradients and user-level jits that aerojax's per-program option does not reach
+# (aerojax/_compile.py: ~40 % less compile time, same numerics to rounding). Set before
+# JAX starts its backend; inherited by notebook kernels and CLI subprocesses.
+_FLAG = process_flag()
+if _FLAG and _FLAG.split("=")[0] not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_FLAG}".strip()

@@ -13,6 +13,7 @@ from aerojax import routh
 from aerojax.assembly import check_modes
 from aerojax.flutter import _static_stiffness, divergence_margin
 from aerojax.stability import linear_state_matrix, linear_system
+from aerojax.unsteady import block_sizes, speed_degree
 
 MODES = check_modes((4, 2, 2))
 
@@ -77,16 +78,43 @@ def test_routh_margin_positive_iff_stable_and_auxiliary_frequency():
 
 
 def test_speed_polynomial_is_exact_between_nodes():
-    """The coefficients are polynomials in U of degree ≤ k: the Chebyshev fit through
-    n + 1 nodes reproduces the characteristic polynomial at any other speed."""
+    """The coefficients are polynomials in U of degree ≤ n_w + 2n_θ: the Chebyshev fit
+    through that many + 1 nodes (what the search uses) reproduces the characteristic
+    polynomial at any other speed."""
     wing = _wing(mu=30.0, a_h=0.2)
     u_max = 2 * float(wing.reference_speed())
-    coeffs, r = routh.speed_polynomial(linear_system, wing, MODES, u_max)
+    coeffs, r = routh.speed_polynomial(linear_system, wing, MODES, u_max,
+                                       speed_degree(wing, MODES))
+    assert coeffs.shape == (4 + 2 * 2 + 1, 13)
     d = np.r_[np.ones(6), np.full(6, 1 / float(r))]
     for u in (3.3, 77.7, 0.93 * u_max):
         fitted = np.asarray(routh._clenshaw(coeffs, 2 * u / u_max - 1))
         a = np.asarray(linear_state_matrix(wing, u, MODES)) * (d[:, None] / d[None, :]) / float(r)
         np.testing.assert_allclose(fitted, np.real(np.poly(np.linalg.eigvals(a))), rtol=1e-10)
+
+
+@pytest.mark.parametrize("model, modes", [
+    (_wing(mu=30.0, a_h=0.2), MODES),
+    (_wing(mu=55.0, a_h=-0.4, x_alpha=0.4), check_modes((3, 3, 1))),
+    (aj.benchmark_wings.hodges_pierce_section(), MODES),
+])
+def test_speed_degree_bounds_the_polynomial(model, modes):
+    """U² enters K only in the pitch columns (MODEL.md §3): flap columns of K(U) − K(0)
+    are exactly zero, and the degree-n fit's Chebyshev coefficients above
+    ``speed_degree`` vanish, so the shorter fit is the same polynomial."""
+    n_w = block_sizes(model, modes)[0]
+    k_aero = linear_system(model, 1.0, modes).stiffness - linear_system(model, 0.0, modes).stiffness
+    assert np.all(np.asarray(k_aero)[:, :n_w] == 0.0)
+    assert np.any(np.asarray(k_aero)[:, n_w:] != 0.0)
+    u_max = 2 * float(model.reference_speed())
+    full, _ = routh.speed_polynomial(linear_system, model, modes, u_max)
+    degree = speed_degree(model, modes)
+    short, _ = routh.speed_polynomial(linear_system, model, modes, u_max, degree)
+    scale = np.max(np.abs(np.asarray(full)), axis=0)
+    assert full.shape[0] == 2 * sum(block_sizes(model, modes)) + 1 > degree + 1
+    assert np.all(np.abs(np.asarray(full)[degree + 1:]) < 1e-11 * scale)
+    np.testing.assert_allclose(np.asarray(short), np.asarray(full)[:degree + 1],
+                               atol=1e-11 * float(np.max(scale)))
 
 
 @pytest.mark.parametrize("case", [1, 2])

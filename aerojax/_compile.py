@@ -1,0 +1,73 @@
+"""XLA compiler options for aerojax's jit-compiled programs.
+
+aerojax's kernels (Routh tables, La Budde's recurrence) are small unrolled scalar
+recurrences that ``vmap`` turns into long chains of elementwise array operations. On the
+CPU, XLA's newer "fusion emitters" take ~40 % longer to compile such programs than its
+classic emitters, and the compiled code runs no faster (the flutter program of the
+4-2-2 wing: 2.9 s instead of 4.5 s to compile, its gradient 4.5 s instead of 7.3 s,
+the same 0.08 ms per wing in a 1681-wing ``vmap``). Every ``jit`` of aerojax therefore
+asks for the classic emitters — as a per-program compiler option, so other JAX code in
+the process is unaffected — where the installed XLA knows the option
+(:func:`compiler_options`). Pass the same options to your own ``jax.jit`` around aerojax
+calls: ``jax.jit(f, compiler_options=aerojax.compiler_options())``.
+"""
+
+import functools
+
+import jax
+
+#: The options asked for, where supported.
+_WANTED = {"xla_cpu_use_fusion_emitters": False}
+#: jaxlib versions known to accept the same choice as an ``XLA_FLAGS`` entry (XLA aborts
+#: the process on an unknown flag, so it is never guessed).
+_FLAG_VERSIONS = ("0.10.",)
+
+
+@functools.cache
+def compiler_options() -> dict:
+    """XLA compiler options for aerojax programs: ``{"xla_cpu_use_fusion_emitters":
+    False}`` where this XLA accepts it, else ``{}`` (checked once by compiling a trivial
+    program; the numerics are the same to rounding)."""
+    try:
+        jax.jit(lambda x: x + 1, compiler_options=_WANTED).lower(1.0).compile()
+    except Exception:  # an XLA without the option: compile with its defaults
+        return {}
+    return dict(_WANTED)
+
+
+def process_flag() -> str | None:
+    """The same choice for every program of a process, as an ``XLA_FLAGS`` entry to set
+    before JAX starts its backend (the test suite does), or None where this jaxlib is not
+    known to accept it."""
+    import jaxlib
+
+    if jaxlib.__version__.startswith(_FLAG_VERSIONS):
+        return "--xla_cpu_use_fusion_emitters=false"
+    return None
+
+
+def jit(fun, **jit_kwargs):
+    """``jax.jit(fun, **jit_kwargs)``, compiled with :func:`compiler_options` when called
+    at top level. JAX accepts compiler options only on the outermost ``jit``: called with
+    traced arguments (under another transformation) or from inside another ``jit``, the
+    plain version runs, and the enclosing program's options apply."""
+    plain = jax.jit(fun, **jit_kwargs)
+    optioned = None
+
+    @functools.wraps(fun)
+    def call(*args, **kwargs):
+        nonlocal optioned
+        if optioned is None:
+            options = compiler_options()  # first call: the backend is up by now
+            optioned = jax.jit(fun, compiler_options=options, **jit_kwargs) if options else plain
+        leaves = jax.tree_util.tree_leaves((args, kwargs))
+        if optioned is plain or any(isinstance(x, jax.core.Tracer) for x in leaves):
+            return plain(*args, **kwargs)
+        try:
+            return optioned(*args, **kwargs)
+        except ValueError as error:  # concrete arguments, but inside another jit
+            if "compiler_options" not in str(error):
+                raise
+        return plain(*args, **kwargs)
+
+    return call

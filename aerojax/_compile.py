@@ -2,10 +2,11 @@
 
 aerojax's kernels (Routh tables, La Budde's recurrence) are small unrolled scalar
 recurrences that ``vmap`` turns into long chains of elementwise array operations. On the
-CPU, XLA's newer "fusion emitters" take ~40 % longer to compile such programs than its
-classic emitters, and the compiled code runs no faster (the flutter program of the
-4-2-2 wing: 2.9 s instead of 4.5 s to compile, its gradient 4.5 s instead of 7.3 s,
-the same 0.08 ms per wing in a 1681-wing ``vmap``). Every ``jit`` of aerojax therefore
+CPU, XLA's newer "fusion emitters" compile such programs 25–60 % slower than its classic
+emitters, and the compiled code runs no faster (measured on the 2-core CI machine, 4-2-2
+wing: one flutter solve compiles in 2.9 s instead of 4.5 s, its gradient in 4.5 s
+instead of 7.3 s, the 1681-wing ``vmap`` of Fig. 33(a) in 4.2 s instead of 5.4 s; both
+run at 0.08 ms per wing). Every ``jit`` of aerojax therefore
 asks for the classic emitters — as a per-program compiler option, so other JAX code in
 the process is unaffected — where the installed XLA knows the option
 (:func:`compiler_options`). Pass the same options to your own ``jax.jit`` around aerojax

@@ -312,7 +312,7 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             there up to 16 states): Routh–Hurwitz test of the characteristic polynomial,
             exact in U (:mod:`aerojax.routh`): no eigenvalue decomposition (the eigenpair
             by inverse iteration at the crossing frequency), ``n_grid`` samples with
-            cubic-Hermite detection of narrow humps between them, ~10× faster than
+            cubic-Hermite detection of narrow humps between them, ~20× faster than
             ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid`` speeds, first
             sign change (the ``"auto"`` choice for Wagner, and for more than 16 states).
             Theodorsen always uses its p-k search.

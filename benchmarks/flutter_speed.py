@@ -24,6 +24,7 @@ import pathlib
 import statistics
 import sys
 import time
+from functools import partial
 
 # numpy's OpenBLAS threads spin after each call and, on a machine with few cores, steal
 # time from XLA's threads (and the reverse), which made the medians of this benchmark
@@ -82,7 +83,7 @@ def main(argv=None) -> int:
     mus = params["mu"] * (1.0 + 0.05 * np.linspace(-1.0, 1.0, args.batch))
     mus_j = jnp.asarray(mus)
 
-    @jax.jit
+    @partial(jax.jit, compiler_options=aerojax.compiler_options())
     def batch(mu):
         # vmapped over μ (±5 %), the other nondimensional parameters fixed (MODEL.md §5)
         return jax.vmap(lambda m: aerojax.flutter(nd.replace(mu=m), modes=MODES).speed)(mu)

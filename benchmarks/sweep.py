@@ -4,11 +4,12 @@ wings, case 1, 4-2-2 modes) with aerojax versus a loop over the numpy/scipy base
 
 aerojax uses its default (Routh–Hurwitz, pure-JAX) flutter search; the baseline scans
 max Re λ from scipy eigenvalues on 40 speeds, then brentq. Prints JIT compile time
-separately from steady-state time, and the ratios:
+separately from steady-state time (the jobs interleaved over ``--repeats`` rounds; median
+and best), and the ratios:
 aerojax vs baseline loop (goal ≥ 30×), ms per wing (goal ≤ 1 ms), and value-and-gradient
 of U_F w.r.t. (μ, a_h, x_α) vs value alone (goal ≤ 2×).
 
-    /work/venv/bin/python benchmarks/sweep.py [--n 41] [--baseline-every 1]
+    python benchmarks/sweep.py [--n 41] [--baseline-every 1] [--repeats 5]
 """
 
 import argparse
@@ -27,13 +28,10 @@ import aerojax as aj  # noqa: E402  (float64 first)
 from aerojax.sweep import sweep  # noqa: E402
 
 
-def _timed(fn, repeats=3):
-    best = np.inf
-    for _ in range(repeats):
-        t = time.perf_counter()
-        jax.block_until_ready(fn())
-        best = min(best, time.perf_counter() - t)
-    return best
+def _seconds(fn):
+    t = time.perf_counter()
+    jax.block_until_ready(fn())
+    return time.perf_counter() - t
 
 
 def main():
@@ -41,6 +39,8 @@ def main():
     ap.add_argument("--n", type=int, default=41, help="points per axis (41 = Fig. 33(a))")
     ap.add_argument("--baseline-every", type=int, default=1,
                     help="time the baseline on every k-th wing only (scaled up)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="interleaved repeats of every timed job (median and best reported)")
     args = ap.parse_args()
     mus, ahs = np.linspace(20, 60, args.n), np.linspace(-0.5, 0.5, args.n)
     M, A = (x.ravel() for x in np.meshgrid(mus, ahs, indexing="ij"))
@@ -48,32 +48,43 @@ def main():
     wing = aj.paper_wing_parameters(1).replace(name="bench")
     modes = (4, 2, 2)
     print(f"Fig. 33(a) grid: {args.n}×{args.n} = {n} wings, modes {modes}, "
-          f"devices {jax.devices()}")
+          f"devices {jax.devices()}, compiler options {aj.compiler_options()}")
 
     def speed(p):
         return aj.flutter(wing.replace(mu=p[0], a_h=p[1], x_alpha=p[2]), modes).speed
 
     P = jnp.stack([jnp.asarray(M), jnp.asarray(A), jnp.full(n, 0.22)], -1)
-    value = jax.jit(jax.vmap(speed))
-    value_grad = jax.jit(jax.vmap(jax.value_and_grad(speed)))
+    # aerojax's recommended compiler options for user-level jit (see aerojax/_compile.py)
+    options = aj.compiler_options()
+    value = jax.jit(jax.vmap(speed), compiler_options=options)
+    value_grad = jax.jit(jax.vmap(jax.value_and_grad(speed)), compiler_options=options)
     for name, fn in [("value", value), ("value+grad(3)", value_grad)]:
         t = time.perf_counter()
         jax.block_until_ready(fn(P))
         print(f"aerojax {name:14s} compile+first run {time.perf_counter() - t:8.3f} s")
-    t_val = _timed(lambda: value(P))
-    t_grad = _timed(lambda: value_grad(P))
+    params = base_np.paper_case(1)
+    idx = np.arange(0, n, args.baseline_every)
+
+    def baseline():
+        return np.array([base_np.flutter_speed({**params, "mu": M[i], "a_h": A[i]}, modes)[0]
+                         for i in idx])
+
     t = time.perf_counter()
     sweep(wing, {"mu": mus, "a_h": ahs}, modes, progress=False)
     t_sweep_first = time.perf_counter() - t
-    t_sweep = _timed(lambda: sweep(wing, {"mu": mus, "a_h": ahs}, modes, progress=False).speed,
-                     repeats=2)
-
-    params = base_np.paper_case(1)
-    idx = np.arange(0, n, args.baseline_every)
-    t = time.perf_counter()
-    ref = np.array([base_np.flutter_speed({**params, "mu": M[i], "a_h": A[i]}, modes)[0]
-                    for i in idx])
-    t_base = (time.perf_counter() - t) * n / len(idx)
+    ref = baseline()  # warm-up of the baseline (and its results)
+    # the machine is shared: every job runs once per round, rounds interleaved, so that a
+    # slow spell affects all of them alike; median and best over the rounds
+    jobs = {"value": lambda: value(P), "grad": lambda: value_grad(P),
+            "sweep": lambda: sweep(wing, {"mu": mus, "a_h": ahs}, modes, progress=False).speed,
+            "baseline": baseline}
+    times = {k: [] for k in jobs}
+    for _ in range(args.repeats):
+        for k, fn in jobs.items():
+            times[k].append(_seconds(fn))
+    times["baseline"] = [x * n / len(idx) for x in times["baseline"]]
+    med = {k: float(np.median(v)) for k, v in times.items()}
+    best = {k: float(np.min(v)) for k, v in times.items()}
     ours = np.asarray(value(P))[idx]
     ok = np.isfinite(ref) & np.isfinite(ours)
     rel_all = np.abs(ours[ok] / ref[ok] - 1)
@@ -86,15 +97,23 @@ def main():
                 else 0.0)
     rel = np.max(np.delete(rel_all, np.nonzero(rel_all > 1e-8)[0]), initial=0.0)
 
-    print(f"baseline numpy/scipy loop       {t_base:8.3f} s  ({t_base / n * 1e3:.3f} ms/wing"
-          f"{'' if args.baseline_every == 1 else f', timed on {len(idx)} wings, scaled'})")
-    print(f"aerojax flutter value (vmap)    {t_val:8.3f} s  ({t_val / n * 1e3:.3f} ms/wing)")
-    print(f"aerojax value+grad(mu,a_h,x_a)  {t_grad:8.3f} s  ({t_grad / n * 1e3:.3f} ms/wing)")
-    print(f"aerojax sweep() API (+diverg.)  {t_sweep:8.3f} s  ({t_sweep / n * 1e3:.3f} ms/wing;"
-          f" first call incl. compile {t_sweep_first:.3f} s)")
-    print(f"ratio baseline / aerojax value  {t_base / t_val:8.1f}x   (goal >= 30x)")
-    print(f"ratio baseline / aerojax sweep  {t_base / t_sweep:8.1f}x")
-    print(f"ratio value+grad / value        {t_grad / t_val:8.2f}x   (goal <= 2x)")
+    scaled = '' if args.baseline_every == 1 else f", timed on {len(idx)} wings, scaled"
+    print(f"{args.repeats} interleaved rounds; per job: median (best) seconds for all {n} wings")
+
+    def line(label, k, note=""):
+        print(f"{label:31s} {med[k]:8.3f} s ({best[k]:.3f})  {med[k] / n * 1e3:.3f} ms/wing"
+              f" ({best[k] / n * 1e3:.3f}){note}")
+
+    line("baseline numpy/scipy loop", "baseline", scaled)
+    line("aerojax flutter value (vmap)", "value")
+    line("aerojax value+grad(mu,a_h,x_a)", "grad")
+    line("aerojax sweep() API (+diverg.)", "sweep",
+         f"; first call incl. compile {t_sweep_first:.3f} s")
+    for label, num, den, goal in [("baseline / aerojax value", "baseline", "value", ">= 30x"),
+                                  ("baseline / aerojax sweep", "baseline", "sweep", ""),
+                                  ("value+grad / value", "grad", "value", "<= 2x")]:
+        print(f"ratio {label:26s} {med[num] / med[den]:6.1f}x median, "
+              f"{best[num] / best[den]:6.1f}x best" + (f"   (goal {goal})" if goal else ""))
     print(f"max |U_F aerojax / U_F baseline - 1| over {ok.sum() - differ.size} wings: "
           f"{rel:.2e}")
     print(f"{differ.size} wings differ by > 1e-8: the baseline's 40-point grid stepped over a "

@@ -2,8 +2,8 @@
 
 aerojax's kernels (Routh tables, La Budde's recurrence) are small unrolled scalar
 recurrences that ``vmap`` turns into long chains of elementwise array operations. On the
-CPU, XLA's newer "fusion emitters" compile such programs 25–60 % slower than its classic
-emitters, and the compiled code runs no faster (measured on the 2-core CI machine, 4-2-2
+CPU, XLA's classic emitters compile such programs in 20–40 % less time than its newer
+"fusion emitters", and the compiled code runs as fast (measured on the 2-core CI machine, 4-2-2
 wing: one flutter solve compiles in 2.9 s instead of 4.5 s, its gradient in 4.5 s
 instead of 7.3 s, the 1681-wing ``vmap`` of Fig. 33(a) in 4.2 s instead of 5.4 s; both
 run at 0.08 ms per wing). Every ``jit`` of aerojax therefore
@@ -42,9 +42,9 @@ def process_flag() -> str | None:
     known to accept it."""
     import jaxlib
 
-    if jaxlib.__version__.startswith(_FLAG_VERSIONS):
-        return "--xla_cpu_use_fusion_emitters=false"
-    return None
+    if not jaxlib.__version__.startswith(_FLAG_VERSIONS):
+        return None
+    return " ".join(f"--{name}={str(value).lower()}" for name, value in _WANTED.items())
 
 
 def jit(fun, **jit_kwargs):

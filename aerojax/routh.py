@@ -126,12 +126,6 @@ def _margin_and_slope(coefficients, d_coefficients):
     return sign * lead[-2], sign * d_lead[-2], jnp.all(lead > 0)
 
 
-def routh_stable(coefficients):
-    """Routh's criterion: all roots in the open left half-plane ⇔ the first column of the
-    table is positive."""
-    return jnp.all(_routh_table(coefficients)[0] > 0)
-
-
 def _balanced_companion(system, inverse_mass, r):
     """``A/r`` after the similarity ``(q, q̇) → (q, q̇/r)``:
     ``[[0, I], [−M⁻¹K/r², −M⁻¹C/r]]``, eigenvalues ``s = λ/r`` of order one."""

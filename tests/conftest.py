@@ -15,7 +15,7 @@ from aerojax._compile import process_flag  # noqa: E402
 
 # XLA's classic CPU emitters for every program of the session, including the eager
 # gradients and user-level jits that aerojax's per-program option does not reach
-# (aerojax/_compile.py: ~40 % less compile time, same numerics to rounding). Set before
+# (aerojax/_compile.py: 20–40 % less compile time, same numerics to rounding). Set before
 # JAX starts its backend; inherited by notebook kernels and CLI subprocesses.
 _FLAG = process_flag()
 if _FLAG and _FLAG.split("=")[0] not in os.environ.get("XLA_FLAGS", ""):

@@ -61,7 +61,9 @@ class Status(StatusCode):
     FOUND = 0  #: the boundary was found and refined to tolerance
     NOT_FOUND = 1  #: stable over the whole search range (0, u_max]
     UNSTABLE_AT_START = 2  #: already unstable at the lowest searched speed
-    NOT_CONVERGED = 3  #: bracketed, but the refinement did not reach rtol
+    NOT_CONVERGED = 3  #: bracketed but not refined to rtol, or the fast search could not
+    #: certify its answer (see :func:`flutter`: the public call then falls back to the grid)
+    INVALID_INPUT = 4  #: a traced parameter (inside jit/vmap) is non-finite or out of range
 
 
 def status_label(status) -> str:

@@ -1,8 +1,22 @@
-"""Input validation shared by the wing model, the solvers and the CLI."""
+"""Input validation shared by the wing model, the solvers and the CLI.
 
-import math
+Structural models declare their constraints once, as a table of :class:`Bound` per field
+and :class:`Coupled` rules between fields; :class:`Validated` applies the table both as
+the constructor's concrete check (raising :class:`AerojaxInputError`) and as the traced
+mask :meth:`Validated.invalid_input`.
+"""
 
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import ClassVar
+
+import equinox as eqx
 import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Bool
 
 
 class AerojaxInputError(ValueError):
@@ -14,28 +28,211 @@ def is_concrete(x) -> bool:
     return not isinstance(x, jax.core.Tracer)
 
 
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def real_array(name: str, value) -> np.ndarray:
+    """``value`` as a float64 numpy array, if it is a real number or an array of them.
+
+    Strings (even numeric ones), booleans, ``None``, containers of other things and
+    complex numbers raise :class:`AerojaxInputError` naming ``name``.
+    """
+    bad = isinstance(value, (str, bytes, bool, np.bool_, dict, set)) or value is None
+    if not bad:
+        try:
+            arr = np.asarray(value)
+        except Exception:  # noqa: BLE001 - ragged lists and other objects are refused
+            bad = True
+        else:
+            bad = arr.dtype.kind not in "iuf"
+    if bad:
+        raise AerojaxInputError(
+            f"{name} = {_short(value)} is not allowed: it must be a real number "
+            "(or an array of them)")
+    return arr.astype(np.float64)
+
+
+def is_real_number(value) -> bool:
+    """True for a real scalar (int or float, not bool), concrete or traced."""
+    if not is_concrete(value):
+        return jnp.ndim(value) == 0 and jnp.issubdtype(value.dtype, jnp.number) \
+            and not jnp.issubdtype(value.dtype, jnp.complexfloating)
+    try:
+        arr = real_array("", value)
+    except AerojaxInputError:
+        return False
+    return arr.ndim == 0
+
+
+@dataclasses.dataclass(frozen=True)
+class Bound:
+    """The allowed values of one number: finite, above ``lower`` (or at it when
+    ``closed``) and below ``upper``; ``text`` says so in messages."""
+
+    lower: float | None = None
+    upper: float | None = None
+    closed: bool = False
+    text: str = "a finite number"
+
+    def holds(self, x, xp=np):
+        """Elementwise truth of the rule (``xp`` = numpy or jax.numpy)."""
+        ok = xp.isfinite(x)
+        if self.lower is not None:
+            ok = ok & ((x >= self.lower) if self.closed else (x > self.lower))
+        if self.upper is not None:
+            ok = ok & (x < self.upper)
+        return ok
+
+    def check(self, name: str, value) -> None:
+        """Raise naming ``name`` and the first offending element (tracers pass)."""
+        if not is_concrete(value):
+            return
+        arr = real_array(name, value)
+        bad = ~self.holds(arr)
+        if bad.any():
+            v = float(arr[bad].ravel()[0]) if arr.ndim else float(arr)
+            text = self.text if np.isfinite(v) else "a finite number"
+            where = "" if arr.ndim == 0 else f" (an element of an array of shape {arr.shape})"
+            raise AerojaxInputError(f"{name} = {v!r}{where} is not allowed: it must be {text}")
+
+
+FINITE = Bound()
+POSITIVE = Bound(0.0, text="> 0")
+NONNEGATIVE = Bound(0.0, closed=True, text=">= 0")
+INSIDE_UNIT = Bound(-1.0, 1.0, text="inside (-1, 1)")
+
+
 def check_scalar(name: str, value, *, positive=False, nonnegative=False, lower=None,
                  upper=None, allowed: str | None = None) -> None:
-    """Check one concrete scalar (or array of them); tracers pass unchecked.
+    """Check one concrete real number (or array of them); tracers pass unchecked.
 
     Raises :class:`AerojaxInputError` naming ``name``, the offending value and the range.
     """
-    if not is_concrete(value):
-        return
-    import numpy as np
+    if positive:
+        bound = POSITIVE
+    elif nonnegative:
+        bound = NONNEGATIVE
+    elif lower is not None or upper is not None:
+        text = allowed or " and ".join(
+            t for t in (lower is not None and f"> {lower}", upper is not None and f"< {upper}")
+            if t)
+        bound = Bound(lower, upper, text=text)
+    else:
+        bound = FINITE
+    bound.check(name, value)
 
-    arr = np.asarray(value, dtype=float)
-    for v in arr.ravel():
-        bad = None
-        if not math.isfinite(v):
-            bad = "a finite number"
-        elif positive and not v > 0:
-            bad = "> 0"
-        elif nonnegative and not v >= 0:
-            bad = ">= 0"
-        elif lower is not None and not v > lower:
-            bad = allowed or f"> {lower}"
-        elif upper is not None and not v < upper:
-            bad = allowed or f"< {upper}"
-        if bad is not None:
-            raise AerojaxInputError(f"{name} = {float(v)!r} is not allowed: it must be {bad}")
+
+@dataclasses.dataclass(frozen=True)
+class Coupled:
+    """A rule between fields: ``holds(*values)`` elementwise, with numpy or jax arrays.
+
+    ``blame`` is the field reported by :meth:`Validated.invalid_fields`; ``message``
+    gets the offending scalar values (in ``fields`` order) and returns the error text.
+    """
+
+    fields: tuple[str, ...]
+    holds: Callable
+    blame: str
+    message: Callable[..., str]
+
+
+class _Refused:
+    """A field value a converter refused; reported by the constructor's check."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def __repr__(self):
+        return _short(self.value)
+
+
+def to_flag(x):
+    """Field converter for a static switch: a ``bool``, or a marker for the check."""
+    return bool(x) if isinstance(x, (bool, np.bool_)) else _Refused(x)
+
+
+def to_label(x):
+    """Field converter for a name: a :class:`Label`, or a marker for the check."""
+    from .wing import Label
+
+    return Label(x) if isinstance(x, str) else _Refused(x)
+
+
+def to_f64(x):
+    """Field converter: a float64 array, or a marker for the check to report."""
+    if not is_concrete(x):
+        return jnp.asarray(x, dtype=jnp.float64)
+    if isinstance(x, jax.Array) and jnp.issubdtype(x.dtype, jnp.number) \
+            and not jnp.issubdtype(x.dtype, jnp.complexfloating) and x.dtype != jnp.bool_:
+        return jnp.asarray(x, dtype=jnp.float64)
+    try:
+        return jnp.asarray(real_array("", x))
+    except AerojaxInputError:
+        return _Refused(x)
+
+
+class Validated(eqx.Module):
+    """Base of the structural models: checks the fields against the class's ``RULES``
+    (field name → :class:`Bound`) and ``COUPLED`` (:class:`Coupled` rules); the static
+    fields ``pitch_rate_moment`` and ``name`` must be a bool and a string."""
+
+    RULES: ClassVar[dict[str, Bound]] = {}
+    COUPLED: ClassVar[tuple[Coupled, ...]] = ()
+
+    def __check_init__(self):
+        from ._precision import require_x64
+
+        require_x64()
+        for name, kind in (("pitch_rate_moment", "a bool (True or False)"),
+                           ("name", "a string")):
+            if isinstance(getattr(self, name, None), _Refused):
+                raise AerojaxInputError(
+                    f"{name} = {getattr(self, name)!r} is not allowed: it must be {kind}")
+        for name in self.RULES:
+            value = getattr(self, name)
+            if isinstance(value, _Refused):
+                real_array(name, value.value)  # raises
+        for name in self.RULES:
+            self.RULES[name].check(name, getattr(self, name))
+        self._concrete_shape()
+        for rule in self.COUPLED:
+            values = [getattr(self, f) for f in rule.fields]
+            if all(map(is_concrete, values)):
+                arrays = np.broadcast_arrays(*(np.asarray(v) for v in values))
+                bad = ~np.asarray(rule.holds(*arrays))
+                if bad.any():
+                    raise AerojaxInputError(rule.message(*(float(a[bad].ravel()[0])
+                                                           for a in arrays)))
+
+    def _concrete_shape(self) -> tuple[int, ...]:
+        shapes = {name: jnp.shape(getattr(self, name)) for name in self.RULES}
+        try:
+            return np.broadcast_shapes(*shapes.values())
+        except ValueError:
+            listed = ", ".join(f"{k} {v}" for k, v in shapes.items() if v)
+            raise AerojaxInputError(
+                f"field shapes = {listed} are not allowed: array fields must broadcast "
+                "together (equal shapes, or scalars)") from None
+
+    def invalid_input(self) -> Bool[Array, "..."]:  # noqa: UP037 (a jaxtyping shape)
+        """True where a field is non-finite or outside its allowed range (the same rules as
+        the constructor's checks), elementwise over batched fields; usable inside jit/vmap."""
+        bad = jnp.zeros(self._concrete_shape(), dtype=bool)
+        for name, bound in self.RULES.items():
+            bad = bad | ~bound.holds(getattr(self, name), jnp)
+        for rule in self.COUPLED:
+            bad = bad | ~rule.holds(*(getattr(self, f) for f in rule.fields))
+        return bad
+
+    def invalid_fields(self) -> tuple[str, ...]:
+        """Names of the fields that break a rule anywhere (concrete values only), in field
+        order; a coupled rule names its ``blame`` field."""
+        bad = [name for name, bound in self.RULES.items()
+               if not np.all(bound.holds(np.asarray(getattr(self, name))))]
+        for rule in self.COUPLED:
+            if not np.all(rule.holds(*(np.asarray(getattr(self, f)) for f in rule.fields))) \
+                    and rule.blame not in bad:
+                bad.append(rule.blame)
+        return tuple(bad)

@@ -18,26 +18,29 @@ is how :mod:`aerojax.unsteady` treats it.
 from __future__ import annotations
 
 import dataclasses
+from typing import ClassVar
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._errors import AerojaxInputError, check_scalar, is_concrete
-from ._precision import require_x64
+from ._errors import (
+    FINITE,
+    INSIDE_UNIT,
+    NONNEGATIVE,
+    POSITIVE,
+    Coupled,
+    Validated,
+    check_scalar,
+    to_flag,
+    to_label,
+)
 from .assembly import ModalSystem
-from .wing import Label, Wing
+from .wing import Scalar, Wing, _f64
 
 
-def _f64(x):
-    return jnp.asarray(x, dtype=jnp.float64)
-
-
-Scalar = Float[Array, ""]
-
-
-class TypicalSection(eqx.Module):
+class TypicalSection(Validated):
     """Pitch–plunge airfoil, dimensional (SI, per unit span).
 
     Attributes:
@@ -66,25 +69,20 @@ class TypicalSection(eqx.Module):
     c_pitch: Scalar = eqx.field(converter=_f64, default=0.0)
     cubic_pitch: Scalar = eqx.field(converter=_f64, default=0.0)
     rho: Scalar = eqx.field(converter=_f64, default=1.225)
-    pitch_rate_moment: bool = eqx.field(static=True, default=False)
-    name: str = eqx.field(static=True, default="typical section", converter=Label)
+    pitch_rate_moment: bool = eqx.field(static=True, default=False, converter=to_flag)
+    name: str = eqx.field(static=True, default="typical section", converter=to_label)
 
-    def __check_init__(self):
-        require_x64()
-        for field in ("semichord", "mass", "inertia", "k_plunge", "k_pitch"):
-            check_scalar(field, getattr(self, field), positive=True)
-        for field in ("c_plunge", "c_pitch", "rho"):
-            check_scalar(field, getattr(self, field), nonnegative=True)
-        check_scalar("a_h", self.a_h, lower=-1.0, upper=1.0, allowed="inside (-1, 1)")
-        check_scalar("x_alpha", self.x_alpha)
-        check_scalar("cubic_pitch", self.cubic_pitch)
-        if all(is_concrete(getattr(self, f)) for f in ("inertia", "mass", "x_alpha", "semichord")):
-            about_cg = float(self.inertia) - float(self.mass) * (
-                float(self.x_alpha) * float(self.semichord)) ** 2
-            if not about_cg > 0:
-                raise AerojaxInputError(
-                    f"inertia = {float(self.inertia)!r} is not allowed: I_α − m(x_α b)² = "
-                    f"{about_cg!r} must be > 0 (equivalently r_α² > x_α²)")
+    RULES: ClassVar = dict(
+        semichord=POSITIVE, a_h=INSIDE_UNIT, x_alpha=FINITE, mass=POSITIVE,
+        inertia=POSITIVE, k_plunge=POSITIVE, k_pitch=POSITIVE, c_plunge=NONNEGATIVE,
+        c_pitch=NONNEGATIVE, cubic_pitch=FINITE, rho=NONNEGATIVE,
+    )
+    COUPLED: ClassVar = (Coupled(
+        ("inertia", "mass", "x_alpha", "semichord"),
+        lambda i, m, x, b: i - m * (x * b) ** 2 > 0, "inertia",
+        lambda i, m, x, b: (
+            f"inertia = {i!r} is not allowed: I_α − m(x_α b)² = {i - m * (x * b) ** 2!r} "
+            "must be > 0 (equivalently r_α² > x_α²)")),)
 
     # derived ----------------------------------------------------------------------
     @property

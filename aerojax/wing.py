@@ -17,23 +17,33 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from ._errors import AerojaxInputError, check_scalar, is_concrete
-from ._precision import require_x64
+from ._errors import (
+    FINITE,
+    INSIDE_UNIT,
+    NONNEGATIVE,
+    POSITIVE,
+    AerojaxInputError,
+    Coupled,
+    Validated,
+    to_f64,
+    to_flag,
+    to_label,
+)
 
 #: First root of cos β cosh β = −1 (clamped–free beam).
 BETA_1 = 1.8751040687119611
 
 
-def _f64(x):
-    return jnp.asarray(x, dtype=jnp.float64)
+_f64 = to_f64
 
-
-Scalar = Float[Array, ""]
+#: A field: a float64 scalar, or an array of them (a batch of models, for ``vmap``).
+Scalar = Float[Array, "..."]
 
 
 class Label(str):
@@ -56,7 +66,7 @@ class Label(str):
         return 0
 
 
-class Wing(eqx.Module):
+class Wing(Validated):
     """Dimensional, uniform cantilever wing (SI units).
 
     Attributes:
@@ -91,27 +101,22 @@ class Wing(eqx.Module):
     c_lag: Scalar = eqx.field(converter=_f64, default=0.0)
     c_torsion: Scalar = eqx.field(converter=_f64, default=0.0)
     rho: Scalar = eqx.field(converter=_f64, default=1.225)
-    pitch_rate_moment: bool = eqx.field(static=True, default=False)
-    name: str = eqx.field(static=True, default="wing", converter=Label)
+    pitch_rate_moment: bool = eqx.field(static=True, default=False, converter=to_flag)
+    name: str = eqx.field(static=True, default="wing", converter=to_label)
 
-    def __check_init__(self):
-        require_x64()
-        for field in ("span", "chord", "mass", "inertia", "ei_flap", "ei_lag", "gj"):
-            check_scalar(field, getattr(self, field), positive=True)
-        for field in ("c_flap", "c_lag", "c_torsion", "rho"):
-            check_scalar(field, getattr(self, field), nonnegative=True)
-        check_scalar("a_h", self.a_h, lower=-1.0, upper=1.0, allowed="inside (-1, 1)")
-        check_scalar("x_alpha", self.x_alpha)
-        if all(is_concrete(getattr(self, f)) for f in ("inertia", "mass", "x_alpha", "chord")):
-            about_cg = float(self.inertia) - float(self.mass) * (
-                float(self.x_alpha) * float(self.chord) / 2
-            ) ** 2
-            if not about_cg > 0:
-                raise AerojaxInputError(
-                    f"inertia = {float(self.inertia)!r} is not allowed: the inertia about the "
-                    f"centre of mass, I_α − m(x_α b)² = {about_cg!r}, must be > 0 "
-                    "(equivalently r_α² > x_α²)"
-                )
+    #: The allowed values (the constructor checks them; :meth:`invalid_input` traces them).
+    RULES: ClassVar = dict(
+        span=POSITIVE, chord=POSITIVE, a_h=INSIDE_UNIT, x_alpha=FINITE, mass=POSITIVE,
+        inertia=POSITIVE, ei_flap=POSITIVE, ei_lag=POSITIVE, gj=POSITIVE,
+        c_flap=NONNEGATIVE, c_lag=NONNEGATIVE, c_torsion=NONNEGATIVE, rho=NONNEGATIVE,
+    )
+    COUPLED: ClassVar = (Coupled(
+        ("inertia", "mass", "x_alpha", "chord"),
+        lambda i, m, x, c: i - m * (x * c / 2) ** 2 > 0, "inertia",
+        lambda i, m, x, c: (
+            f"inertia = {i!r} is not allowed: the inertia about the centre of mass, "
+            f"I_α − m(x_α b)² = {i - m * (x * c / 2) ** 2!r}, must be > 0 "
+            "(equivalently r_α² > x_α²)")),)
 
     # Derived section properties -------------------------------------------------------
     @property
@@ -188,7 +193,7 @@ class Wing(eqx.Module):
         return dataclasses.replace(self, **changes)
 
 
-class NondimensionalWing(eqx.Module):
+class NondimensionalWing(Validated):
     """The paper's wing parameters (MODEL.md §5, Table 1).
 
     Attributes:
@@ -218,25 +223,19 @@ class NondimensionalWing(eqx.Module):
     zeta_lag: Scalar = eqx.field(converter=_f64, default=0.0)
     zeta_torsion: Scalar = eqx.field(converter=_f64, default=0.0)
     rho: Scalar = eqx.field(converter=_f64, default=1.225)
-    pitch_rate_moment: bool = eqx.field(static=True, default=False)
-    name: str = eqx.field(static=True, default="wing", converter=Label)
+    pitch_rate_moment: bool = eqx.field(static=True, default=False, converter=to_flag)
+    name: str = eqx.field(static=True, default="wing", converter=to_label)
 
-    def __check_init__(self):
-        require_x64()
-        for field in ("span", "chord", "mu", "r_alpha", "omega_flap", "omega_lag",
-                      "omega_torsion", "rho"):
-            check_scalar(field, getattr(self, field), positive=True)
-        for field in ("zeta_flap", "zeta_lag", "zeta_torsion"):
-            check_scalar(field, getattr(self, field), nonnegative=True)
-        check_scalar("a_h", self.a_h, lower=-1.0, upper=1.0, allowed="inside (-1, 1)")
-        check_scalar("x_alpha", self.x_alpha)
-        if is_concrete(self.r_alpha) and is_concrete(self.x_alpha):
-            r, x = float(self.r_alpha), float(self.x_alpha)
-            if not r * r > x * x:
-                raise AerojaxInputError(
-                    f"r_alpha = {r!r} is not allowed with x_alpha = {x!r}: r_α² must exceed "
-                    "x_α² (otherwise the inertia about the centre of mass is negative)"
-                )
+    RULES: ClassVar = dict(
+        span=POSITIVE, chord=POSITIVE, a_h=INSIDE_UNIT, x_alpha=FINITE, mu=POSITIVE,
+        r_alpha=POSITIVE, omega_flap=POSITIVE, omega_lag=POSITIVE, omega_torsion=POSITIVE,
+        zeta_flap=NONNEGATIVE, zeta_lag=NONNEGATIVE, zeta_torsion=NONNEGATIVE, rho=POSITIVE,
+    )
+    COUPLED: ClassVar = (Coupled(
+        ("r_alpha", "x_alpha"), lambda r, x: r * r > x * x, "r_alpha",
+        lambda r, x: (
+            f"r_alpha = {r!r} is not allowed with x_alpha = {x!r}: r_α² must exceed "
+            "x_α² (otherwise the inertia about the centre of mass is negative)")),)
 
     def to_wing(self) -> Wing:
         """Dimensional wing by MODEL.md §5 (m = μπρb², EI = mω²L⁴/β₁⁴, GJ = I_αω_α²L²(2/π)²)."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
+from functools import partial
 from typing import ClassVar
 
 import equinox as eqx
@@ -69,12 +70,14 @@ def is_real_number(value) -> bool:
 @dataclasses.dataclass(frozen=True)
 class Bound:
     """The allowed values of one number: finite, above ``lower`` (or at it when
-    ``closed``) and below ``upper``; ``text`` says so in messages."""
+    ``closed``) and below ``upper``; ``text`` says so in messages. ``neutral`` is an
+    allowed value that stands in for a bad one where a solver must keep running."""
 
     lower: float | None = None
     upper: float | None = None
     closed: bool = False
     text: str = "a finite number"
+    neutral: float = 0.0
 
     def holds(self, x, xp=np):
         """Elementwise truth of the rule (``xp`` = numpy or jax.numpy)."""
@@ -85,11 +88,16 @@ class Bound:
             ok = ok & (x < self.upper)
         return ok
 
-    def check(self, name: str, value) -> None:
-        """Raise naming ``name`` and the first offending element (tracers pass)."""
+    def check(self, name: str, value, *, scalar: bool = False) -> None:
+        """Raise naming ``name`` and the first offending element (tracers pass); with
+        ``scalar`` also for an array (concrete or traced) that is not a single number."""
+        arr = real_array(name, value) if is_concrete(value) else value
+        if scalar and jnp.ndim(arr) != 0:
+            raise AerojaxInputError(
+                f"{name} = {_short(value)} (shape {jnp.shape(arr)}) is not allowed: it "
+                "must be a single number (jax.vmap over a batch)")
         if not is_concrete(value):
             return
-        arr = real_array(name, value)
         bad = ~self.holds(arr)
         if bad.any():
             v = float(arr[bad].ravel()[0]) if arr.ndim else float(arr)
@@ -99,29 +107,47 @@ class Bound:
 
 
 FINITE = Bound()
-POSITIVE = Bound(0.0, text="> 0")
+POSITIVE = Bound(0.0, text="> 0", neutral=1.0)
 NONNEGATIVE = Bound(0.0, closed=True, text=">= 0")
 INSIDE_UNIT = Bound(-1.0, 1.0, text="inside (-1, 1)")
 
 
+def scalar_bound(*, positive=False, nonnegative=False, lower=None, upper=None,
+                 allowed: str | None = None) -> Bound:
+    """The :class:`Bound` of :func:`check_scalar`'s keywords."""
+    if positive or nonnegative:
+        lower = 0.0
+    parts = [">= 0" if nonnegative else f"> {lower}" if lower is not None else None,
+             f"< {upper}" if upper is not None else None]
+    text = allowed or " and ".join(p for p in parts if p) or "a finite number"
+    return Bound(lower, upper, closed=nonnegative, text=text,
+                 neutral=1.0 if positive else 0.0)
+
+
 def check_scalar(name: str, value, *, positive=False, nonnegative=False, lower=None,
-                 upper=None, allowed: str | None = None) -> None:
+                 upper=None, allowed: str | None = None, scalar: bool = False) -> None:
     """Check one concrete real number (or array of them); tracers pass unchecked.
 
-    Raises :class:`AerojaxInputError` naming ``name``, the offending value and the range.
+    Raises :class:`AerojaxInputError` naming ``name``, the offending value and the range;
+    with ``scalar`` also for an array (concrete or traced) that is not a single number.
     """
-    if positive:
-        bound = POSITIVE
-    elif nonnegative:
-        bound = NONNEGATIVE
-    elif lower is not None or upper is not None:
-        text = allowed or " and ".join(
-            t for t in (lower is not None and f"> {lower}", upper is not None and f"< {upper}")
-            if t)
-        bound = Bound(lower, upper, text=text)
+    scalar_bound(positive=positive, nonnegative=nonnegative, lower=lower, upper=upper,
+                 allowed=allowed).check(name, value, scalar=scalar)
+
+
+def check_static_number(name: str, value, *, integer: bool = False, minimum=None) -> None:
+    """Check a concrete Python number that sets array sizes or loop counts: a float > 0
+    (or, with ``integer``, an int ≥ ``minimum``); bools, strings and arrays are refused."""
+    if integer:
+        ok = (isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+              and (minimum is None or value >= minimum))
+        what = f"an integer >= {minimum}" if minimum is not None else "an integer"
     else:
-        bound = FINITE
-    bound.check(name, value)
+        ok = (isinstance(value, (int, float, np.integer, np.floating))
+              and not isinstance(value, (bool, np.bool_)) and np.isfinite(value) and value > 0)
+        what = "a positive number (a Python float: it sets array sizes)"
+    if not ok:
+        raise AerojaxInputError(f"{name} = {_short(value)} is not allowed: it must be {what}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -136,6 +162,21 @@ class Coupled:
     holds: Callable
     blame: str
     message: Callable[..., str]
+
+
+@partial(jax.jit, static_argnames="bounds")
+def _any_invalid(model, values, bounds):
+    bad = jnp.any(model.invalid_input())
+    for value, bound in zip(values, bounds):
+        bad = bad | jnp.any(~bound.holds(value, jnp))
+    return bad
+
+
+def any_invalid(model, *checks: tuple[object, Bound]) -> Bool[Array, ""]:
+    """True when ``model.invalid_input()`` is True anywhere or a ``(value, bound)`` of
+    ``checks`` fails: the traced counterpart of the concrete argument checks."""
+    values = tuple(jnp.asarray(v, dtype=jnp.float64) for v, _ in checks)
+    return _any_invalid(model, values, tuple(b for _, b in checks))
 
 
 class _Refused:
@@ -225,6 +266,24 @@ class Validated(eqx.Module):
         for rule in self.COUPLED:
             bad = bad | ~rule.holds(*(getattr(self, f) for f in rule.fields))
         return bad
+
+    def replace(self, **changes) -> Validated:
+        """A copy with some fields changed (validated again)."""
+        fields = [f.name for f in dataclasses.fields(self)]
+        for name in changes:
+            if name not in fields:
+                raise AerojaxInputError(
+                    f"{name} = {_short(changes[name])} is not allowed: {type(self).__name__} "
+                    f"has no such field (its fields: {', '.join(fields)})")
+        return dataclasses.replace(self, **changes)
+
+    def neutralized(self, where) -> Validated:
+        """A copy whose fields are replaced by allowed stand-ins (:attr:`Bound.neutral`)
+        where ``where`` is True, so that a solver can run through invalid batch members
+        (whose results it then marks) without NaNs or endless loops."""
+        return dataclasses.replace(self, **{
+            name: jnp.where(where, bound.neutral, getattr(self, name))
+            for name, bound in self.RULES.items()})
 
     def invalid_fields(self) -> tuple[str, ...]:
         """Names of the fields that break a rule anywhere (concrete values only), in field

@@ -67,7 +67,7 @@ BENCHMARK_WINGS = {
 
 def benchmark_wing(name: str) -> Wing | TypicalSection:
     """The preset called ``name`` (a key of :data:`BENCHMARK_WINGS`)."""
-    if name not in BENCHMARK_WINGS:
+    if not isinstance(name, str) or name not in BENCHMARK_WINGS:
         raise AerojaxInputError(
             f"wing = {name!r} is not allowed: it must be one of {', '.join(BENCHMARK_WINGS)}")
     return BENCHMARK_WINGS[name]()

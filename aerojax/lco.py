@@ -50,7 +50,16 @@ import numpy as np
 from jaxtyping import Array, Float, Int
 
 from ._compile import jit
-from ._errors import AerojaxInputError, check_scalar, is_concrete
+from ._errors import (
+    FINITE,
+    NONNEGATIVE,
+    AerojaxInputError,
+    any_invalid,
+    check_scalar,
+    check_static_number,
+    is_concrete,
+    scalar_bound,
+)
 from ._precision import require_x64
 from ._status import StatusCode
 from .assembly import Modes
@@ -66,6 +75,7 @@ from .response import (
     initial_state,
     integrate,
     is_section,
+    option_checks,
     reference_length,
     runaway_limit_for,
     time_domain_model,
@@ -95,6 +105,9 @@ class LCOStatus(StatusCode):
     LCO = 1  #: a bounded periodic orbit was reached
     NOT_CONVERGED = 2  #: neither settled nor decayed by t_max (or step budget exhausted)
     RUNAWAY = 3  #: grew without bound (past runaway_limit); stopped early
+    #: a traced model field, speed, ``y0`` or option is non-finite or out of range
+    #: (``invalid_input()``); nothing was integrated and the measured fields are nan
+    INVALID_INPUT = 4
 
 
 def status_label(status) -> str:
@@ -109,7 +122,8 @@ class LCOResult(eqx.Module):
 
     Attributes:
         speed: freestream speed U [m/s].
-        status: :class:`LCOStatus` code.
+        status: :class:`LCOStatus` code. With ``INVALID_INPUT`` every measured field
+            (amplitude, mean, frequency, times, histories, window) is nan.
         stations: span positions x [m], shape (k,), root to tip ([0] for a typical
             section, whose "flap" and "twist" are the plunge h and pitch α).
         amplitude: half peak-to-peak of each field at each station over the last window,
@@ -240,7 +254,16 @@ class _Carry(eqx.Module):
 @partial(jit, static_argnames=("modes", "n_per_segment", "n_segments", "n_stations",
                                    "solver", "max_steps", "aero"))
 def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
-         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero="quasi_steady"):
+         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero="quasi_steady",
+         invalid=False):
+    span_given, speed_given = reference_length(wing), speed
+    # invalid members run (as finished ones under vmap) on allowed stand-in values
+    wing = wing.neutralized(invalid)
+    speed, y0 = jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0)
+    rtol, atol, runaway_limit, lco_rtol, decay_ratio = (
+        jnp.where(invalid, safe, v) for v, safe in (
+            (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, 1.0),
+            (lco_rtol, DEFAULT_LCO_RTOL), (decay_ratio, DEFAULT_DECAY_RATIO)))
     rhs = first_order_rhs(wing, speed, modes, aero=aero)
     tips = tip_shapes(modes)
     n = modes.total
@@ -277,8 +300,10 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
 
     init = _Carry(
         k=jnp.array(0), t=jnp.array(0.0), y=y0, amp_prev=jnp.full(3, jnp.inf),
-        measure0=jnp.array(jnp.inf), status=jnp.array(LCOStatus.NOT_CONVERGED, jnp.int32),
-        done=jnp.array(False), window=jnp.zeros((n_per_segment, y0.shape[-1])),
+        measure0=jnp.array(jnp.inf),
+        status=jnp.where(invalid, LCOStatus.INVALID_INPUT, LCOStatus.NOT_CONVERGED).astype(
+            jnp.int32),
+        done=jnp.asarray(invalid), window=jnp.zeros((n_per_segment, y0.shape[-1])),
         hist_t=jnp.full(n_segments, jnp.inf), hist_amp=jnp.full((3, n_segments), jnp.inf),
     )
     c = jax.lax.while_loop(lambda c: ~c.done, body, init)
@@ -290,13 +315,16 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     window_t = c.t - segment + offsets
     amp, mean, freq = cycle_statistics(window_t, fields, fields[:, 0, -1])
     runaway = c.status == LCOStatus.RUNAWAY
+    nan_if_invalid = lambda a: jnp.where(invalid, jnp.nan, a)  # noqa: E731
     return LCOResult(
-        speed=jnp.asarray(speed, dtype=jnp.float64), status=c.status,
-        stations=span * jnp.asarray(xi),
-        amplitude=jnp.where(runaway, jnp.inf, amp), mean=jnp.where(runaway, jnp.nan, mean),
-        frequency_hz=jnp.where(runaway, jnp.nan, freq), t_end=c.t,
-        history_t=c.hist_t, history_amplitude=c.hist_amp, window_t=window_t,
-        window_y=c.window, modes=modes,
+        speed=jnp.asarray(speed_given, dtype=jnp.float64), status=c.status,
+        stations=span_given * jnp.asarray(xi),
+        amplitude=nan_if_invalid(jnp.where(runaway, jnp.inf, amp)),
+        mean=jnp.where(runaway | invalid, jnp.nan, mean),
+        frequency_hz=jnp.where(runaway | invalid, jnp.nan, freq),
+        t_end=nan_if_invalid(c.t), history_t=nan_if_invalid(c.hist_t),
+        history_amplitude=nan_if_invalid(c.hist_amp), window_t=nan_if_invalid(window_t),
+        window_y=nan_if_invalid(c.window), modes=modes,
     )
 
 
@@ -356,10 +384,10 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
     check_time_domain_aero(aero)
     model, modes = time_domain_model(wing, modes)
     runaway_limit = runaway_limit_for(modes, runaway_limit)
-    check_scalar("speed", speed, nonnegative=True)
+    check_scalar("speed", speed, nonnegative=True, scalar=True)
     if is_section(modes):
         t_max, segment, sample_dt = _section_time_defaults(model, t_max, segment, sample_dt)
-        if n_stations not in (None, 1):
+        if n_stations not in (None, 1) or isinstance(n_stations, bool):
             raise AerojaxInputError(
                 f"n_stations = {n_stations!r} is not allowed for a typical section: it has no "
                 "span, so it must be None or 1")
@@ -369,28 +397,28 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
         segment = DEFAULT_SEGMENT if segment is None else segment
         sample_dt = DEFAULT_SAMPLE_DT if sample_dt is None else sample_dt
         n_stations = DEFAULT_N_STATIONS if n_stations is None else n_stations
+        check_static_number("n_stations", n_stations, integer=True, minimum=2)
     for name, value in (("t_max", t_max), ("segment", segment), ("sample_dt", sample_dt)):
-        if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
-            raise AerojaxInputError(
-                f"{name} = {value!r} is not allowed: it must be a positive number (a Python "
-                "float, it sets array sizes)")
+        check_static_number(name, value)
     n_per_segment = int(round(segment / sample_dt)) + 1
     if n_per_segment < 16:
         raise AerojaxInputError(
             f"sample_dt = {sample_dt!r} is not allowed with segment = {segment!r}: a segment "
             "must hold at least 15 samples")
     n_segments = max(1, int(math.ceil(t_max / segment - 1e-9)))
-    check_scalar("lco_rtol", lco_rtol, positive=True)
-    check_scalar("decay_ratio", decay_ratio, positive=True, upper=1.0, allowed="in (0, 1)")
-    if not isinstance(n_stations, int) or (n_stations < 2 and not is_section(modes)):
-        raise AerojaxInputError(
-            f"n_stations = {n_stations!r} is not allowed: it must be an integer >= 2")
+    bounds = dict(lco_rtol=scalar_bound(positive=True),
+                  decay_ratio=scalar_bound(positive=True, upper=1.0, allowed="in (0, 1)"))
+    for name, value in (("lco_rtol", lco_rtol), ("decay_ratio", decay_ratio)):
+        bounds[name].check(name, value, scalar=True)
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
                   runaway_limit=runaway_limit)
-    return _lco(model, jnp.asarray(speed, dtype=jnp.float64),
-                initial_state(y0, modes, aero), modes, float(segment), n_per_segment,
-                n_segments, n_stations, solver, rtol, atol, max_steps, runaway_limit, lco_rtol,
-                decay_ratio, aero)
+    y0 = initial_state(y0, modes, aero)
+    invalid = any_invalid(
+        wing, (speed, NONNEGATIVE), (y0, FINITE), (lco_rtol, bounds["lco_rtol"]),
+        (decay_ratio, bounds["decay_ratio"]), *option_checks(rtol, atol, runaway_limit))
+    return _lco(model, jnp.asarray(speed, dtype=jnp.float64), y0, modes, float(segment),
+                n_per_segment, n_segments, n_stations, solver, rtol, atol, max_steps,
+                runaway_limit, lco_rtol, decay_ratio, aero, invalid)
 
 
 class NodalLine(eqx.Module):

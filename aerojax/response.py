@@ -40,7 +40,17 @@ import numpy as np
 from jaxtyping import Array, Float, Int
 
 from ._compile import jit
-from ._errors import AerojaxInputError, check_scalar
+from ._errors import (
+    FINITE,
+    NONNEGATIVE,
+    POSITIVE,
+    AerojaxInputError,
+    any_invalid,
+    check_scalar,
+    check_static_number,
+    is_concrete,
+    real_array,
+)
 from ._precision import require_x64
 from ._status import StatusCode
 from .assembly import Modes, check_modes
@@ -75,6 +85,9 @@ class ResponseStatus(StatusCode):
     RUNAWAY = 1  #: the tip deflection passed ``runaway_limit``; later samples are inf
     MAX_STEPS = 2  #: the step budget ran out before t_end; later samples are inf
     FAILED = 3  #: the solver failed otherwise (step size collapse, non-finite state)
+    #: a traced model field, speed, ``t_end``, ``y0`` or option is non-finite or out of
+    #: range (``invalid_input()``); nothing was integrated and the samples are nan
+    INVALID_INPUT = 4
 
 
 class SectionCoordinates(Modes):
@@ -233,8 +246,9 @@ class TimeResponse(eqx.Module):
             always 0 for a section).
         fields: flap [m], twist [rad], lag [m] at ``stations``, shape (3, s, k).
         status: :class:`ResponseStatus` code.
-        n_steps: accepted steps taken.
-        t_stop: t_end, or the last save time before an early stop [s].
+        n_steps: accepted steps taken (0 with ``INVALID_INPUT``).
+        t_stop: t_end, or the last save time before an early stop [s] (nan with
+            ``INVALID_INPUT``, as are ``y``, ``tip``, ``tip_rate`` and ``fields``).
         modes: the mode counts, or :data:`SECTION` for a typical section (static).
     """
 
@@ -297,40 +311,52 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection,
 @partial(jit, static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps",
                                    "nonlinear", "aero"))
 def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
-              max_steps, runaway_limit, nonlinear, aero="quasi_steady"):
+              max_steps, runaway_limit, nonlinear, aero="quasi_steady", invalid=False):
+    ts_given, length = jnp.linspace(0.0, t_end, n_save), reference_length(wing)
+    # an invalid member runs at rest on allowed stand-in values, then is marked
+    wing = wing.neutralized(invalid)
+    speed, y0, t_end = (jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0),
+                        jnp.where(invalid, 1.0, t_end))
+    rtol, atol, runaway_limit = (jnp.where(invalid, safe, v) for v, safe in (
+        (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, DEFAULT_RUNAWAY_LIMIT)))
     rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear, aero=aero)
     ts = jnp.linspace(0.0, t_end, n_save)
     sol, status = integrate(rhs, y0, 0.0, t_end, ts, modes=modes, wing=wing, solver=solver,
                             rtol=rtol, atol=atol, max_steps=max_steps,
                             runaway_limit=runaway_limit)
-    ys = sol.ys[:-1]
+    ys = jnp.where(invalid, jnp.nan, sol.ys[:-1])
     q = ys[:, : modes.total]
     tip = tip_shapes(modes) @ q.T
     tip_rate = tip_shapes(modes) @ ys[:, modes.total:2 * modes.total].T
     xi = np.linspace(0.0, 1.0, n_stations)
     fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
+    t_stop = jnp.where(status == ResponseStatus.COMPLETED, t_end,
+                       jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0)))
     return TimeResponse(
-        ts=ts, y=ys, tip=tip, tip_rate=tip_rate,
-        stations=reference_length(wing) * jnp.asarray(xi),
+        ts=ts_given, y=ys, tip=tip, tip_rate=tip_rate,
+        stations=length * jnp.asarray(xi),
         fields=fields,
-        status=status, n_steps=sol.stats["num_accepted_steps"],
-        t_stop=jnp.where(status == ResponseStatus.COMPLETED, t_end,
-                         jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0))),
+        status=jnp.where(invalid, ResponseStatus.INVALID_INPUT, status).astype(jnp.int32),
+        n_steps=jnp.where(invalid, 0, sol.stats["num_accepted_steps"]),
+        t_stop=jnp.where(invalid, jnp.nan, t_stop),
         modes=modes,
     )
 
 
+def option_checks(rtol, atol, runaway_limit):
+    """``(value, bound)`` of the integration tolerances and the runaway threshold."""
+    return ((rtol, POSITIVE), (atol, POSITIVE), (runaway_limit, POSITIVE))
+
+
 def check_options(*, solver, rtol, atol, max_steps, runaway_limit):
     """Validate the integration options shared by :func:`simulate` and the LCO solver."""
-    if solver not in _SOLVERS:
+    if not isinstance(solver, str) or solver not in _SOLVERS:
         raise AerojaxInputError(
             f"solver = {solver!r} is not allowed: it must be one of {sorted(_SOLVERS)}")
-    check_scalar("rtol", rtol, positive=True)
-    check_scalar("atol", atol, positive=True)
-    check_scalar("runaway_limit", runaway_limit, positive=True)
-    if not isinstance(max_steps, int) or max_steps < 1:
-        raise AerojaxInputError(
-            f"max_steps = {max_steps!r} is not allowed: it must be a positive integer")
+    for (value, bound), name in zip(option_checks(rtol, atol, runaway_limit),
+                                    ("rtol", "atol", "runaway_limit")):
+        bound.check(name, value, scalar=True)
+    check_static_number("max_steps", max_steps, integer=True, minimum=1)
 
 
 def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
@@ -343,6 +369,8 @@ def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
     n_lag = 2 * modes.linear if aero == "wagner" else 0
     if y0 is None:
         y0 = section_pitch_state() if is_section(modes) else tip_flap_state(modes)
+    elif is_concrete(y0):
+        FINITE.check("y0", real_array("y0", y0))
     y0 = jnp.asarray(y0, dtype=jnp.float64)
     if n_lag and y0.shape == (2 * modes.total + n_lag,):
         return y0
@@ -408,21 +436,24 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
     check_time_domain_aero(aero)
     model, modes = time_domain_model(wing, modes)
     runaway_limit = runaway_limit_for(modes, runaway_limit)
-    check_scalar("speed", speed, nonnegative=True)
-    check_scalar("t_end", t_end, positive=True)
+    check_scalar("speed", speed, nonnegative=True, scalar=True)
+    check_scalar("t_end", t_end, positive=True, scalar=True)
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
                   runaway_limit=runaway_limit)
-    for name, value, low in (("n_save", n_save, 2), ("n_stations", n_stations, 0)):
-        if not isinstance(value, int) or value < low:
-            raise AerojaxInputError(
-                f"{name} = {value!r} is not allowed: it must be an integer >= {low}")
+    check_static_number("n_save", n_save, integer=True, minimum=2)
+    check_static_number("n_stations", n_stations, integer=True, minimum=0)
     if n_stations == 1:
         raise AerojaxInputError("n_stations = 1 is not allowed: it must be 0 or >= 2")
     if is_section(modes) and n_stations != 0:
         raise AerojaxInputError(
             f"n_stations = {n_stations!r} is not allowed for a typical section: it has no "
             "span, so it must be 0 (h and α are in TimeResponse.tip)")
-    return _simulate(model, jnp.asarray(speed, dtype=jnp.float64),
-                     initial_state(y0, modes, aero), jnp.asarray(t_end, dtype=jnp.float64),
-                     modes, n_save, n_stations, solver, rtol, atol, max_steps,
-                     runaway_limit, nonlinear, aero)
+    if not isinstance(nonlinear, bool | np.bool_):
+        raise AerojaxInputError(
+            f"nonlinear = {nonlinear!r} is not allowed: it must be a bool (True or False)")
+    y0 = initial_state(y0, modes, aero)
+    invalid = any_invalid(wing, (speed, NONNEGATIVE), (t_end, POSITIVE), (y0, FINITE),
+                          *option_checks(rtol, atol, runaway_limit))
+    return _simulate(model, jnp.asarray(speed, dtype=jnp.float64), y0,
+                     jnp.asarray(t_end, dtype=jnp.float64), modes, n_save, n_stations, solver,
+                     rtol, atol, max_steps, runaway_limit, bool(nonlinear), aero, invalid)

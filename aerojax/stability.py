@@ -15,7 +15,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float
 
 from ._compile import jit
-from ._errors import AerojaxInputError
+from ._errors import NONNEGATIVE, AerojaxInputError, is_concrete, real_array
 from ._precision import require_x64
 from .assembly import ModalSystem, Modes
 from .wing import AnyWing, Wing
@@ -147,7 +147,7 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
     Args:
         wing: a :class:`Wing`, :class:`NondimensionalWing` or
             :class:`~aerojax.TypicalSection` (whose ``modes`` are ignored).
-        speeds: 1-D array of freestream speeds [m/s].
+        speeds: 1-D array of freestream speeds [m/s], finite and >= 0.
         modes: (flap, torsion, lag) mode counts; lag does not enter the linear system.
         track: order the eigenvalues into continuous branches (see :func:`track_branches`).
         aero: ``"quasi_steady"`` (MODEL.md §3; 2n eigenvalues), ``"wagner"`` (4n: the
@@ -161,5 +161,15 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
 
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
+    given = speeds
+    if is_concrete(speeds):
+        speeds = real_array("speeds", speeds)
+    if jnp.ndim(speeds) > 1 or jnp.size(speeds) == 0:
+        raise AerojaxInputError(
+            f"speeds = {given!r} (shape {jnp.shape(speeds)}) is not allowed: it must be one "
+            "speed or a non-empty 1-D array of them")
+    NONNEGATIVE.check("speeds", speeds)
+    if not isinstance(track, bool):
+        raise AerojaxInputError(f"track = {track!r} is not allowed: it must be a bool")
     speeds = jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64))
     return _eigenvalues(model, speeds, modes, track, aero)

@@ -17,7 +17,6 @@ is how :mod:`aerojax.unsteady` treats it.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import ClassVar
 
 import equinox as eqx
@@ -32,7 +31,6 @@ from ._errors import (
     POSITIVE,
     Coupled,
     Validated,
-    check_scalar,
     to_flag,
     to_label,
 )
@@ -130,8 +128,13 @@ class TypicalSection(Validated):
         gradient of :meth:`nonlinear_potential` (as the wing's f_nl is of its V_nl)."""
         return jax.grad(self.nonlinear_potential)(q)
 
-    def replace(self, **changes) -> TypicalSection:
-        return dataclasses.replace(self, **changes)
+
+#: The allowed values of :func:`typical_section`'s nondimensional parameters.
+_FACTORY_RULES = dict(
+    mu=POSITIVE, r_alpha=POSITIVE, frequency_ratio=POSITIVE, semichord=POSITIVE,
+    omega_pitch=POSITIVE, rho=POSITIVE, a_h=INSIDE_UNIT, x_alpha=FINITE,
+    zeta_plunge=NONNEGATIVE, zeta_pitch=NONNEGATIVE, cubic_pitch=FINITE,
+)
 
 
 def typical_section(*, mu, a_h, x_alpha, r_alpha, frequency_ratio, semichord=1.0,
@@ -141,11 +144,19 @@ def typical_section(*, mu, a_h, x_alpha, r_alpha, frequency_ratio, semichord=1.0
 
     ``frequency_ratio`` = ω_h/ω_α (Lee–Price–Wong's ω̄, Hodges–Pierce's σ). With the
     defaults b = 1 m, ω_α = 1 rad/s, ρ = 1 kg/m³ a speed in m/s equals U* = U/(bω_α).
-    Damping ratios give c_h = 2ζ_hω_h m, c_α = 2ζ_αω_α I_α.
+    Damping ratios give c_h = 2ζ_hω_h m, c_α = 2ζ_αω_α I_α. Traced parameters are
+    checked only through the section's :meth:`~TypicalSection.invalid_input` (a negative
+    ``frequency_ratio`` or ``omega_pitch`` is invisible there: K = mω² is positive).
     """
-    for name_, v in (("mu", mu), ("r_alpha", r_alpha), ("frequency_ratio", frequency_ratio),
-                     ("semichord", semichord), ("omega_pitch", omega_pitch), ("rho", rho)):
-        check_scalar(name_, v, positive=True)
+    args = dict(mu=mu, r_alpha=r_alpha, frequency_ratio=frequency_ratio,
+                semichord=semichord, omega_pitch=omega_pitch, rho=rho, a_h=a_h,
+                x_alpha=x_alpha, zeta_plunge=zeta_plunge, zeta_pitch=zeta_pitch,
+                cubic_pitch=cubic_pitch)
+    for name_, bound in _FACTORY_RULES.items():
+        bound.check(name_, args[name_])
+    mu, r_alpha, frequency_ratio, omega_pitch, rho, zeta_plunge, zeta_pitch = (
+        _f64(v) for v in (mu, r_alpha, frequency_ratio, omega_pitch, rho, zeta_plunge,
+                          zeta_pitch))
     b = _f64(semichord)
     m = mu * jnp.pi * rho * b**2
     inertia = m * r_alpha**2 * b**2

@@ -15,7 +15,6 @@ elastic axis ``a_h·b`` aft of mid-chord, centre of mass ``x_α·b`` aft of the 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import ClassVar
 
@@ -188,10 +187,6 @@ class Wing(Validated):
             rho=self.rho, pitch_rate_moment=self.pitch_rate_moment, name=self.name,
         )
 
-    def replace(self, **changes) -> Wing:
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
-
 
 class NondimensionalWing(Validated):
     """The paper's wing parameters (MODEL.md §5, Table 1).
@@ -254,10 +249,6 @@ class NondimensionalWing(Validated):
             rho=self.rho, pitch_rate_moment=self.pitch_rate_moment, name=self.name,
         )
 
-    def replace(self, **changes) -> NondimensionalWing:
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
-
 
 AnyWing = Wing | NondimensionalWing
 
@@ -289,7 +280,7 @@ def paper_wing_parameters(case: int) -> NondimensionalWing:
     Damping ratios ζ_w, ζ_v, ζ_θ = 0.02, 0.025, 0.031 read as in MODEL.md §4, and the
     extra pitch-rate moment of the paper's Eq. (8) switched on.
     """
-    if case not in _PAPER_CASES:
+    if isinstance(case, bool) or not isinstance(case, int) or case not in _PAPER_CASES:
         raise AerojaxInputError(f"case = {case!r} is not allowed: it must be 1 or 2")
     return NondimensionalWing(
         span=0.6299, chord=0.1018, r_alpha=0.558, zeta_flap=0.02, zeta_lag=0.025,

@@ -94,6 +94,8 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | Nondim
         :class:`~aerojax.NondimensionalWing` for a ``[nondimensional]`` one (solvers accept
         both; ``aerojax.as_wing`` converts).
     """
+    if not isinstance(source, str):
+        raise AerojaxInputError(f"source = {source!r} is not allowed: it must be a string")
     if not isinstance(data, Mapping):
         raise AerojaxInputError(f"{source}: expected a table of wing data, got {data!r}")
     unknown = [k for k in data if k not in _TOP_LEVEL]
@@ -159,6 +161,9 @@ def load_wing(path) -> Wing | NondimensionalWing:
         AerojaxInputError: missing/unreadable file, malformed TOML, or invalid wing data;
             the message names the file and the offending key.
     """
+    if not isinstance(path, str | Path):
+        raise AerojaxInputError(
+            f"path = {path!r} is not allowed: it must be a file name (str or pathlib.Path)")
     path = Path(path)
     source = str(path)
     try:

@@ -34,13 +34,19 @@ import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float, Int
 
 from ._compile import jit
-from ._errors import check_scalar
+from ._errors import check_scalar, is_concrete
 from ._implicit import eigenpair, implicit_root, nan_tangent_unless
 from ._precision import require_x64
 from ._root import first_root
 from ._status import StatusCode
 from .assembly import Modes, assemble
-from .routh import crossing_eigenpair, divergence_polynomial, routh_search
+from .routh import (
+    all_segment_speeds,
+    crossing_eigenpair,
+    divergence_polynomial,
+    routh_search,
+    segment_speeds,
+)
 from .stability import linear_state_matrix, linear_system
 from .unsteady import speed_degree
 from .wing import AnyWing, Wing
@@ -48,9 +54,8 @@ from .wing import AnyWing, Wing
 #: Default search limit, in multiples of :meth:`Wing.reference_speed`.
 DEFAULT_U_MAX_FACTOR = 2.0
 DEFAULT_N_GRID = 48
-#: Fraction of u_max at which the search grid starts (U = 0 is neutrally stable when
-#: undamped, so it is not a usable bracket end).
-_GRID_START = 1e-3
+#: Search intervals sampled by the divergence search (the last ends at 2^(n+1)·U_ref).
+_DIVERGENCE_SEGMENTS = 24
 #: Eigenvalues with Im λ below this fraction of |λ| count as real (non-oscillatory).
 _OSCILLATORY = 1e-9
 
@@ -154,29 +159,40 @@ def _static_stiffness(wing, speed, modes):
     return static_stiffness(wing, speed, modes)
 
 
+def grid_speeds(wing, u_max, n_grid):
+    """The eigenvalue grid: geometric from the search's lowest speed
+    (:func:`aerojax.routh.search_range_start`) to u_max/n_grid, then ``n_grid`` evenly
+    spaced speeds to u_max."""
+    return segment_speeds(wing.reference_speed(), u_max, 0, 0.0, u_max, n_grid)
+
+
 def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
-    """First sign change of ``margin(wing, U, modes)`` on ``n_grid`` speeds in
-    (0, u_max], refined by Illinois.
+    """First sign change of ``margin(wing, U, modes)`` on :func:`grid_speeds`, refined
+    by Illinois.
 
     Returns ``(root, status)``: ``root`` is the refined crossing (finite, the last
     iterate even when ``status != FOUND``). Not differentiable; see :func:`_boundary`.
     """
-    grid = jnp.linspace(_GRID_START * u_max, u_max, n_grid)
+    grid = grid_speeds(wing, u_max, n_grid)
     return first_root(lambda u: margin(wing, u, modes), grid, rtol=rtol)
 
 
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
     """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.routh`:
     ``(root, status, ω)``."""
-    return routh_search(linear_system, wing, modes, u_max, n_grid, rtol, start=_GRID_START,
-                        degree=speed_degree(wing, modes))
+    return routh_search(linear_system, wing, modes, wing.reference_speed(), u_max, n_grid,
+                        rtol, degree=speed_degree(wing, modes))
 
 
 def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
     """Divergence as the first zero of the polynomial ``det(K₀⁻¹K(U))`` in U²
-    (:func:`aerojax.routh.divergence_polynomial`)."""
-    margin = divergence_polynomial(_static_stiffness, wing, modes, u_max)
-    return first_root(margin, jnp.linspace(_GRID_START * u_max, u_max, n_grid), rtol=rtol)
+    (:func:`aerojax.routh.divergence_polynomial`), sampled on the flutter search's
+    intervals up to u_max (:func:`aerojax.routh.all_segment_speeds`): the same speed
+    whatever u_max above it."""
+    u_ref = wing.reference_speed()
+    margin = divergence_polynomial(_static_stiffness, wing, modes, u_ref)
+    speeds = all_segment_speeds(u_ref, u_max, n_grid, _DIVERGENCE_SEGMENTS)
+    return first_root(margin, speeds, rtol=rtol)
 
 
 def _boundary(search, condition, wing, modes, u_max, n_grid, rtol):
@@ -204,6 +220,25 @@ def _u_max(wing, u_max):
     return jnp.asarray(u_max, dtype=jnp.float64)
 
 
+def _screen(wing, u_max, rtol):
+    """``(wing, u_max, rtol, invalid)`` with invalid traced inputs (non-finite or out of
+    range: ``wing.invalid_input()``, u_max ≤ 0, rtol outside (0, 1)) replaced by allowed
+    stand-ins, so that the search runs on finite numbers; the caller marks the result
+    :attr:`Status.INVALID_INPUT`."""
+    u_max = _u_max(wing, u_max)
+    rtol = jnp.asarray(rtol, dtype=jnp.float64)
+    bad_wing = wing.invalid_input()
+    wing = wing.neutralized(bad_wing)
+    bad_search = ~(jnp.isfinite(u_max) & (u_max > 0) & (rtol > 0) & (rtol < 1))
+    u_max = jnp.where(bad_wing | bad_search, _u_max(wing, None), u_max)
+    rtol = jnp.where(bad_search, 1e-12, rtol)
+    return wing, u_max, rtol, bad_wing | bad_search
+
+
+def _mark_invalid(status, invalid):
+    return jnp.where(invalid, Status.INVALID_INPUT, status).astype(jnp.int32)
+
+
 #: Flutter search methods: "routh" (quasi-steady only) and "grid" (any state matrix).
 METHODS = ("auto", "routh", "grid")
 #: Largest state dimension 2·(flap + torsion modes) of the Routh search (its polynomial
@@ -217,7 +252,7 @@ _ROUTH_CHECK = 1e-7
 
 @partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
 def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
-    u_max = _u_max(wing, u_max)
+    wing, u_max, rtol, invalid = _screen(wing, u_max, rtol)
     state = partial(linear_state_matrix, aero=aero)
     if method == "routh":  # pure JAX from the search to the eigenpair
         search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
@@ -237,11 +272,13 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
                            status).astype(jnp.int32)
         nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
         root = nan_tangent_unless(status == Status.FOUND, root)
+    status = _mark_invalid(status, invalid)
+    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
     shape = vec[: modes.linear]
     shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
     # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
     return FlutterResult(
-        speed=root + jnp.where(status == Status.FOUND, 0.0, jnp.inf),
+        speed=root + _not_found_speed(status),
         frequency=lam.imag + nan,
         reduced_frequency=lam.imag * wing.semichord / root + nan,
         eigenvalue=lam + nan,
@@ -253,11 +290,18 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
 
 @partial(jit, static_argnames=("modes", "n_grid"))
 def _divergence(wing, modes, u_max, n_grid, rtol):
-    u_max = _u_max(wing, u_max)
+    wing, u_max, rtol, invalid = _screen(wing, u_max, rtol)
     root, status, _ = _boundary(_polynomial_divergence_search, divergence_margin,
                                 wing, modes, u_max, n_grid, rtol)
-    speed = root + jnp.where(status == Status.FOUND, 0.0, jnp.inf)
-    return DivergenceResult(speed=speed, status=status, u_max=u_max)
+    status = _mark_invalid(status, invalid)
+    return DivergenceResult(speed=root + _not_found_speed(status), status=status,
+                            u_max=u_max)
+
+
+def _not_found_speed(status):
+    """0 where found, inf where not (stable to u_max, ...), NaN for invalid input."""
+    return jnp.where(status == Status.FOUND, 0.0,
+                     jnp.where(status == Status.INVALID_INPUT, jnp.nan, jnp.inf))
 
 
 def _resolve_method(method, aero: str, model, modes) -> str:
@@ -328,12 +372,35 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
     _check_search(u_max, n_grid, rtol)
-    method = _resolve_method(method, aero, model, modes)
+    resolved = _resolve_method(method, aero, model, modes)
     if aero == "theodorsen":
         from .pk import pk_result
 
         return pk_result(model, modes, aero, u_max, n_grid, rtol)
-    return _flutter(model, modes, u_max, n_grid, rtol, aero, method)
+    result = _flutter(model, modes, u_max, n_grid, rtol, aero, resolved)
+    if method == "auto" and resolved == "routh":
+        result = fall_back_to_grid(result, model, modes, u_max, n_grid, rtol)
+    return result
+
+
+#: Speeds of the eigenvalue grid that re-checks an uncertified Routh answer.
+FALLBACK_N_GRID = 400
+
+
+def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):
+    """Where the Routh search could not certify its answer (``NOT_CONVERGED``), the
+    eigenvalue-grid search's result instead (:data:`FALLBACK_N_GRID` speeds at least).
+
+    Only for concrete results (a call outside ``jit``/``vmap``, or the host-side loop of
+    :func:`aerojax.sweep`): inside a transformation nothing can branch on the status, and
+    ``NOT_CONVERGED`` tells the caller to re-run with ``method="grid"``."""
+    status = result.status
+    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
+        return result
+    grid = _flutter(model, modes, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
+                    "quasi_steady", "grid")
+    redo = status == Status.NOT_CONVERGED
+    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, grid)
 
 
 def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,

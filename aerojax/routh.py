@@ -32,7 +32,7 @@ import numpy as np
 
 from ._dense import spd_inverse
 from ._implicit import eigenpair_near
-from ._root import Bracket, illinois, search_status
+from ._root import search_status
 from .stability import companion
 
 #: Resampling of a candidate interval before refinement.
@@ -118,12 +118,21 @@ def _hurwitz_sign(lead):
     return jnp.prod(jnp.sign(lead[1:-2]))
 
 
+def _unstable_count(lead, coefficients):
+    """``Q``: the roots in the right half-plane (Routh: the sign changes of the table's
+    first column), less one real root where ``a_n < 0`` (past divergence). ``Q`` changes
+    only at a Hopf crossing ``±iω``, by 2: a robust integer indicator of flutter, unlike
+    the sign of ``h``, which also flips where ``Δ_{n−2}`` vanishes with ``Δ_{n−1}``."""
+    changes = jnp.sum(jnp.sign(lead[1:]) != jnp.sign(lead[:-1]))
+    return changes - (coefficients[-1] < 0)
+
+
 def _margin_and_slope(coefficients, d_coefficients):
-    """``(h, dh, stable)``: the margin of :func:`routh_margin`, its derivative along the
-    coefficients' tangent, and Routh's criterion, from one table (forward mode)."""
+    """``(h, dh, Q)``: the margin of :func:`routh_margin`, its derivative along the
+    coefficients' tangent, and :func:`_unstable_count`, from one table (forward mode)."""
     (lead, _), (d_lead, _) = jax.jvp(_routh_table, (coefficients,), (d_coefficients,))
     sign = _hurwitz_sign(lead)
-    return sign * lead[-2], sign * d_lead[-2], jnp.all(lead > 0)
+    return sign * lead[-2], sign * d_lead[-2], _unstable_count(lead, coefficients)
 
 
 def _balanced_companion(system, inverse_mass, r):
@@ -149,17 +158,6 @@ def _chebyshev(n_nodes: int):
     return x, to_coeff
 
 
-def _chebyshev_basis(x, n_terms: int):
-    """``T_m(x)`` and ``T_m'(x)`` at the points ``x`` (numpy), m < n_terms."""
-    x = np.asarray(x, dtype=float)
-    t = [np.ones_like(x), x]
-    dt = [np.zeros_like(x), np.ones_like(x)]
-    for m in range(2, n_terms):
-        t.append(2 * x * t[m - 1] - t[m - 2])
-        dt.append(2 * t[m - 1] + 2 * x * dt[m - 1] - dt[m - 2])
-    return np.stack(t[:n_terms], -1), np.stack(dt[:n_terms], -1)
-
-
 def _clenshaw(coeffs, x):
     """``Σ_m coeffs[m] T_m(x)`` (rows of coefficients), by Clenshaw's recurrence."""
     b1 = b2 = jnp.zeros_like(coeffs[0])
@@ -168,15 +166,19 @@ def _clenshaw(coeffs, x):
     return x * b1 - b2 + coeffs[0]
 
 
-def speed_polynomial(system, wing, modes, u_max, degree=None):
-    """Chebyshev coefficients in U ∈ [0, u_max] of the balanced characteristic polynomial.
+def speed_polynomial(system, wing, modes, lo, hi=None, degree=None):
+    """Chebyshev coefficients in U ∈ [lo, hi] of the balanced characteristic polynomial.
 
     ``system(wing, U, modes)`` is the quasi-steady :class:`~aerojax.assembly.ModalSystem`
     (constant mass, ``C`` linear and ``K`` quadratic in U); ``degree`` bounds the degree
-    in U (default: the number of states n, true for any such system). Returns
-    ``(coeffs, r)``: ``coeffs[m]`` multiplies ``T_m(2U/u_max − 1)``, shape
-    ``(degree + 1, n + 1)`` (m, power); ``r`` is the frequency scale [rad/s] (``s = λ/r``).
+    in U (default: the number of states n, true for any such system). With one speed
+    argument the interval is [0, lo]. Returns ``(coeffs, r)``: ``coeffs[m]`` multiplies
+    ``T_m((2U − lo − hi)/(hi − lo))``, shape ``(degree + 1, n + 1)`` (m, power); ``r`` is
+    the frequency scale [rad/s] (``s = λ/r``). The fit is exact in exact arithmetic; in
+    floating point its error is relative to the coefficients' size on the interval, which
+    is why the search fits one interval at a time (:func:`routh_search`).
     """
+    lo, hi = (0.0, lo) if hi is None else (lo, hi)
     still = system(wing, 0.0, modes)
     inverse_mass = spd_inverse(still.mass)
     r = _frequency_scale(still, inverse_mass)
@@ -187,21 +189,17 @@ def speed_polynomial(system, wing, modes, u_max, degree=None):
         return characteristic_polynomial(
             _balanced_companion(system(wing, u, modes), inverse_mass, r))
 
-    values = jax.vmap(at)(u_max * (1 + jnp.asarray(x)) / 2)
+    values = jax.vmap(at)(lo + (hi - lo) * (1 + jnp.asarray(x)) / 2)
     return jnp.asarray(to_coeff) @ values, r
 
 
-def _margin(coeffs, u_max, u):
-    """``h(U)`` (> 0 stable) and ``ω²`` (scaled) at one speed."""
-    return routh_margin(_clenshaw(coeffs, 2 * u / u_max - 1))
-
-
 def _hermite_dips(u, h, dh):
-    """Intervals whose ends are both stable but whose cubic Hermite interpolant of h
-    dips below zero (a hump crossing between samples) → ``(dip, U at the cubic's
-    minimum)``."""
+    """Intervals whose ends have the same sign of h but whose cubic Hermite interpolant
+    of h crosses zero (a hump crossing between samples) → ``(dip, U at the cubic's
+    extremum)``."""
     du = u[1:] - u[:-1]
-    h0, h1, m0, m1 = h[:-1], h[1:], dh[:-1] * du, dh[1:] * du
+    sign = jnp.where(h[:-1] >= 0, 1.0, -1.0)  # reflect so that both ends are positive
+    h0, h1, m0, m1 = sign * h[:-1], sign * h[1:], sign * dh[:-1] * du, sign * dh[1:] * du
     # p(t) = h0 + m0 t + c2 t² + c3 t³ on t ∈ [0, 1]; stationary where p'(t) = 0
     c2 = 3 * (h1 - h0) - 2 * m0 - m1
     c3 = 2 * (h0 - h1) + m0 + m1
@@ -223,87 +221,196 @@ def _hermite_dips(u, h, dh):
     return dip, u[:-1] + jnp.clip(t_min, 0.0, 1.0) * du
 
 
-def routh_search(system, wing, modes, u_max, n_grid: int, rtol, *, start: float,
-                 degree=None):
-    """First flutter (Hopf) crossing in [start·u_max, u_max] → ``(root, status, ω)``.
+#: The first search interval is [0, FIRST_SEGMENT · U_ref] (U_ref: the model's
+#: ``reference_speed()``); each later one is twice as long as all before it together
+#: ([S, 2S]), up to u_max. Each has its own polynomial fit, so that the fit's rounding is
+#: relative to the coefficients' size on that interval, not on the whole range.
+FIRST_SEGMENT = 2.0
+#: The lowest speed searched, in multiples of U_ref: the search starts there whatever
+#: u_max is (below it, a wing whose structure is undamped is neutrally stable).
+START = 1e-4
+#: Geometrically spaced samples from START·U_ref to the first linear sample.
+_LOW_SAMPLES = 8
+#: Most search intervals (the last ends at FIRST_SEGMENT·2^(_MAX_SEGMENTS−1)·U_ref).
+_MAX_SEGMENTS = 40
 
-    ``status``: :func:`aerojax._root.search_status`. ``ω`` [rad/s] is the crossing
-    frequency from the auxiliary polynomial. ``degree``: as for :func:`speed_polynomial`.
-    """
-    coeffs, r = speed_polynomial(system, wing, modes, u_max, degree)
-    margin = partial(_margin, coeffs, u_max)
-    h_of = lambda u: margin(u)[0]  # noqa: E731
-    x = np.linspace(2 * start - 1, 1, n_grid)
-    basis, d_basis = _chebyshev_basis(x, coeffs.shape[0])
-    grid = u_max * (1 + jnp.asarray(x)) / 2
-    h, dh, stable = jax.vmap(_margin_and_slope)(
-        jnp.asarray(basis) @ coeffs, (2 / u_max) * jnp.asarray(d_basis) @ coeffs)
-    crossing = (h[:-1] > 0) & (h[1:] <= 0)
-    dip, dip_at = _hermite_dips(grid, h, dh)
-    candidate = crossing | dip
-    index = jnp.arange(n_grid - 1)
 
-    def sampled(u):  # (h, dh/dU) at the speeds u
-        def at(u):
-            return _margin_and_slope(*jax.jvp(
-                lambda u: _clenshaw(coeffs, 2 * u / u_max - 1), (u,), (jnp.ones_like(u),)))
+def search_range_start(u_ref, u_max):
+    """The lowest speed the searches sample [m/s]: START·U_ref (at most u_max/2)."""
+    return jnp.minimum(START * u_ref, 0.5 * u_max)
 
-        return jax.vmap(at)(u)[:2]
+
+def segment_speeds(u_ref, u_max, j, lo, hi, n_grid: int):
+    """The ``_LOW_SAMPLES + n_grid`` sample speeds of search interval ``j`` = [lo, hi]: the
+    first interval starts with geometric samples from :func:`search_range_start`, the
+    others are evenly spaced from ``lo``."""
+    start = search_range_start(u_ref, u_max)
+    step = (hi - start) / n_grid
+    low = jnp.geomspace(start, start + step, _LOW_SAMPLES + 1)[:-1]
+    first = jnp.concatenate([low, jnp.linspace(start + step, hi, n_grid)])
+    later = jnp.linspace(lo, hi, _LOW_SAMPLES + n_grid)
+    return jnp.where(j == 0, first, later)
+
+
+def _refine(evaluate, lo, hi, q_lo, rtol, max_iter: int = 100):
+    """The speed in [lo, hi] where Q first exceeds ``q_lo`` (Q(lo) = q_lo < Q(hi)), to
+    ``rtol``: Illinois steps on h, the bracket kept by Q, bisection where the secant
+    leaves the bracket (h may change sign through a pole instead of a zero)."""
+    h_lo, _, _ = evaluate(lo)
+    h_hi, _, _ = evaluate(hi)
+
+    def cond(state):
+        a, b, *_, it = state
+        return (b - a > rtol * b) & (it < max_iter)
+
+    def body(state):
+        a, b, fa, fb, side, it = state
+        c = (a * fb - b * fa) / (fb - fa)
+        width = b - a
+        inside = jnp.isfinite(c) & (c > a + 1e-3 * width) & (c < b - 1e-3 * width)
+        c = jnp.where(inside & (it % 4 != 3), c, 0.5 * (a + b))  # bisect every 4th step
+        fc, _, qc = evaluate(c)
+        above = qc > q_lo  # c replaces b
+        new_a, new_b = jnp.where(above, a, c), jnp.where(above, c, b)
+        # Illinois: halve the value of the end kept twice in a row
+        new_fa = jnp.where(above, jnp.where(side == 1, fa / 2, fa), fc)
+        new_fb = jnp.where(above, fc, jnp.where(side == -1, fb / 2, fb))
+        return new_a, new_b, new_fa, new_fb, jnp.where(above, 1, -1), it + 1
+
+    a, b, fa, fb, _, _ = jax.lax.while_loop(cond, body, (lo, hi, h_lo, h_hi, jnp.array(0),
+                                                         jnp.array(0)))
+    # the secant point of the final bracket, where h changes sign there (far inside rtol)
+    fa, fb = evaluate(a)[0], evaluate(b)[0]
+    c = (a * fb - b * fa) / (fb - fa)
+    c = jnp.where(jnp.isfinite(c) & (c >= a) & (c <= b) & (fa * fb < 0), c, b)
+    return c, b - a <= rtol * b
+
+
+def _segment_search(margin_of, speeds, n_grid, rtol, q_base):
+    """The first Hopf crossing among ``speeds`` (one interval's samples): Q rising above
+    ``q_base`` between samples, or a dip of h between two samples with the same Q (a
+    hump), resampled and refined → ``(found, root, ω²_scaled, converged)``."""
+    n_s = speeds.shape[0]
+    evaluate = jax.vmap(margin_of)
+    h, dh, q = evaluate(speeds)
+    rises = (q[:-1] <= q_base) & (q[1:] > q_base)
+    dip, _ = _hermite_dips(speeds, h, dh)
+    candidate = rises | (dip & (q[:-1] <= q_base) & (q[1:] <= q_base))
+    index = jnp.arange(n_s - 1)
+    sub_index = jnp.arange(_SUBDIVISIONS)
 
     def body(carry):
         first, sub_first, _, root, omega2, converged, count = carry
         open_ = candidate & (index >= first)
         i = jnp.argmax(open_)
         # resample the candidate interval: the first crossing in it (an interval may hold
-        # several roots; Illinois alone would find any one of them)
-        sub = jnp.linspace(grid[i], grid[i + 1], _SUBDIVISIONS + 1)
-        h_sub, dh_sub = sampled(sub)
-        sub_crossing = (h_sub[:-1] > 0) & (h_sub[1:] <= 0)
+        # several roots; refining the whole interval would find any one of them)
+        sub = jnp.linspace(speeds[i], speeds[i + 1], _SUBDIVISIONS + 1)
+        h_sub, dh_sub, q_sub = evaluate(sub)
+        sub_rise = (q_sub[:-1] <= q_base) & (q_sub[1:] > q_base)
         sub_dip, sub_at = _hermite_dips(sub, h_sub, dh_sub)
-        sub_open = (sub_crossing | sub_dip) & (jnp.arange(_SUBDIVISIONS) >= sub_first)
+        sub_dip = sub_dip & (q_sub[:-1] <= q_base) & (q_sub[1:] <= q_base)
+        sub_open = (sub_rise | sub_dip) & (sub_index >= sub_first)
         j = jnp.argmax(sub_open)
-        lo, hi, h_lo, h_hi = sub[j], sub[j + 1], h_sub[j], h_sub[j + 1]
-        # a dip: bracket [lo, bottom] when its bottom (the cubic's minimum; the
-        # resampled interval is short enough for the cubic) is really unstable
+        lo, hi = sub[j], sub[j + 1]
+        # a dip: bracket [lo, bottom] when Q at its bottom (the cubic's extremum; the
+        # resampled interval is short enough for the cubic) is really higher
         bottom = sub_at[j]
-        h_bottom = h_of(bottom)
-        hi = jnp.where(sub_crossing[j], hi, bottom)
-        h_hi = jnp.where(sub_crossing[j], h_hi, h_bottom)
-        bracketed = open_[i] & sub_open[j] & (h_hi <= 0)
-        refined = illinois(lambda u: -h_of(u),
-                           Bracket(lo, hi, -h_lo, -h_hi, bracketed, False), rtol=rtol)
-        root_omega2 = margin(refined.root)[1]
-        accept = bracketed & (root_omega2 > 0)  # ±iω, not a real pair
-        more_here = sub_open[j] & jnp.any(sub_open & (jnp.arange(_SUBDIVISIONS) > j))
-        next_first = jnp.where(~open_[i], n_grid, jnp.where(more_here, i, i + 1))
+        hi = jnp.where(sub_rise[j], hi, bottom)
+        bracketed = open_[i] & sub_open[j] & (margin_of(hi)[2] > q_base)
+        got, ok = _refine(margin_of, lo, jnp.where(bracketed, hi, lo), q_base, rtol)
+        got_omega2 = margin_of.omega2(got)
+        accept = bracketed & (got_omega2 > 0)  # ±iω, not a real pair
+        more_here = sub_open[j] & jnp.any(sub_open & (sub_index > j))
+        next_first = jnp.where(~open_[i], n_s, jnp.where(more_here, i, i + 1))
         next_sub = jnp.where(more_here, j + 1, 0)
-        return (next_first, next_sub, accept, jnp.where(accept, refined.root, root),
-                jnp.where(accept, root_omega2, omega2),
-                jnp.where(accept, refined.converged, converged), count + 1)
+        return (next_first, next_sub, accept, jnp.where(accept, got, root),
+                jnp.where(accept, got_omega2, omega2),
+                jnp.where(accept, ok, converged), count + 1)
 
     def cond(carry):
         first, _, accepted, *_, count = carry
-        return ~accepted & (first < n_grid - 1) & (count < _MAX_CANDIDATES)
+        return ~accepted & (first < n_s - 1) & (count < _MAX_CANDIDATES)
 
-    init = (jnp.array(0), jnp.array(0), jnp.array(False), grid[-1], jnp.array(0.0),
+    init = (jnp.array(0), jnp.array(0), jnp.array(False), speeds[-1], jnp.array(0.0),
             jnp.array(False), jnp.array(0))
     _, _, found, root, omega2, converged, _ = jax.lax.while_loop(cond, body, init)
-    omega = r * jnp.sqrt(jnp.maximum(omega2, 0.0))
-    return root, search_status(~stable[0], found, converged), omega
+    return found, root, omega2, converged, q[0], q[-1]
 
 
-def divergence_polynomial(stiffness, wing, modes, u_max):
+class _SegmentMargin:
+    """``U ↦ (h, dh/dU, Q)`` on one search interval's polynomial fit, and ``ω²(U)``."""
+
+    def __init__(self, coeffs, lo, hi):
+        self.coeffs, self.lo, self.hi = coeffs, lo, hi
+
+    def _x(self, u):
+        return (2 * u - self.lo - self.hi) / (self.hi - self.lo)
+
+    def __call__(self, u):
+        return _margin_and_slope(*jax.jvp(lambda v: _clenshaw(self.coeffs, self._x(v)),
+                                          (u,), (jnp.ones_like(u),)))
+
+    def omega2(self, u):
+        return routh_margin(_clenshaw(self.coeffs, self._x(u)))[1]
+
+
+def routh_search(system, wing, modes, u_ref, u_max, n_grid: int, rtol, *, degree=None):
+    """First flutter (Hopf) crossing in [START·U_ref, u_max] → ``(root, status, ω)``.
+
+    The range is searched one interval at a time ([0, 2U_ref], then doubling; see
+    :data:`FIRST_SEGMENT`), each with its own polynomial fit and ``_LOW_SAMPLES + n_grid``
+    Routh samples, stopping at the first interval that holds a crossing, so the answer
+    does not depend on u_max beyond it. ``status``: :func:`aerojax._root.search_status`.
+    ``ω`` [rad/s] is the crossing frequency from the auxiliary polynomial. ``degree``: as
+    for :func:`speed_polynomial`.
+    """
+    first_hi = jnp.minimum(u_max, FIRST_SEGMENT * u_ref)
+
+    def cond(carry):
+        j, lo, _, found, unstable, *_ = carry
+        return ~found & ~unstable & (lo < u_max) & (j < _MAX_SEGMENTS)
+
+    def body(carry):
+        j, lo, hi, _, _, q_base, *_ = carry
+        coeffs, r = speed_polynomial(system, wing, modes, lo, hi, degree)
+        speeds = segment_speeds(u_ref, u_max, j, lo, hi, n_grid)
+        found, root, omega2, converged, q_first, q_last = _segment_search(
+            _SegmentMargin(coeffs, lo, hi), speeds, n_grid, rtol,
+            jnp.where(j == 0, 0, q_base))
+        unstable = (j == 0) & (q_first > 0)
+        return (j + 1, hi, jnp.minimum(2 * hi, u_max), found, unstable, q_last, root,
+                r * jnp.sqrt(jnp.maximum(omega2, 0.0)), converged)
+
+    init = (jnp.array(0), jnp.zeros_like(u_max), first_hi, jnp.array(False),
+            jnp.array(False), jnp.array(0), u_max, jnp.zeros_like(u_max), jnp.array(False))
+    *_, found, unstable, _, root, omega, converged = jax.lax.while_loop(cond, body, init)
+    return root, search_status(unstable, found, converged), omega
+
+
+def divergence_polynomial(stiffness, wing, modes, scale):
     """``U ↦ −det(K₀⁻¹K(U))`` (negative below the first divergence speed) as a polynomial.
 
-    With ``K(U) = K₀ + U²K₁``, ``det(K₀⁻¹K(U)) = det(I + x B)`` with ``x = (U/u_max)²``
-    and ``B = u_max² K₀⁻¹K₁``: the polynomial ``Σ e_k(B) xᵏ`` whose coefficients are those
+    With ``K(U) = K₀ + U²K₁``, ``det(K₀⁻¹K(U)) = det(I + x B)`` with ``x = (U/scale)²``
+    and ``B = scale² K₀⁻¹K₁``: the polynomial ``Σ e_k(B) xᵏ`` whose coefficients are those
     of the characteristic polynomial of ``−B``. One small pure-JAX characteristic
-    polynomial replaces a determinant per speed. ``stiffness(wing, U, modes)`` gives K(U).
+    polynomial replaces a determinant per speed. ``stiffness(wing, U, modes)`` gives K(U);
+    ``scale`` [m/s] is a speed of the order of the answer (the reference speed).
     """
     k0 = stiffness(wing, 0.0, modes)
     k1 = stiffness(wing, 1.0, modes) - k0
-    e = characteristic_polynomial(-(u_max ** 2) * (spd_inverse(k0) @ k1))
-    return lambda u: -jnp.polyval(e[::-1], (u / u_max) ** 2)  # Σ e_k x^k: e_k at x^k
+    e = characteristic_polynomial(-(scale ** 2) * (spd_inverse(k0) @ k1))
+    return lambda u: -jnp.polyval(e[::-1], (u / scale) ** 2)  # Σ e_k x^k: e_k at x^k
+
+
+def all_segment_speeds(u_ref, u_max, n_grid: int, count: int):
+    """The sample speeds of the first ``count`` search intervals (:func:`segment_speeds`),
+    clipped to u_max: a static set of speeds independent of u_max below it."""
+    his = jnp.minimum(FIRST_SEGMENT * u_ref * 2.0 ** jnp.arange(count), u_max)
+    los = jnp.concatenate([jnp.zeros(1), his[:-1]])
+    speeds = jax.vmap(lambda j, lo, hi: segment_speeds(u_ref, u_max, j, lo, hi, n_grid))(
+        jnp.arange(count), los, his)
+    return jnp.minimum(speeds.reshape(-1), u_max)
 
 
 def crossing_eigenpair(system, wing, speed, modes, shift=None):

@@ -84,7 +84,7 @@ def test_speed_polynomial_is_exact_between_nodes():
     wing = _wing(mu=30.0, a_h=0.2)
     u_max = 2 * float(wing.reference_speed())
     coeffs, r = routh.speed_polynomial(linear_system, wing, MODES, u_max,
-                                       speed_degree(wing, MODES))
+                                       degree=speed_degree(wing, MODES))
     assert coeffs.shape == (4 + 2 * 2 + 1, 13)
     d = np.r_[np.ones(6), np.full(6, 1 / float(r))]
     for u in (3.3, 77.7, 0.93 * u_max):
@@ -109,7 +109,7 @@ def test_speed_degree_bounds_the_polynomial(model, modes):
     u_max = 2 * float(model.reference_speed())
     full, _ = routh.speed_polynomial(linear_system, model, modes, u_max)
     degree = speed_degree(model, modes)
-    short, _ = routh.speed_polynomial(linear_system, model, modes, u_max, degree)
+    short, _ = routh.speed_polynomial(linear_system, model, modes, u_max, degree=degree)
     scale = np.max(np.abs(np.asarray(full)), axis=0)
     assert full.shape[0] == 2 * sum(block_sizes(model, modes)) + 1 > degree + 1
     assert np.all(np.abs(np.asarray(full)[degree + 1:]) < 1e-11 * scale)
@@ -130,13 +130,13 @@ def test_routh_equals_grid_search_on_the_paper_wings(case, modes):
 
 def test_narrow_hump_is_found_where_the_grid_steps_over_it():
     """Case 1 with μ = 56, a_h = −0.05 (a Fig. 33(a) point): a branch crosses at
-    86.70 m/s, returns below the axis and crosses again near 99 m/s. The 48-point
-    eigenvalue grid steps over the first crossing; the Routh search (48 samples, cubic
+    86.70 m/s, returns below the axis and crosses again near 99 m/s. The 36-point
+    eigenvalue grid steps over the first crossing; the Routh search (36 samples, cubic
     Hermite dip detection, resampling) finds it, as a 1600-point grid does."""
     wing = aj.paper_wing_parameters(1).replace(name="hump", mu=56.0, a_h=-0.05)
     dense = float(aj.flutter(wing, n_grid=1600, method="grid").speed)
-    coarse_grid = float(aj.flutter(wing, n_grid=48, method="grid").speed)
-    fast = aj.flutter(wing, n_grid=48, method="routh")
+    coarse_grid = float(aj.flutter(wing, n_grid=36, method="grid").speed)
+    fast = aj.flutter(wing, n_grid=36, method="routh")
     assert coarse_grid > 1.05 * dense  # the hump is real and the plain grid misses it
     assert int(fast.status) == 0
     np.testing.assert_allclose(float(fast.speed), dense, rtol=1e-10)
@@ -148,10 +148,29 @@ def test_statuses_not_found_and_unstable_at_start():
     wing = aj.paper_wing(1)
     below = aj.flutter(wing, u_max=90.0, method="routh")
     assert int(below.status) == int(aj.Status.NOT_FOUND) and np.isinf(float(below.speed))
-    # the search starts at 1e-3·u_max = 150 m/s, above U_F = 102.3 m/s
-    res = aj.flutter(wing, u_max=1.5e5, method="routh")
-    grid = aj.flutter(wing, u_max=1.5e5, method="grid")
-    assert int(res.status) == int(grid.status) == int(aj.Status.UNSTABLE_AT_START)
+    # undamped structure, elastic axis aft of mid-chord, centre of mass on it:
+    # quasi-steady pitch damping is negative at any U > 0, so the wing is unstable from
+    # the lowest searched speed, START·U_ref, on
+    still = aj.paper_wing_parameters(1).replace(zeta_torsion=0.0, zeta_flap=0.0, a_h=0.3,
+                                                x_alpha=0.0, pitch_rate_moment=False)
+    lam = np.linalg.eigvals(np.asarray(linear_state_matrix(
+        aj.as_wing(still), routh.START * float(aj.as_wing(still).reference_speed()), MODES)))
+    assert np.max(lam.real[lam.imag > 0]) > 0
+    for method in ("routh", "grid"):
+        assert int(aj.flutter(still, method=method).status) == int(aj.Status.UNSTABLE_AT_START)
+
+
+@pytest.mark.parametrize("u_max", [1e3, 1e4, 2e4, 1.1e5, 1e6])
+def test_answers_do_not_depend_on_u_max(u_max):
+    """Case 1 (U_F = 102.3, U_D = 205.3 m/s): any u_max above the answer gives the same
+    speeds to 1e-10 (the search starts at START·U_ref and fits one interval at a time)."""
+    wing = aj.paper_wing(1)
+    ref_f, ref_d = aj.flutter(wing), aj.divergence(wing)
+    far_f, far_d = aj.flutter(wing, u_max=u_max), aj.divergence(wing, u_max=u_max)
+    assert int(far_f.status) == int(far_d.status) == 0
+    np.testing.assert_allclose(float(far_f.speed), float(ref_f.speed), rtol=1e-10)
+    np.testing.assert_allclose(float(far_f.frequency), float(ref_f.frequency), rtol=1e-9)
+    np.testing.assert_allclose(float(far_d.speed), float(ref_d.speed), rtol=1e-10)
 
 
 def test_typical_section_routh_equals_grid():
@@ -165,9 +184,9 @@ def test_divergence_polynomial_equals_the_determinant():
     u_max = 400.0
     k0 = _static_stiffness(wing, 0.0, MODES)
     k1 = _static_stiffness(wing, 1.0, MODES) - k0
-    e = routh.characteristic_polynomial(-(u_max ** 2) * (routh.spd_inverse(k0) @ k1))
+    margin = routh.divergence_polynomial(_static_stiffness, wing, MODES, u_max)
     for u in (10.0, 150.0, 390.0):
-        np.testing.assert_allclose(-float(jnp.polyval(e[::-1], (u / u_max) ** 2)),
+        np.testing.assert_allclose(float(margin(u)),
                                    float(divergence_margin(wing, u, MODES)), rtol=1e-10,
                                    atol=1e-13)
 

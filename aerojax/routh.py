@@ -24,8 +24,6 @@ Valid for any model whose state matrix has this polynomial structure (the quasi-
 wing and typical section); Wagner's augmented states use the eigenvalue grid.
 """
 
-from functools import partial
-
 import jax
 import jax.numpy as jnp
 import numpy as np

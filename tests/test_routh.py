@@ -181,10 +181,7 @@ def test_typical_section_routh_equals_grid():
 
 def test_divergence_polynomial_equals_the_determinant():
     wing = _wing(mu=35.0, a_h=0.3)
-    u_max = 400.0
-    k0 = _static_stiffness(wing, 0.0, MODES)
-    k1 = _static_stiffness(wing, 1.0, MODES) - k0
-    margin = routh.divergence_polynomial(_static_stiffness, wing, MODES, u_max)
+    margin = routh.divergence_polynomial(_static_stiffness, wing, MODES, 400.0)
     for u in (10.0, 150.0, 390.0):
         np.testing.assert_allclose(float(margin(u)),
                                    float(divergence_margin(wing, u, MODES)), rtol=1e-10,

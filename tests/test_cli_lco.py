@@ -69,7 +69,7 @@ def test_bifurcation_csv_and_plot(capsys, tmp_path):
     (["lco", "--case", "1"], "--speed-ratio"),
     (["lco", "--case", "1", "--speed-ratio", "0"], "--speed-ratio"),
     (["lco", "--case", "1", "--speed", "100", "--tip-flap", "-1"], "--tip-flap"),
-    (["lco", "--case", "1", "--speed", "100", "--t-max", "0"], "t_max"),
+    (["lco", "--case", "1", "--speed", "100", "--t-max", "0"], "--t-max = 0"),
     (["bifurcation", "--case", "1", "--ratios", "1.0:0.5:3", "--out", "x"], "--ratios"),
     (["bifurcation", "--case", "1", "--ratios", "abc", "--out", "x"], "--ratios"),
 ])

@@ -6,7 +6,9 @@ means adding its module name to :data:`COMMANDS`.
 
 Bad input of any kind — :class:`~aerojax.AerojaxInputError`, a missing or unreadable file,
 malformed TOML, an argparse usage error — ends with ONE line
-``aerojax: error: <message>`` on stderr and exit code 2, never a traceback.
+``aerojax: error: <message>`` on stderr and exit code 2, never a traceback. Options are
+checked while they are parsed (:class:`aerojax.cli._common.Checked`: ``<option> = <value>
+is not allowed: <what is>``), before any computation and before anything is written.
 
 Start-up: the CLI (and only the CLI) enables JAX's persistent compilation cache in
 ``$AEROJAX_CACHE_DIR`` (default ``~/.cache/aerojax/jax``; set it to ``off`` to disable), so

@@ -1,8 +1,10 @@
-"""Options and helpers shared by the sub-commands (wing selection, mode counts, output)."""
+"""Options and helpers shared by the sub-commands (wing selection, mode counts, output)
+and the validation every option goes through while it is parsed."""
 
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 from pathlib import Path
@@ -18,38 +20,47 @@ def add_wing_arguments(parser: argparse.ArgumentParser) -> None:
     """``--case 1|2`` (the paper's Table 1 wings) or ``--wing NAME|FILE.toml`` — one
     required; NAME is a benchmark preset (:data:`WING_PRESETS`)."""
     group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--case", type=int, choices=(1, 2),
+    group.add_argument("--case", action=Checked, check=one_of((1, 2), int), metavar="{1,2}",
                        help="the paper's Table 1 wing (1 or 2)")
-    group.add_argument("--wing", metavar="NAME|FILE.toml", type=Path,
+    group.add_argument("--wing", metavar="NAME|FILE.toml", action=Checked, check=wing_source,
                        help="a benchmark preset (" + ", ".join(WING_PRESETS) + ") or a wing "
                        "file (see examples/case1_nondimensional.toml, examples/goland.toml)")
 
 
-def add_aero_argument(parser: argparse.ArgumentParser) -> None:
-    """``--aero quasi_steady|theodorsen|wagner`` (default quasi_steady, the paper's)."""
-    parser.add_argument("--aero", choices=("quasi_steady", "theodorsen", "wagner"),
-                        default="quasi_steady",
-                        help="aerodynamic model: quasi_steady (the paper's, default), "
-                        "theodorsen (exact C(k), p-k search) or wagner (R.T. Jones' two-lag "
-                        "state space)")
+AERO_MODELS = ("quasi_steady", "theodorsen", "wagner")
+
+
+def add_aero_argument(parser: argparse.ArgumentParser, *, time_domain=False) -> None:
+    """``--aero quasi_steady|theodorsen|wagner`` (default quasi_steady, the paper's);
+    ``time_domain``: without theodorsen (a frequency-domain model)."""
+    choices = AERO_MODELS[::2] if time_domain else AERO_MODELS
+    parser.add_argument("--aero", action=Checked, check=one_of(choices),
+                        metavar="{" + ",".join(choices) + "}", default="quasi_steady",
+                        help="aerodynamic model: quasi_steady (the paper's, default)"
+                        + ("" if time_domain else ", theodorsen (exact C(k), p-k search)")
+                        + " or wagner (R.T. Jones' two-lag state space)")
 
 
 def add_modes_argument(parser: argparse.ArgumentParser) -> None:
     """``--modes NF NT NL`` (flap, torsion, lag), default 4 2 2."""
-    parser.add_argument("--modes", nargs=3, type=int, metavar=("NF", "NT", "NL"),
-                        default=list(DEFAULT_MODES),
+    parser.add_argument("--modes", nargs=3, action=Checked, check=modes,
+                        metavar=("NF", "NT", "NL"), default=DEFAULT_MODES,
                         help="mode counts flap, torsion, lag (default: 4 2 2)")
 
 
 def wing_from_args(args):
-    """The wing chosen by ``--case`` / ``--wing`` (a Wing or NondimensionalWing)."""
+    """The wing chosen by ``--case`` / ``--wing`` (a Wing, NondimensionalWing or
+    TypicalSection); a bad wing file is refused naming ``--wing``."""
     import aerojax
 
-    if args.wing is not None:
-        if str(args.wing) in WING_PRESETS:
-            return aerojax.benchmark_wing(str(args.wing))
+    if args.wing is None:
+        return aerojax.paper_wing(args.case)
+    if str(args.wing) in WING_PRESETS:
+        return aerojax.benchmark_wing(str(args.wing))
+    try:
         return aerojax.load_wing(args.wing)
-    return aerojax.paper_wing(args.case)
+    except aerojax.AerojaxInputError as err:
+        raise refuse("--wing", args.wing, str(err)) from None
 
 
 def wing_label(args, wing) -> str:
@@ -62,7 +73,7 @@ def wing_label(args, wing) -> str:
 
 
 def modes_from_args(args):
-    """Validated :class:`~aerojax.Modes` from ``--modes``."""
+    """:class:`~aerojax.Modes` from ``--modes`` (checked while parsing)."""
     from aerojax.assembly import check_modes
 
     return check_modes(tuple(args.modes))
@@ -96,3 +107,259 @@ def output_path(path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return path
+
+
+# Validation ------------------------------------------------------------------------
+# Every option is converted and checked while argparse parses it (the :class:`Checked`
+# action), so bad input ends before any computation and before anything is written.
+
+#: Largest count accepted by a ``START:STOP:N`` range.
+MAX_RANGE_COUNT = 10**6
+
+
+def refuse(option: str, value, reason: str):
+    """The error ``<option> = <value> is not allowed: <reason>`` (to raise)."""
+    from aerojax import AerojaxInputError
+
+    text = " ".join(map(str, value)) if isinstance(value, list | tuple) else str(value)
+    return AerojaxInputError(
+        f"{option} = {text if text.strip() else repr(text)} is not allowed: {reason}")
+
+
+class Checked(argparse.Action):
+    """Store ``check(option, text)`` — the value converted and validated as it is parsed.
+
+    ``add_argument(..., action=Checked, check=fn)``; with ``append=True`` values collect
+    in a list and ``check`` returns ``(key, value)`` pairs, a repeated key being refused.
+    Any other option given twice is refused too (argparse would keep the last silently).
+    """
+
+    def __init__(self, option_strings, dest, check, append=False, **kwargs):
+        super().__init__(option_strings, dest, **kwargs)
+        self.check, self.append = check, append
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        option = self.option_strings[0]
+        given = namespace.__dict__.setdefault("_given", {})  # option -> text(s) as typed
+        value = self.check(option, values)
+        if self.append:
+            earlier = given.setdefault(option, [])
+            for key, text in earlier:
+                if key == value[0]:
+                    raise refuse(option, values, f"{key} is already given ({option} {text}); "
+                                 "give each once")
+            earlier.append((value[0], values))
+            value = [*(getattr(namespace, self.dest) or []), value]
+        elif option in given:
+            raise refuse(option, values, f"{option} is already given ({given[option]}); "
+                         "give it once")
+        else:
+            given[option] = " ".join(values) if isinstance(values, list) else values
+        setattr(namespace, self.dest, value)
+
+
+def given_texts(args, option: str) -> dict:
+    """``{key: text as typed}`` of a repeatable (``append``) :class:`Checked` option."""
+    return dict(getattr(args, "_given", {}).get(option, []))
+
+
+def _limits(integer, above, at_least, below, at_most) -> str:
+    kind = "an integer" if integer else "a finite number"
+    if above is not None and below is not None:
+        return f"{kind} in ({above:g}, {below:g})"
+    if at_least is not None and at_most is not None:
+        return f"{kind} in {at_least:g}..{at_most:g}"
+    parts = [f"{sign} {v:g}" for sign, v in ((">", above), (">=", at_least), ("<", below),
+                                                ("<=", at_most)) if v is not None]
+    return " ".join([kind, " and ".join(parts)]).strip()
+
+
+def number(option: str, text: str, *, integer=False, above=None, at_least=None, below=None,
+           at_most=None):
+    """``text`` as a finite float (an int with ``integer``) within the given bounds."""
+    rule = _limits(integer, above, at_least, below, at_most)
+    try:
+        value = int(text) if integer else float(text)
+    except ValueError:
+        raise refuse(option, text, f"it must be {rule}") from None
+    if not (math.isfinite(value) and (above is None or value > above)
+            and (at_least is None or value >= at_least) and (below is None or value < below)
+            and (at_most is None or value <= at_most)):
+        raise refuse(option, text, f"it must be {rule}")
+    return value
+
+
+def numeric(**limits):
+    """A ``check`` for :class:`Checked`: :func:`number` with these limits."""
+    return functools.partial(number, **limits)
+
+
+def one_of(choices, convert=str):
+    """A ``check`` for :class:`Checked`: one of ``choices`` (compared after ``convert``)."""
+    def check(option, text):
+        allowed = " or ".join(", ".join(map(str, choices)).rsplit(", ", 1))
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value not in choices:
+            raise refuse(option, text, f"it must be {allowed}")
+        return value
+    return check
+
+
+def names(option: str, text: str) -> tuple[str, ...]:
+    """A comma-separated list of field names, none empty or repeated."""
+    items = tuple(n.strip() for n in text.split(","))
+    if not all(items):
+        raise refuse(option, text, "it must be comma-separated field names, e.g. mu,a_h")
+    for i, n in enumerate(items):
+        if n in items[:i]:
+            raise refuse(option, text, f"{n} is named twice")
+    return items
+
+
+def parse_range(option: str, text: str, *, field=False, count=True, above=None,
+                max_count=MAX_RANGE_COUNT):
+    """``[FIELD=]START:STOP:N`` (N values, ends included) or ``[FIELD=]LO:HI``.
+
+    Returns ``(start, stop, n)`` or ``(lo, hi)``, after ``FIELD`` as ``(field, ...)``. The
+    ends are finite, ``START < STOP`` (``START = STOP`` when N = 1), ``LO < HI``.
+    """
+    form = ("FIELD=" if field else "") + ("START:STOP:N" if count else "LO:HI")
+    name, spec = text.split("=", 1) if field and "=" in text else ("", text)
+    parts = spec.split(":")
+    try:
+        if (field and not name.strip()) or len(parts) != (3 if count else 2):
+            raise ValueError
+        a, b = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise refuse(option, text, f"it must be {form}") from None
+    ends = "START and STOP" if count else "LO and HI"
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise refuse(option, text, f"{ends} must be finite numbers")
+    if above is not None and not min(a, b) > above:
+        raise refuse(option, text, f"{ends} must be > {above:g}")
+    if count:
+        try:
+            n = int(parts[2])
+        except ValueError:
+            n = 0
+        if not 1 <= n <= max_count:
+            raise refuse(option, text, f"N must be an integer in 1..{max_count}")
+        if n == 1 and a != b:
+            raise refuse(option, text, "N = 1 gives START only, so STOP must equal START")
+        if n > 1 and not a < b:
+            raise refuse(option, text, "START must be < STOP")
+        values = (a, b, n)
+    else:
+        if not a < b:
+            raise refuse(option, text, "LO must be < HI")
+        values = (a, b)
+    return (name.strip(), values) if field else values
+
+
+def modes(option: str, values: list[str]):
+    """``--modes NF NT NL``: three integers in 1..MAX_MODES (a :class:`~aerojax.Modes`)."""
+    from aerojax.assembly import MAX_MODES, Modes
+
+    counts = []
+    for name, text in zip(Modes._fields, values):
+        try:
+            counts.append(int(text))
+        except ValueError:
+            counts.append(None)
+        if counts[-1] is None or not 1 <= counts[-1] <= MAX_MODES:
+            raise refuse(option, values, f"modes.{name} = {text}: flap, torsion and lag must "
+                         f"be integers in 1..{MAX_MODES}")
+    return Modes(*counts)
+
+
+def wing_source(option: str, text: str):
+    """``--wing``: a preset name, or the Path of a wing file (read by :func:`wing_from_args`)."""
+    if text in WING_PRESETS:
+        return text
+    path = Path(text)
+    if not text.strip() or (not path.exists() and path.suffix.lower() != ".toml"):
+        raise refuse(option, text, f"it must be a preset ({', '.join(WING_PRESETS)}) or a "
+                     "wing file FILE.toml")
+    return path
+
+
+def plot_formats() -> list[str]:
+    """File types matplotlib can save here (pgf only with its TeX system installed)."""
+    import shutil
+
+    import matplotlib
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = sorted(FigureCanvasBase.get_supported_filetypes())
+    if shutil.which(matplotlib.rcParams["pgf.texsystem"]) is None:
+        formats.remove("pgf")
+    return formats
+
+
+def plot_file(option: str, text: str) -> Path:
+    """``--plot FILE.EXT``: a writable path whose extension matplotlib can save."""
+    path = Path(text)
+    formats = plot_formats()
+    if path.suffix.lower().lstrip(".") not in formats:
+        raise refuse(option, text, "it must end in a file type matplotlib can write: "
+                     + ", ".join(f".{f}" for f in formats))
+    _check_writable(option, text, path, folder=False)
+    return path
+
+
+def out_folder(option: str, text: str) -> Path:
+    """``--out DIR``: a folder that exists or can be created (nothing is created here)."""
+    if not text.strip():
+        raise refuse(option, text, "it must name a folder")
+    path = Path(text)
+    _check_writable(option, text, path, folder=True)
+    return path
+
+
+def _check_writable(option, text, path: Path, *, folder: bool) -> None:
+    import os
+
+    if path.exists() and path.is_dir() != folder:
+        kind = "file, not a folder" if folder else "folder, not a file"
+        raise refuse(option, text, f"{path} is a {kind}")
+    if path.is_file() and not os.access(path, os.W_OK):
+        raise refuse(option, text, f"{path} is not writable")
+    ancestor = path if path.is_dir() else path.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise refuse(option, text, f"{ancestor} is a file, not a folder")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise refuse(option, text, f"{ancestor} is not writable")
+
+
+def model_fields(model) -> tuple[str, ...]:
+    """The numeric (non-static) fields of a wing or typical section."""
+    import dataclasses
+
+    return tuple(f.name for f in dataclasses.fields(model) if not f.metadata.get("static"))
+
+
+def check_fields(option: str, text: str, fields, model) -> None:
+    """Refuse a name in ``fields`` that is not a numeric field of ``model``."""
+    allowed = model_fields(model)
+    for n in fields:
+        if n not in allowed:
+            raise refuse(option, text, f"{n} is not a field of {type(model).__name__} "
+                         f"({', '.join(allowed)})")
+
+
+def check_values(option: str, text: str, model, values: dict) -> None:
+    """Refuse unless every corner of ``{field: (low, high)}`` is a valid ``model``."""
+    import itertools
+
+    from aerojax import AerojaxInputError
+
+    for corner in itertools.product(*values.values()):
+        try:
+            model.replace(**dict(zip(values, map(float, corner))))
+        except AerojaxInputError as err:
+            raise refuse(option, text, str(err)) from None

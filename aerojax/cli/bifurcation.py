@@ -12,6 +12,7 @@ bounded-LCO range and where the response first runs away.
 from __future__ import annotations
 
 import csv
+import functools
 import sys
 
 from . import _common
@@ -20,6 +21,9 @@ from .lco import add_lco_options, initial_state_from_args, result_row
 CSV_COLUMNS = ("speed_ratio", "speed", "status", "tip_flap_amplitude_m",
                "tip_twist_amplitude_deg", "tip_lag_amplitude_m", "tip_flap_mean_m",
                "tip_twist_mean_deg", "tip_lag_mean_m", "frequency_hz", "t_end")
+#: ``--ratios`` default (START, STOP, N) and the most speeds one sweep may have.
+DEFAULT_RATIOS = (1.0, 1.15, 16)
+MAX_SPEEDS = 10_000
 
 
 def register(subparsers) -> None:
@@ -29,35 +33,19 @@ def register(subparsers) -> None:
         "plot of the tip amplitudes versus U/U_F with the statuses.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
-    parser.add_argument("--ratios", default="1.0:1.15:16", metavar="START:STOP:N",
-                        help="N speed ratios U/U_F from START to STOP (default 1.0:1.15:16)")
-    parser.add_argument("--out", required=True, metavar="DIR",
-                        help="output folder (created if needed)")
-    parser.add_argument("--batch", type=int, default=8, metavar="B",
-                        help="speeds per vmapped call (default 8)")
+    checked = dict(action=_common.Checked)
+    parser.add_argument("--ratios", default=DEFAULT_RATIOS, metavar="START:STOP:N",
+                        check=functools.partial(_common.parse_range, above=0,
+                                                max_count=MAX_SPEEDS),
+                        help="N speed ratios U/U_F from START to STOP (default 1.0:1.15:16)",
+                        **checked)
+    parser.add_argument("--out", required=True, metavar="DIR", check=_common.out_folder,
+                        help="output folder (created if needed)", **checked)
+    parser.add_argument("--batch", default=8, metavar="B",
+                        check=_common.numeric(integer=True, at_least=1),
+                        help="speeds per vmapped call (default 8)", **checked)
     add_lco_options(parser)
     parser.set_defaults(func=run)
-
-
-def parse_ratios(text: str):
-    """``START:STOP:N`` → N equally spaced ratios (numpy array)."""
-    import numpy as np
-
-    from aerojax import AerojaxInputError
-
-    parts = text.split(":")
-    try:
-        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-        if len(parts) != 3:
-            raise ValueError
-    except (ValueError, IndexError):
-        raise AerojaxInputError(
-            f"--ratios = {text!r} is not allowed: it must be START:STOP:N, e.g. 1.0:1.15:16"
-        ) from None
-    if not (start > 0 and stop >= start and n >= 1):
-        raise AerojaxInputError(
-            f"--ratios = {text!r} is not allowed: it needs 0 < START <= STOP and N >= 1")
-    return np.linspace(start, stop, n)
 
 
 def _progress(done: int, total: int, width: int = 30) -> None:
@@ -113,30 +101,31 @@ def summary_lines(ratios, rows) -> list[str]:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
     import jax
+    import numpy as np
 
     import aerojax
     from aerojax import AerojaxInputError
 
-    wing = aerojax.as_wing(_common.wing_from_args(args))
-    modes = _common.modes_from_args(args)
-    ratios = parse_ratios(args.ratios)
-    if args.batch < 1:
-        raise AerojaxInputError(f"--batch = {args.batch!r} is not allowed: it must be >= 1")
+    wing = _common.wing_from_args(args)
+    if not isinstance(wing, aerojax.Wing | aerojax.NondimensionalWing):
+        raise _common.refuse("--wing", args.wing, "aerojax bifurcation needs a wing (--case, "
+                             "goland, hale or a wing file); for a typical section use "
+                             "aerojax lco")
+    wing, modes = aerojax.as_wing(wing), _common.modes_from_args(args)
+    ratios = np.linspace(*args.ratios)
+    y0 = initial_state_from_args(args, modes)
     u_f = _common.finite_or_none(aerojax.flutter(wing, modes).speed)
     if u_f is None:
         raise AerojaxInputError("this wing has no flutter speed below the search limit, so "
                                 "--ratios (multiples of U_F) cannot be used")
-    y0 = initial_state_from_args(args, modes)
-    out_dir = Path(args.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = args.out
     label = _common.wing_label(args, wing)
     print(f"aerojax bifurcation: {label}, modes {'-'.join(map(str, modes))}, "
           f"U_F = {u_f:.4f} m/s, {ratios.size} speeds {ratios[0]:.4f}-{ratios[-1]:.4f} U_F")
     results = sweep(wing, modes, ratios * u_f, y0=y0, t_max=args.t_max, rtol=args.rtol,
                     batch=args.batch)
+    out_dir.mkdir(parents=True, exist_ok=True)  # only now: bad input leaves nothing behind
     rows = [result_row(jax.tree_util.tree_map(lambda a, i=i: a[i], results), u_f)
             for i in range(ratios.size)]
     csv_path = out_dir / "bifurcation.csv"

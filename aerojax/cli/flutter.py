@@ -27,15 +27,17 @@ def register(subparsers) -> None:
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
     _common.add_aero_argument(parser)
-    parser.add_argument("--u-max", type=float, default=None, metavar="M/S",
+    checked = dict(action=_common.Checked)
+    parser.add_argument("--u-max", default=None, metavar="M/S", check=_common.numeric(above=0),
                         help="upper end of the speed search [m/s] "
-                        "(default: 2 x the wing's reference speed b*omega_alpha*sqrt(mu))")
+                        "(default: 2 x the wing's reference speed b*omega_alpha*sqrt(mu))",
+                        **checked)
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the text summary")
-    parser.add_argument("--grad", default=None, metavar="P1,P2,...",
+    parser.add_argument("--grad", default=None, metavar="P1,P2,...", check=_common.names,
                         help="add a 'gradient' object: dU_F/dp [m/s per unit of p] for these "
                         "NondimensionalWing fields (e.g. mu,a_h,x_alpha; exact, implicit "
-                        "function theorem)")
+                        "function theorem)", **checked)
     parser.set_defaults(func=run)
 
 
@@ -88,12 +90,26 @@ def build_report(args) -> dict:
     """The report of ``aerojax flutter`` for parsed ``args`` (extension point)."""
     wing = _common.wing_from_args(args)
     modes = _common.modes_from_args(args)
+    grad = getattr(args, "grad", None)
+    nd = gradient_wing(wing, grad) if grad else None  # checked before any search
     report = flutter_report(wing, modes, u_max=args.u_max,
                             label=_common.wing_label(args, wing), case=args.case, aero=args.aero)
-    if getattr(args, "grad", None):
-        report["gradient"] = flutter_gradient(wing, modes, args.grad.split(","),
-                                              u_max=args.u_max, aero=args.aero)
+    if grad:
+        report["gradient"] = flutter_gradient(nd, modes, grad, u_max=args.u_max,
+                                              aero=args.aero)
     return report
+
+
+def gradient_wing(wing, names):
+    """The NondimensionalWing that ``--grad`` differentiates, its ``names`` checked."""
+    import aerojax
+
+    nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
+    if not isinstance(nd, aerojax.NondimensionalWing):
+        raise _common.refuse("--grad", ",".join(names), "it needs a wing with nondimensional "
+                             "parameters (a paper case or a wing file), not a typical section")
+    _common.check_fields("--grad", ",".join(names), names, nd)
+    return nd
 
 
 def flutter_gradient(wing, modes, names, *, u_max=None, aero="quasi_steady") -> dict:
@@ -101,17 +117,8 @@ def flutter_gradient(wing, modes, names, *, u_max=None, aero="quasi_steady") -> 
     import jax
 
     import aerojax
-    from aerojax._errors import AerojaxInputError
 
-    nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
-    if not isinstance(nd, aerojax.NondimensionalWing):
-        raise AerojaxInputError("--grad is not allowed for this wing: it needs a wing with "
-                                "nondimensional parameters (a paper case or a wing file)")
-    fields = [f for f in nd.__dataclass_fields__ if f not in ("pitch_rate_moment", "name")]
-    for n in names:
-        if n not in fields:
-            raise AerojaxInputError(f"--grad {n!r} is not allowed: it must be a comma-separated "
-                                    f"list of {', '.join(fields)}")
+    nd = gradient_wing(wing, names)
     g = jax.grad(lambda w: aerojax.flutter(w, modes, u_max=u_max, aero=aero).speed)(nd)
     return {n: _common.finite_or_none(getattr(g, n)) for n in names}
 

@@ -27,46 +27,50 @@ def register(subparsers) -> None:
         "reaches --t-max.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
-    _common.add_aero_argument(parser)
+    _common.add_aero_argument(parser, time_domain=True)
+    checked = dict(action=_common.Checked)
     speed = parser.add_mutually_exclusive_group(required=True)
-    speed.add_argument("--speed-ratio", type=float, metavar="R",
-                       help="speed as a multiple of the linear flutter speed U_F")
-    speed.add_argument("--speed", type=float, metavar="M/S", help="speed [m/s]")
+    speed.add_argument("--speed-ratio", metavar="R", check=_common.numeric(above=0),
+                       help="speed as a multiple of the linear flutter speed U_F", **checked)
+    speed.add_argument("--speed", metavar="M/S", check=_common.numeric(at_least=0),
+                       help="speed [m/s]", **checked)
     add_lco_options(parser)
-    parser.add_argument("--pitch", type=float, default=None, metavar="DEG",
-                        help="typical section only: initial pitch [deg] at rest (default 1)")
-    parser.add_argument("--cubic-pitch", type=float, default=None, metavar="BETA",
+    parser.add_argument("--pitch", default=None, metavar="DEG", check=_common.numeric(above=0),
+                        help="typical section only: initial pitch [deg] at rest (default 1)",
+                        **checked)
+    parser.add_argument("--cubic-pitch", default=None, metavar="BETA", check=_common.numeric(),
                         help="typical section only: cubic pitch stiffness K_a(a + BETA a^3) "
-                        "[1/rad^2] (default: the preset's, 0)")
+                        "[1/rad^2] (default: the preset's, 0)", **checked)
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the text summary")
-    parser.add_argument("--plot", metavar="FILE.png", default=None,
-                        help="draw tip histories and phase portraits into FILE")
+    parser.add_argument("--plot", metavar="FILE.png", default=None, check=_common.plot_file,
+                        help="draw tip histories and phase portraits into FILE (png, pdf, "
+                        "svg, ...)", **checked)
     parser.set_defaults(func=run)
 
 
 def add_lco_options(parser) -> None:
     """Options shared with ``aerojax bifurcation``."""
-    parser.add_argument("--t-max", type=float, default=None, metavar="S",
+    checked = dict(action=_common.Checked, check=_common.numeric(above=0))
+    parser.add_argument("--t-max", default=None, metavar="S",
                         help="longest simulated time [s] (default 20; a typical section: "
-                        "2000 pitch periods 2pi/omega_alpha)")
-    parser.add_argument("--tip-flap", type=float, default=None, metavar="MM",
-                        help="initial tip flap deflection in flap mode 1 [mm] (default 1)")
-    parser.add_argument("--rtol", type=float, default=1e-8,
+                        "2000 pitch periods 2pi/omega_alpha)", **checked)
+    parser.add_argument("--tip-flap", default=None, metavar="MM",
+                        help="initial tip flap deflection in flap mode 1 [mm] (default 1)",
+                        **checked)
+    parser.add_argument("--rtol", default=1e-8, action=_common.Checked,
+                        check=_common.numeric(above=0, below=1),
                         help="integrator relative tolerance (default 1e-8)")
 
 
 def speed_from_args(args, wing, modes):
     """(speed [m/s], U_F [m/s] or None) from ``--speed`` / ``--speed-ratio``."""
     import aerojax
-    from aerojax._errors import check_scalar
 
     result = aerojax.flutter(wing, modes, aero=getattr(args, "aero", "quasi_steady"))
     u_f = _common.finite_or_none(result.speed)
     if args.speed is not None:
-        check_scalar("--speed", args.speed, nonnegative=True)
         return float(args.speed), u_f
-    check_scalar("--speed-ratio", args.speed_ratio, positive=True)
     if u_f is None:
         raise aerojax.AerojaxInputError(
             f"--speed-ratio = {args.speed_ratio!r} is not allowed for this wing: it has no "
@@ -79,7 +83,7 @@ def initial_state_from_args(args, modes):
     (``modes`` = :data:`aerojax.response.SECTION`)."""
     import math
 
-    from aerojax._errors import AerojaxInputError, check_scalar
+    from aerojax._errors import AerojaxInputError
     from aerojax.response import is_section, section_pitch_state, tip_flap_state
 
     pitch = getattr(args, "pitch", None)
@@ -89,21 +93,18 @@ def initial_state_from_args(args, modes):
                 f"--tip-flap = {args.tip_flap!r} is not allowed for a typical section: give "
                 "its initial pitch with --pitch DEG")
         pitch = 1.0 if pitch is None else pitch
-        check_scalar("--pitch", pitch, positive=True)
         return section_pitch_state(math.radians(pitch))
     if pitch is not None:
         raise AerojaxInputError(
             f"--pitch = {pitch!r} is not allowed for a wing: it is a typical section's "
             "initial pitch; a wing's disturbance is --tip-flap MM")
     tip_flap = 1.0 if args.tip_flap is None else args.tip_flap
-    check_scalar("--tip-flap", tip_flap, positive=True)
     return tip_flap_state(modes, tip_flap * 1e-3)
 
 
 def model_from_args(args):
     """The wing or typical section of ``--case`` / ``--wing``, with ``--cubic-pitch``."""
     from aerojax import AerojaxInputError, TypicalSection
-    from aerojax._errors import check_scalar
     from aerojax.unsteady import as_model
 
     model = as_model(_common.wing_from_args(args))
@@ -114,7 +115,6 @@ def model_from_args(args):
         raise AerojaxInputError(
             f"--cubic-pitch = {beta!r} is not allowed for a wing: it is the cubic pitch "
             "stiffness of a typical section (--wing typical-section-lpw|typical-section-hp)")
-    check_scalar("--cubic-pitch", beta)
     return model.replace(cubic_pitch=beta)
 
 
@@ -218,14 +218,12 @@ def format_text(report: dict) -> str:
 
 def run(args) -> int:
     import aerojax
-    from aerojax.response import check_time_domain_aero, time_domain_model
+    from aerojax.response import time_domain_model
 
-    check_time_domain_aero(args.aero)  # before the flutter search
-    wing = model_from_args(args)
-    modes = _common.modes_from_args(args)
-    speed, u_f = speed_from_args(args, wing, modes)
-    wing, modes = time_domain_model(wing, modes)  # a section: modes = response.SECTION
-    y0 = initial_state_from_args(args, modes)
+    model, requested = model_from_args(args), _common.modes_from_args(args)
+    wing, modes = time_domain_model(model, requested)  # a section: modes = response.SECTION
+    y0 = initial_state_from_args(args, modes)  # refuses --pitch/--tip-flap before any search
+    speed, u_f = speed_from_args(args, model, requested)
     report, result = lco_report(wing, modes, speed, u_f, y0=y0, t_max=args.t_max,
                                 rtol=args.rtol, label=_common.wing_label(args, wing),
                                 aero=args.aero)

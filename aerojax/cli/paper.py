@@ -57,8 +57,8 @@ def register(subparsers) -> None:
         "paper", help="write the paper's results (Table 2, Figs. 3-8, ...) to a folder",
         description="Reproduce the paper's results into OUT: "
         + "; ".join((step.__doc__ or step.__name__).split("\n")[0] for step in PAPER_STEPS))
-    parser.add_argument("--out", required=True, metavar="DIR", type=Path,
-                        help="output folder (created if needed)")
+    parser.add_argument("--out", required=True, metavar="DIR", action=_common.Checked,
+                        check=_common.out_folder, help="output folder (created if needed)")
     parser.set_defaults(func=run)
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from . import _common
 
 DEFAULT_POINTS = 400
+MAX_POINTS = 100_000
 #: Default plot range ends this factor beyond the larger of U_F and U_D.
 RANGE_FACTOR = 1.15
 
@@ -21,15 +22,18 @@ def register(subparsers) -> None:
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
     _common.add_aero_argument(parser)
-    parser.add_argument("--plot", metavar="OUT.png", default=None,
-                        help="write the three-panel figure here (png, pdf, svg, ...)")
-    parser.add_argument("--u-min", type=float, default=0.0, metavar="M/S",
-                        help="lowest speed [m/s] (default 0)")
-    parser.add_argument("--u-max", type=float, default=None, metavar="M/S",
+    checked = dict(action=_common.Checked)
+    parser.add_argument("--plot", metavar="OUT.png", default=None, check=_common.plot_file,
+                        help="write the three-panel figure here (png, pdf, svg, ...)", **checked)
+    parser.add_argument("--u-min", default=0.0, metavar="M/S",
+                        check=_common.numeric(at_least=0),
+                        help="lowest speed [m/s] (default 0)", **checked)
+    parser.add_argument("--u-max", default=None, metavar="M/S", check=_common.numeric(above=0),
                         help=f"highest speed [m/s] (default {RANGE_FACTOR} x the larger of "
-                        "the flutter and divergence speeds)")
-    parser.add_argument("--points", type=int, default=DEFAULT_POINTS,
-                        help=f"number of speeds (default {DEFAULT_POINTS})")
+                        "the flutter and divergence speeds)", **checked)
+    parser.add_argument("--points", default=DEFAULT_POINTS,
+                        check=_common.numeric(integer=True, at_least=3, at_most=MAX_POINTS),
+                        help=f"number of speeds (default {DEFAULT_POINTS})", **checked)
     parser.set_defaults(func=run)
 
 
@@ -90,6 +94,9 @@ def _boundaries(fl, dv) -> str:
 
 
 def run(args) -> int:
+    if args.u_max is not None and not args.u_max > args.u_min:
+        raise _common.refuse("--u-max", f"{args.u_max:g}",
+                             f"it must exceed --u-min = {args.u_min:g}")
     wing = _common.wing_from_args(args)
     modes = _common.modes_from_args(args)
     title = f"{_common.wing_label(args, wing)}, modes {modes}: linear stability"

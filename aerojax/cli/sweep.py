@@ -12,8 +12,8 @@ and ``DIR/sweep.png``. ``--aero`` picks the aerodynamic model (default quasi_ste
 from __future__ import annotations
 
 import csv
+import functools
 import math
-from pathlib import Path
 
 from . import _common
 
@@ -26,32 +26,39 @@ def register(subparsers) -> None:
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
     _common.add_aero_argument(parser)
-    parser.add_argument("--param", action="append", required=True, metavar="FIELD=A:B:N",
-                        help="a swept field and its grid, e.g. mu=20:60:41 (repeatable)")
-    parser.add_argument("--sensitivities", default="", metavar="P1,P2",
-                        help="add dU_F/dp columns for these fields (exact derivatives)")
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR",
-                        help="output folder for sweep.csv and sweep.png")
+    checked = dict(action=_common.Checked)
+    parser.add_argument("--param", required=True, metavar="FIELD=A:B:N", append=True,
+                        check=functools.partial(_common.parse_range, field=True),
+                        help="a swept field and its grid, e.g. mu=20:60:41 (repeatable)",
+                        **checked)
+    parser.add_argument("--sensitivities", default=(), metavar="P1,P2", check=_common.names,
+                        help="add dU_F/dp columns for these fields (exact derivatives)",
+                        **checked)
+    parser.add_argument("--out", required=True, metavar="DIR", check=_common.out_folder,
+                        help="output folder for sweep.csv and sweep.png", **checked)
     parser.set_defaults(func=run)
 
 
-def parse_param(text: str):
-    """``FIELD=A:B:N`` → (field, list of N values)."""
+#: Most grid points one sweep may have.
+MAX_POINTS = 10**7
+
+
+def sweep_grid(args, nd) -> dict:
+    """``{field: values}`` of the ``--param`` options, checked against the wing ``nd``."""
     import numpy as np
 
-    from aerojax._errors import AerojaxInputError
-
-    try:
-        name, spec = text.split("=", 1)
-        a, b, n = spec.split(":")
-        a, b, n = float(a), float(b), int(n)
-    except ValueError:
-        raise AerojaxInputError(f"--param {text!r} is not allowed: it must be FIELD=START:"
-                                "STOP:N, e.g. mu=20:60:41") from None
-    if n < 1 or not (math.isfinite(a) and math.isfinite(b)):
-        raise AerojaxInputError(f"--param {text!r} is not allowed: N must be >= 1 and the "
-                                "ends finite")
-    return name.strip(), np.linspace(a, b, n)
+    texts = _common.given_texts(args, "--param")
+    for n, (a, b, _) in args.param:
+        _common.check_fields("--param", texts[n], [n], nd)
+        _common.check_values("--param", texts[n], nd, {n: (a, b)})
+    _common.check_values("--param", " --param ".join(texts.values()), nd,
+                         {n: (a, b) for n, (a, b, _) in args.param})
+    if math.prod(k for _, (_, _, k) in args.param) > MAX_POINTS:
+        raise _common.refuse("--param", " --param ".join(texts.values()),
+                             f"the grid must have at most {MAX_POINTS} points")
+    _common.check_fields("--sensitivities", ",".join(args.sensitivities),
+                         args.sensitivities, nd)
+    return {n: np.linspace(a, b, k) for n, (a, b, k) in args.param}
 
 
 def run(args) -> int:
@@ -62,8 +69,8 @@ def run(args) -> int:
 
     wing = _common.wing_from_args(args)
     nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
-    grid = dict(parse_param(p) for p in args.param)
-    sens = tuple(s for s in args.sensitivities.split(",") if s)
+    grid = sweep_grid(args, nd)
+    sens = args.sensitivities
     res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens,
                         aero=args.aero)
     args.out.mkdir(parents=True, exist_ok=True)

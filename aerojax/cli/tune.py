@@ -8,6 +8,8 @@ Bounds default to x_α ∈ (−0.5, 0.5) clipped to |x_α| < r_α, a_h ∈ (−0
 
 from __future__ import annotations
 
+import functools
+
 from . import _common
 
 _DEFAULT_BOUNDS = {"x_alpha": (-0.5, 0.5), "a_h": (-0.9, 0.9)}
@@ -20,42 +22,61 @@ def register(subparsers) -> None:
         "of chosen NondimensionalWing fields within bounds.")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
-    parser.add_argument("--vary", required=True, metavar="P1,P2",
-                        help="fields to tune, e.g. x_alpha,a_h")
-    parser.add_argument("--target-flutter-speed", type=float, default=None, metavar="M/S",
-                        help="flutter speed to reach [m/s] (default: maximize)")
-    parser.add_argument("--bound", action="append", default=[], metavar="FIELD=LO:HI")
-    parser.add_argument("--steps", type=int, default=100)
-    parser.add_argument("--learning-rate", type=float, default=0.1)
+    checked = dict(action=_common.Checked)
+    parser.add_argument("--vary", required=True, metavar="P1,P2", check=_common.names,
+                        help="fields to tune, e.g. x_alpha,a_h", **checked)
+    parser.add_argument("--target-flutter-speed", default=None, metavar="M/S",
+                        check=_common.numeric(above=0),
+                        help="flutter speed to reach [m/s] (default: maximize)", **checked)
+    parser.add_argument("--bound", default=[], metavar="FIELD=LO:HI", append=True,
+                        check=functools.partial(_common.parse_range, field=True, count=False),
+                        help="bounds of a tuned field (repeatable)", **checked)
+    parser.add_argument("--steps", default=100, check=_common.numeric(integer=True, at_least=1),
+                        help="optimizer steps (default 100)", **checked)
+    parser.add_argument("--learning-rate", default=0.1, check=_common.numeric(above=0),
+                        help="Adam learning rate (default 0.1)", **checked)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
 
 
+def tuning_bounds(args, nd) -> dict:
+    """``{field: (lo, hi)}`` for ``--vary``: the defaults or ``--bound``, each checked to
+    hold the start strictly inside and to give valid wings at both ends."""
+    vary = ",".join(args.vary)
+    _common.check_fields("--vary", vary, args.vary, nd)
+    given, texts = dict(args.bound), _common.given_texts(args, "--bound")
+    for n, text in texts.items():
+        _common.check_fields("--bound", text, [n], nd)
+        if n not in args.vary:
+            raise _common.refuse("--bound", text, f"{n} is not tuned: it must be one of "
+                                 f"--vary {vary}")
+    bounds = {}
+    for n in args.vary:
+        x = float(getattr(nd, n))
+        if n in given:
+            (lo, hi), option, text = given[n], "--bound", texts[n]
+        else:
+            lo, hi = _DEFAULT_BOUNDS.get(n, (0.5 * x, 1.5 * x) if x > 0 else (1.5 * x, 0.5 * x))
+            if n == "x_alpha":
+                r = 0.999 * float(nd.r_alpha)
+                lo, hi = max(lo, -r), min(hi, r)
+            option, text = "--vary", f"{vary} (default bounds {n}={lo:g}:{hi:g})"
+        if not lo < x < hi:
+            raise _common.refuse(option, text, f"the start {n} = {x:g} must lie inside (LO, HI)"
+                                 f"; give --bound {n}=LO:HI")
+        _common.check_values(option, text, nd, {n: (lo, hi)})
+        bounds[n] = (lo, hi)
+    return bounds
+
+
 def run(args) -> int:
     import aerojax
-    from aerojax._errors import AerojaxInputError
     from aerojax.flutter import status_label
 
     wing = _common.wing_from_args(args)
     nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
-    names = tuple(v for v in args.vary.split(",") if v)
-    bounds = {}
-    for n in names:
-        x = float(getattr(nd, n)) if n in nd.__dataclass_fields__ else 1.0
-        lo, hi = _DEFAULT_BOUNDS.get(n, (0.5 * x, 1.5 * x) if x > 0 else (1.5 * x, 0.5 * x))
-        if n == "x_alpha":
-            r = 0.999 * float(nd.r_alpha)
-            lo, hi = max(lo, -r), min(hi, r)
-        bounds[n] = (lo, hi)
-    for b in args.bound:
-        try:
-            n, spec = b.split("=", 1)
-            lo, hi = map(float, spec.split(":"))
-        except ValueError:
-            raise AerojaxInputError(f"--bound {b!r} is not allowed: it must be FIELD=LO:HI")\
-                from None
-        bounds[n.strip()] = (lo, hi)
-    res = aerojax.tune(nd, names, bounds, _common.modes_from_args(args),
+    bounds = tuning_bounds(args, nd)
+    res = aerojax.tune(nd, args.vary, bounds, _common.modes_from_args(args),
                        target_speed=args.target_flutter_speed, steps=args.steps,
                        learning_rate=args.learning_rate,
                        tol=1e-4 if args.target_flutter_speed else None,

@@ -17,8 +17,11 @@ import functools
 
 import jax
 
-#: The options asked for, where supported.
-_WANTED = {"xla_cpu_use_fusion_emitters": False}
+#: The options asked for, where supported. Single-threaded Eigen: XLA's CPU intra-op
+#: thread pool can wedge (every thread in a futex wait) on vmapped programs that hold
+#: batched LAPACK calls, such as the eigenvalue grids of the Wagner and grid searches;
+#: aerojax's programs are small and batched, so they lose nothing measurable by it.
+_WANTED = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_multi_thread_eigen": False}
 #: jaxlib versions known to accept the same choice as an ``XLA_FLAGS`` entry (XLA aborts
 #: the process on an unknown flag, so it is never guessed).
 _FLAG_VERSIONS = ("0.10.",)
@@ -27,8 +30,9 @@ _FLAG_VERSIONS = ("0.10.",)
 @functools.cache
 def compiler_options() -> dict:
     """XLA compiler options for aerojax programs: ``{"xla_cpu_use_fusion_emitters":
-    False}`` where this XLA accepts it, else ``{}`` (checked once by compiling a trivial
-    program; the numerics are the same to rounding)."""
+    False, "xla_cpu_multi_thread_eigen": False}`` where this XLA accepts them, else ``{}``
+    (checked once by compiling a trivial program; the numerics are the same to
+    rounding)."""
     try:
         jax.jit(lambda x: x + 1, compiler_options=_WANTED).lower(1.0).compile()
     except Exception:  # an XLA without the option: compile with its defaults

@@ -58,3 +58,26 @@ def solve(a, b):
     """``a⁻¹ b`` (real or complex, ``b`` a vector) by Gaussian elimination with partial
     pivoting."""
     return lu_solve(lu_factor(a), b)
+
+
+def solve_matrix(a, b):
+    """``a⁻¹ b`` for a matrix ``b`` (column by column, one factorization)."""
+    factors = lu_factor(a)
+    return jax.vmap(lambda col: lu_solve(factors, col), in_axes=1, out_axes=1)(b)
+
+
+def det(a):
+    """``det a`` from :func:`lu_factor`: the product of U's diagonal, signed by the
+    permutation's parity."""
+    lu, perm = lu_factor(a)
+    n = a.shape[0]
+    # parity of the permutation: n minus its number of cycles (a cycle of length l is
+    # l − 1 transpositions); counted by following each index to the smallest of its cycle
+    visits = jnp.arange(n)
+    smallest = visits
+    for _ in range(n):
+        visits = perm[visits]
+        smallest = jnp.minimum(smallest, visits)
+    cycles = jnp.sum(smallest == jnp.arange(n))
+    sign = jnp.where((n - cycles) % 2 == 0, 1.0, -1.0)
+    return sign * jnp.prod(jnp.diagonal(lu))

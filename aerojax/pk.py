@@ -30,6 +30,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._compile import jit
+from ._dense import det as dense_det
+from ._dense import solve as dense_solve
+from ._dense import solve_matrix as dense_solve_matrix
 from ._root import Bracket, illinois
 from .assembly import ModalSystem, Modes
 from .stability import state_matrix
@@ -162,7 +165,9 @@ def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
 
     Returns ``(bracket, refined, p_at_root, residual_at_root)``.
     """
-    grid = jnp.linspace(1e-3 * u_max, u_max, n_grid)
+    from .flutter import grid_speeds
+
+    grid = grid_speeds(model, u_max, n_grid)
     n = sum(block_sizes(model, modes))
     guess = _initial_branches(model, grid[0], modes, n)
     p_first, _ = pk_eigenvalues(model, grid[0], modes, aero, guess)
@@ -194,60 +199,139 @@ def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
     return bracket, refined, p_root, residual
 
 
-@partial(jit, static_argnames=("modes", "aero", "n_grid"))
-def pk_flutter_raw(model, modes, aero, u_max, n_grid, rtol):
-    """Jitted p-k search; see :func:`aerojax.flutter` with ``aero=`` for the public API."""
-    return pk_search(model, modes, aero, u_max, n_grid, rtol)
+def _factor_path(aero, t):
+    """𝒞_t(k) = (1 − t)·Jones(k) + t·𝒞(k): from R.T. Jones' approximation (t = 0, the
+    Wagner model's exact frequency-domain factor) to the model's factor (t = 1;
+    Theodorsen's C(k))."""
+    return lambda k: ((1 - t) * jones_approximation(k, JONES_PSI, JONES_EPS)
+                      + t * lift_deficiency(aero, k))
 
 
-def critical_mode(model, modes, aero, speed, p):
-    """The flutter eigenvalue (branch of largest Re p) and its shape on q."""
+def _path_residual(model, modes, aero, t, y):
+    """:func:`matched_point_residual` with the factor 𝒞_t of :func:`_factor_path`
+    (pure JAX: no LAPACK)."""
+    speed, omega = y[0], y[1]
     split = split_system(model, speed, modes)
-    j = jnp.argmax(jnp.where(p.imag > 1e-9 * jnp.abs(p), p.real, -jnp.inf))
-    lam_c = p[j]
-    k = jnp.abs(lam_c.imag) * split.semichord / speed
-    lam, vec = jnp.linalg.eig(_matrix_at(split, aero, k))
-    i = jnp.argmin(jnp.abs(lam - lam_c))
-    n = split.mass.shape[0]
-    shape = vec[:n, i]
-    return lam[i], shape / shape[jnp.argmax(jnp.abs(shape))]
+    z = frequency_matrix(split, omega, _factor_path(aero, t)(omega * split.semichord / speed))
+    scale = split_system(model, 0.0, modes).stiffness
+    d = dense_det(dense_solve_matrix(scale + 0j, z))
+    return jnp.stack([d.real, d.imag])
 
 
-def _pk_result(model, modes, aero, u_max, n_grid, rtol):
-    from .flutter import FlutterResult, Status, _u_max
+#: Steps of the homotopy from Jones' to Theodorsen's factor, Newton steps per step, and
+#: Newton steps at Theodorsen's factor at the end.
+HOMOTOPY_STEPS = 4
+NEWTON_PER_STEP = 4
+NEWTON_FINAL = 6
+#: Relative size of the last Newton step below which the matched point is certified.
+MATCHED_TOL = 1e-10
 
-    u_max = _u_max(model, u_max)
+
+def _newton(model, modes, aero, t, y):
+    """One Newton step on the matched-point equations at 𝒞_t → (y, relative step)."""
+    f = _path_residual(model, modes, aero, t, y)
+    jac = jax.jacfwd(lambda v: _path_residual(model, modes, aero, t, v))(y)
+    step = dense_solve(jac, f)
+    return y - step, jnp.max(jnp.abs(step) / jnp.abs(y))
+
+
+def homotopy_matched_point(model, modes, aero, y0):
+    """Theodorsen's matched point ``(U, ω)`` followed by continuation from ``y0``, the
+    Wagner model's flutter point (a matched point of Jones' factor): Newton on the two
+    real equations ``det Z = 0`` along 𝒞_t, t = 0 → 1 (:func:`_factor_path`). Returns
+    ``(y, last relative step)``; pure JAX (no eigenvalues), so it batches under vmap."""
+    ts = np.repeat(np.arange(1, HOMOTOPY_STEPS + 1) / HOMOTOPY_STEPS, NEWTON_PER_STEP)
+    return _newton_steps(model, modes, aero, y0, np.r_[ts, np.ones(NEWTON_FINAL)])
+
+
+def _newton_steps(model, modes, aero, y, ts):
+    """Newton steps at the factors 𝒞_t, t in ``ts`` (a scan: one compiled step)."""
+    def step(carry, t):
+        return _newton(model, modes, aero, t, carry[0]), None
+
+    return jax.lax.scan(step, (y, jnp.asarray(jnp.inf)), jnp.asarray(ts))[0]
+
+
+def _null_shape(model, modes, aero, y):
+    """The flutter shape on q: the null vector of Z(U_F, ω_F) by one inverse iteration
+    (entry of largest modulus = 1)."""
+    split = split_system(model, y[0], modes)
+    z = frequency_matrix(split, y[1], lift_deficiency(aero, y[1] * split.semichord / y[0]))
+    n = z.shape[0]
+    shift = 1e-12 * jnp.max(jnp.abs(z)) * jnp.eye(n)
+    x = dense_solve(z + shift, jnp.ones(n, dtype=z.dtype))
+    x = dense_solve(z + shift, x / x[jnp.argmax(jnp.abs(x))])
+    return x / x[jnp.argmax(jnp.abs(x))]
+
+
+def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
+    """Theodorsen flutter (see :func:`aerojax.flutter`): the Wagner search's first
+    crossing continued to Theodorsen's matched point (:func:`homotopy_matched_point`),
+    or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
+    certifies a matched point in the search range."""
+    from .flutter import (FlutterResult, Status, _grid_search, _mark_invalid,
+                          _not_found_speed, _screen, critical_eigenpair, flutter_margin)
+    from .stability import linear_state_matrix
+
+    model, u_max, rtol, invalid = _screen(model, u_max, rtol)
+    wagner = partial(linear_state_matrix, aero="wagner")
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
-        bracket, refined, p_root, residual = pk_search(m, modes, aero, um, n_grid, rt)
-        # only the flutter branch must be converged (heavily damped, nearly real branches
-        # are where the p-k iteration is slow, and they do not decide flutter)
-        oscillatory = p_root.imag > 1e-9 * jnp.abs(p_root)
-        critical = jnp.argmax(jnp.where(oscillatory, p_root.real, -jnp.inf))
-        converged = refined.converged & (residual[critical] <= 1e3 * PK_TOL)
-        status = jnp.where(
-            bracket.starts_positive, Status.UNSTABLE_AT_START,
-            jnp.where(~bracket.found, Status.NOT_FOUND,
-                      jnp.where(converged, Status.FOUND, Status.NOT_CONVERGED)))
-        lam, shape = critical_mode(m, modes, aero, refined.root, p_root)
-        y = jnp.stack([refined.root, lam.imag])
-        return y, status.astype(jnp.int32), (lam, shape)
+        if march:
+            bracket, refined, p_root, _ = pk_search(m, modes, aero, um, n_grid, rt)
+            lam, _ = critical_mode(m, modes, aero, refined.root, p_root)
+            status = jnp.where(bracket.starts_positive, Status.UNSTABLE_AT_START,
+                               jnp.where(~bracket.found, Status.NOT_FOUND, Status.FOUND))
+            y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
+            y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
+        else:
+            root, status = _grid_search(partial(flutter_margin, state=wagner), m, modes, um,
+                                        n_grid, rt)
+            lam, _ = critical_eigenpair(m, root, modes, state=wagner)
+            y, change = homotopy_matched_point(m, modes, aero,
+                                               jnp.stack([root, jnp.abs(lam.imag)]))
+        certified = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
+                     & (y[0] <= um) & (y[1] > 0))
+        status = jnp.where((status == Status.FOUND) & ~certified, Status.NOT_CONVERGED,
+                           status).astype(jnp.int32)
+        y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
+        return y, status, (_null_shape(m, modes, aero, y),)
 
     def residual(y, params):
         return matched_point_residual(params[0], modes, aero, y)
 
-    y, status, (lam, shape) = matched_point(search, residual, (model, u_max, rtol))
+    y, status, (shape,) = matched_point(search, residual, (model, u_max, rtol))
+    status = _mark_invalid(status, invalid)
     nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
     return FlutterResult(
-        speed=y[0] + jnp.where(status == Status.FOUND, 0.0, jnp.inf),
+        speed=y[0] + _not_found_speed(status),
         frequency=y[1] + nan,
         reduced_frequency=y[1] * model.semichord / y[0] + nan,
         eigenvalue=1j * y[1] + nan,  # Re λ = 0 at flutter; differentiable through ω_F
-        eigenvector=shape + nan,  # (no derivative: the p-k eigenvector is not tracked)
+        eigenvector=shape + nan,  # (no derivative: the null vector is not tracked)
         status=status,
         u_max=u_max,
     )
 
 
-pk_result = partial(jit, static_argnames=("modes", "aero", "n_grid"))(_pk_result)
+_pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)
+#: Speeds of the p-k march that re-checks an uncertified continuation.
+FALLBACK_N_GRID = 400
+
+
+def pk_result(model, modes, aero, u_max, n_grid, rtol):
+    """Theodorsen flutter; where the continuation from the Wagner point is not certified
+    (``NOT_CONVERGED``) and the call is concrete, the p-k march on
+    :data:`FALLBACK_N_GRID` speeds instead (certified the same way)."""
+    from ._errors import is_concrete
+    from .flutter import Status
+
+    result = _pk_jit(model, modes, aero, u_max, n_grid, rtol)
+    status = result.status
+    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
+        return result
+    march = _pk_jit(model, modes, aero, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
+                    march=True)
+    redo = status == Status.NOT_CONVERGED
+    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, march)

@@ -15,7 +15,8 @@ def _f(x, scale):
 
 def test_compiler_options_are_accepted_or_empty():
     options = aj.compiler_options()
-    assert options in ({}, {"xla_cpu_use_fusion_emitters": False})
+    assert options in ({}, {"xla_cpu_use_fusion_emitters": False,
+                           "xla_cpu_multi_thread_eigen": False})
     # whatever was chosen compiles and runs at top level
     assert float(jax.jit(lambda x: x * 2, compiler_options=options)(1.5)) == 3.0
 

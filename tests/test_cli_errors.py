@@ -99,6 +99,7 @@ NAMES = "span, chord, a_h, x_alpha, mu, r_alpha, omega_flap"  # NondimensionalWi
     (STAB + ["--points", "2"], ["--points = 2", "integer in 3..100000"]),
     (STAB + ["--points", "1e9"], ["--points = 1e9", "integer in 3..100000"]),
     (LCO + ["--t-max", "inf"], ["--t-max = inf"]),
+    (LCO + ["--t-max", "1e300"], ["--t-max = 1e300", "> 0 and <= 1e+06"]),
     (LCO + ["--tip-flap", "0"], ["--tip-flap = 0", "> 0"]),
     (["lco", "--case", "1", "--speed", "-5"], ["--speed = -5", ">= 0"]),
     (["lco", "--case", "1", "--speed-ratio", "nan"], ["--speed-ratio = nan", "> 0"]),
@@ -179,6 +180,8 @@ def test_valid_options_are_converted():
                                       "1.05:1.05:1", "--t-max", "1e1", "--rtol", "1e-6"])
     assert (args.ratios, args.t_max, args.rtol, args.out) == ((1.05, 1.05, 1), 10.0, 1e-6,
                                                               Path("x"))
+    assert build_parser().parse_args(["bifurcation", "--case", "1", "--out", "x"]).ratios == (
+        1.0, 1.15, 16)
     args = build_parser().parse_args(["stability", "--wing", "goland", "--plot", "f.PDF",
                                       "--u-min", "0", "--aero", "wagner"])
     assert (args.wing, args.plot, args.u_min, args.aero) == ("goland", Path("f.PDF"), 0.0,
@@ -195,6 +198,7 @@ def test_console_refusals(tmp_path):
     """The real entry point: exit status 2, one line, no traceback, no folder."""
     proc = _run("bifurcation", "--case", "1", "--t-max", "-1", "--out", str(tmp_path / "o"))
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr == ("aerojax: error: --t-max = -1 is not allowed: it must be a finite "
-                           "number > 0\n")
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("aerojax: error: --t-max = -1 is not allowed: it must be a "
+                                  "finite number > 0")
     assert not (tmp_path / "o").exists()

@@ -49,18 +49,23 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
+#: Longest ``--t-max`` [s] (the segment count of a longer run overflows).
+MAX_T_MAX = 1e6
+
+
 def add_lco_options(parser) -> None:
     """Options shared with ``aerojax bifurcation``."""
-    checked = dict(action=_common.Checked, check=_common.numeric(above=0))
+    checked = dict(action=_common.Checked)
     parser.add_argument("--t-max", default=None, metavar="S",
+                        check=_common.numeric(above=0, at_most=MAX_T_MAX),
                         help="longest simulated time [s] (default 20; a typical section: "
                         "2000 pitch periods 2pi/omega_alpha)", **checked)
     parser.add_argument("--tip-flap", default=None, metavar="MM",
+                        check=_common.numeric(above=0),
                         help="initial tip flap deflection in flap mode 1 [mm] (default 1)",
                         **checked)
-    parser.add_argument("--rtol", default=1e-8, action=_common.Checked,
-                        check=_common.numeric(above=0, below=1),
-                        help="integrator relative tolerance (default 1e-8)")
+    parser.add_argument("--rtol", default=1e-8, check=_common.numeric(above=0, below=1),
+                        help="integrator relative tolerance (default 1e-8)", **checked)
 
 
 def speed_from_args(args, wing, modes):

@@ -55,18 +55,6 @@ def real_array(name: str, value) -> np.ndarray:
     return arr.astype(np.float64)
 
 
-def is_real_number(value) -> bool:
-    """True for a real scalar (int or float, not bool), concrete or traced."""
-    if not is_concrete(value):
-        return jnp.ndim(value) == 0 and jnp.issubdtype(value.dtype, jnp.number) \
-            and not jnp.issubdtype(value.dtype, jnp.complexfloating)
-    try:
-        arr = real_array("", value)
-    except AerojaxInputError:
-        return False
-    return arr.ndim == 0
-
-
 @dataclasses.dataclass(frozen=True)
 class Bound:
     """The allowed values of one number: finite, above ``lower`` (or at it when
@@ -237,7 +225,7 @@ class Validated(eqx.Module):
                 real_array(name, value.value)  # raises
         for name in self.RULES:
             self.RULES[name].check(name, getattr(self, name))
-        self._concrete_shape()
+        self._batch_shape()
         for rule in self.COUPLED:
             values = [getattr(self, f) for f in rule.fields]
             if all(map(is_concrete, values)):
@@ -247,7 +235,8 @@ class Validated(eqx.Module):
                     raise AerojaxInputError(rule.message(*(float(a[bad].ravel()[0])
                                                            for a in arrays)))
 
-    def _concrete_shape(self) -> tuple[int, ...]:
+    def _batch_shape(self) -> tuple[int, ...]:
+        """The broadcast shape of the numeric fields (``()`` for one model)."""
         shapes = {name: jnp.shape(getattr(self, name)) for name in self.RULES}
         try:
             return np.broadcast_shapes(*shapes.values())
@@ -260,7 +249,7 @@ class Validated(eqx.Module):
     def invalid_input(self) -> Bool[Array, "..."]:  # noqa: UP037 (a jaxtyping shape)
         """True where a field is non-finite or outside its allowed range (the same rules as
         the constructor's checks), elementwise over batched fields; usable inside jit/vmap."""
-        bad = jnp.zeros(self._concrete_shape(), dtype=bool)
+        bad = jnp.zeros(self._batch_shape(), dtype=bool)
         for name, bound in self.RULES.items():
             bad = bad | ~bound.holds(getattr(self, name), jnp)
         for rule in self.COUPLED:
@@ -286,8 +275,8 @@ class Validated(eqx.Module):
             for name, bound in self.RULES.items()})
 
     def invalid_fields(self) -> tuple[str, ...]:
-        """Names of the fields that break a rule anywhere (concrete values only), in field
-        order; a coupled rule names its ``blame`` field."""
+        """Names of the fields that break a rule anywhere (concrete values only): those of
+        ``RULES`` in its order, then the ``blame`` field of each broken coupled rule."""
         bad = [name for name, bound in self.RULES.items()
                if not np.all(bound.holds(np.asarray(getattr(self, name))))]
         for rule in self.COUPLED:

@@ -17,6 +17,9 @@ previous segment:
   detected inside the step loop by a diffrax event, so it stops at once and never
   overflows;
 * ``NOT_CONVERGED``: none of these by ``t_max`` (or the step budget ran out).
+* ``INVALID_INPUT``: a traced parameter (inside jit/vmap) is non-finite or out of range —
+  a model field (its ``invalid_input()``), the speed, ``y0`` or a tolerance; nothing is
+  integrated and the measured fields are nan (concrete bad values raise instead).
 
 On the last segment the amplitude, mean (the static lag offset of Fig. 23 is the lag
 mean) and frequency are measured per field and at ``n_stations`` spanwise stations.

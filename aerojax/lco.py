@@ -98,6 +98,11 @@ SECTION_SEGMENT_PERIODS = 20.0
 SECTION_SAMPLES_PER_PERIOD = 100
 SECTION_T_MAX_PERIODS = 2000.0
 
+#: Most segments (t_max/segment) and samples per segment (segment/sample_dt) of a run:
+#: they size its arrays.
+MAX_SEGMENTS = 1_000_000
+MAX_SAMPLES = 1_000_000
+
 FIELDS = ("flap", "twist", "lag")
 
 
@@ -409,6 +414,12 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
             f"sample_dt = {sample_dt!r} is not allowed with segment = {segment!r}: a segment "
             "must hold at least 15 samples")
     n_segments = max(1, int(math.ceil(t_max / segment - 1e-9)))
+    for what, count, limit in (("segments", n_segments, MAX_SEGMENTS),
+                               ("samples per segment", n_per_segment, MAX_SAMPLES)):
+        if count > limit:
+            raise AerojaxInputError(
+                f"t_max = {t_max!r}, segment = {segment!r}, sample_dt = {sample_dt!r} are not "
+                f"allowed together: they make {count} {what}, at most {limit} are allowed")
     bounds = dict(lco_rtol=scalar_bound(positive=True),
                   decay_ratio=scalar_bound(positive=True, upper=1.0, allowed="in (0, 1)"))
     for name, value in (("lco_rtol", lco_rtol), ("decay_ratio", decay_ratio)):

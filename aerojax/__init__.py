@@ -9,7 +9,7 @@ aerodynamics, Galerkin assumed modes. Importing aerojax enables JAX's float64 mo
 from importlib.metadata import PackageNotFoundError, version
 
 from . import _precision  # noqa: F401  (enables float64 first)
-from ._compile import compiler_options
+from ._compile import compiler_options, single_threaded_eigen_for_the_process
 from ._errors import AerojaxInputError
 from ._precision import PrecisionError
 from .assembly import (
@@ -39,6 +39,8 @@ from .typical_section import TypicalSection, typical_section
 from .validation import validation_table
 from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
 from .wing_file import load_wing, wing_from_dict
+
+single_threaded_eigen_for_the_process()
 
 try:
     __version__ = version("aerojax")

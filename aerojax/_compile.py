@@ -76,3 +76,27 @@ def jit(fun, **jit_kwargs):
         return plain(*args, **kwargs)
 
     return call
+
+
+#: The process-wide form of the single-threaded-Eigen choice (see :data:`_WANTED`).
+_EIGEN_FLAG = "--xla_cpu_multi_thread_eigen=false"
+
+
+def single_threaded_eigen_for_the_process() -> bool:
+    """Ask for single-threaded Eigen in every program of this process (``XLA_FLAGS``),
+    so that a user's own ``jax.jit(jax.vmap(...))`` around aerojax's eigenvalue searches
+    cannot wedge XLA's CPU thread pool either (the per-program option reaches only
+    aerojax's top-level ``jit``s). Done at import, and only while JAX's backends are not
+    yet started and ``XLA_FLAGS`` does not already choose; set
+    ``AEROJAX_KEEP_XLA_FLAGS=1`` to leave ``XLA_FLAGS`` alone. Returns whether it was set.
+    """
+    import os
+
+    from jax._src import xla_bridge
+
+    flags = os.environ.get("XLA_FLAGS", "")
+    if (os.environ.get("AEROJAX_KEEP_XLA_FLAGS") or "xla_cpu_multi_thread_eigen" in flags
+            or xla_bridge.backends_are_initialized()):
+        return False
+    os.environ["XLA_FLAGS"] = f"{flags} {_EIGEN_FLAG}".strip()
+    return True

@@ -269,8 +269,16 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     crossing continued to Theodorsen's matched point (:func:`homotopy_matched_point`),
     or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
     certifies a matched point in the search range."""
-    from .flutter import (FlutterResult, Status, _grid_search, _mark_invalid,
-                          _not_found_speed, _screen, critical_eigenpair, flutter_margin)
+    from .flutter import (
+        FlutterResult,
+        Status,
+        _grid_search,
+        _mark_invalid,
+        _not_found_speed,
+        _screen,
+        critical_eigenpair,
+        flutter_margin,
+    )
     from .stability import linear_state_matrix
 
     model, u_max, rtol, invalid = _screen(model, u_max, rtol)
@@ -280,7 +288,8 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
         m, um, rt = params
         if march:
             bracket, refined, p_root, _ = pk_search(m, modes, aero, um, n_grid, rt)
-            lam, _ = critical_mode(m, modes, aero, refined.root, p_root)
+            lam = p_root[jnp.argmax(jnp.where(p_root.imag > 1e-9 * jnp.abs(p_root),
+                                              p_root.real, -jnp.inf))]
             status = jnp.where(bracket.starts_positive, Status.UNSTABLE_AT_START,
                                jnp.where(~bracket.found, Status.NOT_FOUND, Status.FOUND))
             y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])

@@ -361,7 +361,13 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             cubic-Hermite detection of narrow humps between them, ~20× faster than
             ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid`` speeds, first
             sign change (the ``"auto"`` choice for Wagner, and for more than 16 states).
-            Theodorsen always uses its p-k search.
+            Theodorsen: ``"auto"`` continues the Wagner model's first crossing to
+            Theodorsen's matched point (:func:`aerojax.pk.homotopy_matched_point`);
+            ``"grid"`` is the classic p-k march over ``n_grid`` speeds.
+            A ``"routh"`` or continued answer that cannot be certified (the eigenvalue
+            at the crossing off the axis, Newton not converged) is ``NOT_CONVERGED``;
+            with ``"auto"`` in a concrete call (outside ``jit``/``vmap``) the eigenvalue
+            grid or the p-k march on :data:`FALLBACK_N_GRID` speeds then answers instead.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
@@ -376,7 +382,7 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
     if aero == "theodorsen":
         from .pk import pk_result
 
-        return pk_result(model, modes, aero, u_max, n_grid, rtol)
+        return pk_result(model, modes, aero, u_max, n_grid, rtol, march=method == "grid")
     result = _flutter(model, modes, u_max, n_grid, rtol, aero, resolved)
     if method == "auto" and resolved == "routh":
         result = fall_back_to_grid(result, model, modes, u_max, n_grid, rtol)

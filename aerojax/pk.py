@@ -329,14 +329,17 @@ _pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk
 FALLBACK_N_GRID = 400
 
 
-def pk_result(model, modes, aero, u_max, n_grid, rtol):
+def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     """Theodorsen flutter; where the continuation from the Wagner point is not certified
     (``NOT_CONVERGED``) and the call is concrete, the p-k march on
-    :data:`FALLBACK_N_GRID` speeds instead (certified the same way)."""
+    :data:`FALLBACK_N_GRID` speeds instead (certified the same way). ``march``: the p-k
+    march on ``n_grid`` speeds only."""
     from ._errors import is_concrete
     from .flutter import Status
 
-    result = _pk_jit(model, modes, aero, u_max, n_grid, rtol)
+    result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
+    if march:
+        return result
     status = result.status
     if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
         return result

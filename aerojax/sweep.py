@@ -108,13 +108,14 @@ def _check_names(base, names: Sequence[str], what: str) -> None:
                 f"({', '.join(allowed)})")
 
 
-def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values):
+def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values,
+                   method="auto"):
     """Flutter and its sensitivities at one grid point (a vector of values)."""
     wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
 
     def speed(p):
         res = flutter(wing.replace(**p), modes, u_max=u_max, n_grid=n_grid, rtol=rtol,
-                      aero=aero)
+                      aero=aero, method=method)
         return res.speed, res
 
     start = {n: getattr(wing, n) for n in sens}
@@ -147,6 +148,22 @@ _STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "aero", "mesh")
 # the CPU runtime (scipy-openblas 0.3.30).
 _flutter_chunk = jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
 _divergence_chunk = jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
+_fallback_point = jit(partial(_flutter_point, method="grid"), static_argnames=_STATIC[:-1])
+
+
+def _redo_uncertified(base, points, speed, freq, status, grads, names, sens, modes, n_grid,
+                      u_max, rtol, aero):
+    """Re-solve, one by one, the points whose fast search could not certify its answer
+    (``NOT_CONVERGED``) with the searches it falls back to (:func:`aerojax.flutter`:
+    the eigenvalue grid, or the p-k march for Theodorsen), in place."""
+    from .flutter import FALLBACK_N_GRID
+
+    for i in np.flatnonzero(status == Status.NOT_CONVERGED):
+        out = _fallback_point(base, names, sens, modes, max(n_grid, FALLBACK_N_GRID), u_max,
+                              rtol, aero, jnp.asarray(points[i]))
+        speed[i], freq[i], status[i] = (np.asarray(x) for x in out[:3])
+        for k in grads:
+            grads[k][i] = np.asarray(out[3][k])
 
 
 @functools.cache
@@ -252,8 +269,12 @@ def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, S
         args = (base, values, names, sens, modes, n_grid, u_static, float(rtol), aero, mesh)
         out = jax.tree.map(np.asarray, _flutter_chunk(*args))
         outs.append((*out[:3], *map(np.asarray, _divergence_chunk(*args)), out[3]))
-    joined = jax.tree.map(lambda *x: np.concatenate(x)[: len(points)].reshape(shape), *outs)
+    joined = jax.tree.map(lambda *x: np.concatenate(x)[: len(points)], *outs)
     speed, freq, status, div, div_status, grads = joined
+    _redo_uncertified(base, points, speed, freq, status, grads, names, sens, modes, n_grid,
+                      u_static, float(rtol), aero)
+    speed, freq, status, div, div_status, grads = jax.tree.map(
+        lambda x: x.reshape(shape), (speed, freq, status, div, div_status, grads))
     return SweepResult(
         names=names, axes=tuple(jnp.asarray(a) for a in axes.values()),
         speed=jnp.asarray(speed), frequency=jnp.asarray(freq), status=jnp.asarray(status),

@@ -90,15 +90,19 @@ def eigenpair_near(matrix, shift):
     branch and carries no derivative."""
     n = matrix.shape[0]
     shift = jax.lax.stop_gradient(shift)
-    # a tiny offset keeps A − σI invertible when σ is exact; the convergence factor per
-    # inverse iteration is |λ − σ|/|λ' − σ|, ~1e-10 here
-    sigma = shift + 1e-10 * (1 + 1j) * jnp.maximum(jnp.abs(shift), 1.0)
-    factors = dense.lu_factor(matrix - sigma * jnp.eye(n, dtype=jnp.complex128))
     x = jnp.ones(n, dtype=jnp.complex128)
-    for _ in range(3):
-        x = dense.lu_solve(factors, x)
-        x = x / x[jnp.argmax(jnp.abs(x))]
-    return (matrix @ x)[jnp.argmax(jnp.abs(x))], x  # λ = (A x)_j with x_j = 1
+    # two rounds: inverse iteration at the given shift, then at the eigenvalue it gives
+    # (the shift may be off by more than rounding, e.g. from a nearly degenerate Routh
+    # auxiliary row); a tiny offset keeps A − σI invertible when σ is exact. The
+    # convergence factor per iteration is |λ − σ|/|λ' − σ|.
+    for _ in range(2):
+        sigma = shift + 1e-10 * (1 + 1j) * jnp.maximum(jnp.abs(shift), 1.0)
+        factors = dense.lu_factor(matrix - sigma * jnp.eye(n, dtype=jnp.complex128))
+        for _ in range(3):
+            x = dense.lu_solve(factors, x)
+            x = x / x[jnp.argmax(jnp.abs(x))]
+        shift = (matrix @ x)[jnp.argmax(jnp.abs(x))]
+    return shift, x  # λ = (A x)_j with x_j = 1
 
 
 @eigenpair_near.defjvp

@@ -281,33 +281,35 @@ def _refine(evaluate, lo, hi, q_lo, rtol, max_iter: int = 100):
     fa, fb = evaluate(a)[0], evaluate(b)[0]
     c = (a * fb - b * fa) / (fb - fa)
     c = jnp.where(jnp.isfinite(c) & (c >= a) & (c <= b) & (fa * fb < 0), c, b)
-    return c, b - a <= rtol * b
+    return c, b - a <= rtol * b, (a, b)
 
 
-def _segment_search(margin_of, speeds, n_grid, rtol, q_base):
-    """The first Hopf crossing among ``speeds`` (one interval's samples): Q rising above
-    ``q_base`` between samples, or a dip of h between two samples with the same Q (a
-    hump), resampled and refined → ``(found, root, ω²_scaled, converged)``."""
+def _segment_search(margin_of, speeds, rtol):
+    """The first Hopf crossing among ``speeds`` (one interval's samples): Q rising
+    between samples, or a dip of h between two samples with the same Q (a hump),
+    resampled and refined → ``(found, root, ω²_scaled, converged, Q at the first
+    sample)``. A rise of Q at a real pair (a second divergence: ω² < 0) is passed over."""
     n_s = speeds.shape[0]
     evaluate = jax.vmap(margin_of)
     h, dh, q = evaluate(speeds)
-    rises = (q[:-1] <= q_base) & (q[1:] > q_base)
+    rises = q[1:] > q[:-1]
     dip, _ = _hermite_dips(speeds, h, dh)
-    candidate = rises | (dip & (q[:-1] <= q_base) & (q[1:] <= q_base))
+    candidate = rises | (dip & (q[1:] == q[:-1]))
     index = jnp.arange(n_s - 1)
     sub_index = jnp.arange(_SUBDIVISIONS)
 
     def body(carry):
-        first, sub_first, _, root, omega2, converged, count = carry
+        first, sub_first, floor, _, root, omega2, converged, count = carry
         open_ = candidate & (index >= first)
         i = jnp.argmax(open_)
-        # resample the candidate interval: the first crossing in it (an interval may hold
-        # several roots; refining the whole interval would find any one of them)
-        sub = jnp.linspace(speeds[i], speeds[i + 1], _SUBDIVISIONS + 1)
+        # resample the candidate interval (from ``floor``, past a real pair passed over in
+        # it): the first crossing in it (an interval may hold several roots; refining the
+        # whole interval would find any one of them)
+        sub = jnp.linspace(jnp.maximum(speeds[i], floor), speeds[i + 1], _SUBDIVISIONS + 1)
         h_sub, dh_sub, q_sub = evaluate(sub)
-        sub_rise = (q_sub[:-1] <= q_base) & (q_sub[1:] > q_base)
+        sub_rise = q_sub[1:] > q_sub[:-1]
         sub_dip, sub_at = _hermite_dips(sub, h_sub, dh_sub)
-        sub_dip = sub_dip & (q_sub[:-1] <= q_base) & (q_sub[1:] <= q_base)
+        sub_dip = sub_dip & (q_sub[1:] == q_sub[:-1])
         sub_open = (sub_rise | sub_dip) & (sub_index >= sub_first)
         j = jnp.argmax(sub_open)
         lo, hi = sub[j], sub[j + 1]
@@ -315,25 +317,29 @@ def _segment_search(margin_of, speeds, n_grid, rtol, q_base):
         # resampled interval is short enough for the cubic) is really higher
         bottom = sub_at[j]
         hi = jnp.where(sub_rise[j], hi, bottom)
-        bracketed = open_[i] & sub_open[j] & (margin_of(hi)[2] > q_base)
-        got, ok = _refine(margin_of, lo, jnp.where(bracketed, hi, lo), q_base, rtol)
+        q_lo = q_sub[j]
+        bracketed = open_[i] & sub_open[j] & (margin_of(hi)[2] > q_lo)
+        got, ok, (a, b) = _refine(margin_of, lo, jnp.where(bracketed, hi, lo), q_lo, rtol)
         got_omega2 = margin_of.omega2(got)
-        accept = bracketed & (got_omega2 > 0)  # ±iω, not a real pair
+        # ±iω, not a real root through 0 (a second divergence: a_n changes sign there)
+        accept = bracketed & (jnp.sign(margin_of.constant(a)) == jnp.sign(margin_of.constant(b)))
+        passed_over = bracketed & ~accept  # a real pair: look on from just past it
         more_here = sub_open[j] & jnp.any(sub_open & (sub_index > j))
-        next_first = jnp.where(~open_[i], n_s, jnp.where(more_here, i, i + 1))
-        next_sub = jnp.where(more_here, j + 1, 0)
-        return (next_first, next_sub, accept, jnp.where(accept, got, root),
+        next_first = jnp.where(~open_[i], n_s, jnp.where(passed_over | more_here, i, i + 1))
+        next_sub = jnp.where(~passed_over & more_here, j + 1, 0)
+        next_floor = jnp.where(passed_over, got * (1 + 1e-9), floor)
+        return (next_first, next_sub, next_floor, accept, jnp.where(accept, got, root),
                 jnp.where(accept, got_omega2, omega2),
                 jnp.where(accept, ok, converged), count + 1)
 
     def cond(carry):
-        first, _, accepted, *_, count = carry
+        first, _, _, accepted, *_, count = carry
         return ~accepted & (first < n_s - 1) & (count < _MAX_CANDIDATES)
 
-    init = (jnp.array(0), jnp.array(0), jnp.array(False), speeds[-1], jnp.array(0.0),
-            jnp.array(False), jnp.array(0))
-    _, _, found, root, omega2, converged, _ = jax.lax.while_loop(cond, body, init)
-    return found, root, omega2, converged, q[0], q[-1]
+    init = (jnp.array(0), jnp.array(0), speeds[0], jnp.array(False), speeds[-1],
+            jnp.array(0.0), jnp.array(False), jnp.array(0))
+    _, _, _, found, root, omega2, converged, _ = jax.lax.while_loop(cond, body, init)
+    return found, root, omega2, converged, q[0]
 
 
 class _SegmentMargin:
@@ -350,7 +356,13 @@ class _SegmentMargin:
                                           (u,), (jnp.ones_like(u),)))
 
     def omega2(self, u):
+        """``ω²/r²`` of the auxiliary row (the crossing pair's where the table is not
+        degenerate there; see :func:`crossing_eigenpair`)."""
         return routh_margin(_clenshaw(self.coeffs, self._x(u)))[1]
+
+    def constant(self, u):
+        """``a_n(U) = det(−A/r)``: its sign changes at a real root through 0."""
+        return _clenshaw(self.coeffs, self._x(u))[-1]
 
 
 def routh_search(system, wing, modes, u_ref, u_max, n_grid: int, rtol, *, degree=None):
@@ -370,19 +382,18 @@ def routh_search(system, wing, modes, u_ref, u_max, n_grid: int, rtol, *, degree
         return ~found & ~unstable & (lo < u_max) & (j < _MAX_SEGMENTS)
 
     def body(carry):
-        j, lo, hi, _, _, q_base, *_ = carry
+        j, lo, hi, *_ = carry
         coeffs, r = speed_polynomial(system, wing, modes, lo, hi, degree)
         speeds = segment_speeds(u_ref, u_max, j, lo, hi, n_grid)
-        found, root, omega2, converged, q_first, q_last = _segment_search(
-            _SegmentMargin(coeffs, lo, hi), speeds, n_grid, rtol,
-            jnp.where(j == 0, 0, q_base))
+        found, root, omega2, converged, q_first = _segment_search(
+            _SegmentMargin(coeffs, lo, hi), speeds, rtol)
         unstable = (j == 0) & (q_first > 0)
-        return (j + 1, hi, jnp.minimum(2 * hi, u_max), found, unstable, q_last, root,
+        return (j + 1, hi, jnp.minimum(2 * hi, u_max), found, unstable, root,
                 r * jnp.sqrt(jnp.maximum(omega2, 0.0)), converged)
 
     init = (jnp.array(0), jnp.zeros_like(u_max), first_hi, jnp.array(False),
-            jnp.array(False), jnp.array(0), u_max, jnp.zeros_like(u_max), jnp.array(False))
-    *_, found, unstable, _, root, omega, converged = jax.lax.while_loop(cond, body, init)
+            jnp.array(False), u_max, jnp.zeros_like(u_max), jnp.array(False))
+    *_, found, unstable, root, omega, converged = jax.lax.while_loop(cond, body, init)
     return root, search_status(unstable, found, converged), omega
 
 

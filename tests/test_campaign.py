@@ -1,0 +1,197 @@
+"""Random-wing campaign: aerojax's default flutter search against the independent numpy/scipy
+reference of ``tests/reference.py``, for every aerodynamic model, three mode sets and the
+typical section; and vmapped calls against single ones.
+
+A disagreement is adjudicated on a fine grid before it fails a test (the coarse reference
+may miss a narrow crossing that aerojax found); crossings the reference calls ambiguous
+(tangential, at an end of the range) are skipped. The default run is deterministic and
+small; ``-m slow`` runs the long campaign with random seeds.
+"""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, assume, given, note, settings
+from hypothesis import strategies as st
+from reference import (
+    SECTION_RANGES,
+    WING_RANGES,
+    adjudicate,
+    admissible,
+    build,
+    compare,
+    constructor,
+    describe,
+    reference_flutter,
+)
+
+import aerojax
+
+#: Reference grid speeds of the default run (disagreements are rerun on 50000).
+N_REF = 2000
+
+
+def _field(lo, hi, log):
+    if log:
+        return st.floats(math.log(lo), math.log(hi)).map(math.exp)
+    return st.floats(lo, hi)
+
+
+def wing_params(kind="wing", pitch_rate_moment=None):
+    """Parameter dicts of random physical wings (``kind='wing'``) or typical sections."""
+    ranges = SECTION_RANGES if kind == "section" else WING_RANGES
+    fields = {name: _field(*r) for name, r in ranges.items()}
+    fields["kind"] = st.just(kind)
+    fields["pitch_rate_moment"] = (st.booleans() if pitch_rate_moment is None
+                                   else st.just(pitch_rate_moment))
+    return st.fixed_dictionaries(fields).filter(admissible)
+
+
+def _call(params, modes, aero):
+    return (f"wing = {constructor(params)}\n"
+            f"aerojax.flutter(wing, {tuple(modes)}, aero={aero!r})")
+
+
+def check_against_reference(params, modes, aero, n_ref=N_REF):
+    """Fail unless aerojax's default search agrees with the (adjudicated) reference."""
+    note(_call(params, modes, aero))
+    wing = build(params)
+    result = aerojax.flutter(wing, modes, aero=aero)
+    coarse = reference_flutter(wing, modes, aero, float(result.u_max), n=n_ref)
+    if compare(result, coarse).ok:
+        return
+    verdict = adjudicate(wing, modes, aero, result, coarse=coarse, n=n_ref)
+    assert verdict.outcome in ("reference_wrong", "ambiguous"), (
+        f"{verdict.outcome} ({verdict.kind}): {describe(result, verdict.truth)}"
+        f"{'; ' + verdict.detail if verdict.detail else ''}\n{_call(params, modes, aero)}")
+
+
+def _settings(examples, slow=False):
+    return settings(max_examples=examples, deadline=None, database=None,
+                    derandomize=not slow, phases=[Phase.explicit, Phase.generate],
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+#: (aero, modes or "section", examples in the default run, in the slow run,
+#: pitch_rate_moment of the default run: None = drawn; fixing it halves the compilations).
+CASES = [
+    ("quasi_steady", (4, 2, 2), 40, 800, None),
+    ("quasi_steady", (3, 3, 1), 8, 200, True),
+    ("quasi_steady", (5, 3, 3), 8, 200, False),
+    ("quasi_steady", "section", 12, 300, None),
+    ("wagner", (4, 2, 2), 10, 150, None),
+    ("wagner", (3, 3, 1), 3, 60, False),
+    ("wagner", (5, 3, 3), 3, 60, True),
+    ("wagner", "section", 6, 120, None),
+    ("theodorsen", (4, 2, 2), 4, 60, True),
+    ("theodorsen", (3, 3, 1), 0, 20, None),
+    ("theodorsen", (5, 3, 3), 0, 20, None),
+    ("theodorsen", "section", 4, 60, False),
+]
+
+
+def _case_id(case):
+    aero, modes = case[:2]
+    return f"{aero}-{'-'.join(map(str, modes)) if modes != 'section' else 'section'}"
+
+
+def _make(case, slow):
+    aero, modes, quick, long, prm = case
+    kind = "section" if modes == "section" else "wing"
+    mode_set = (4, 2, 2) if modes == "section" else modes  # ignored by a section
+
+    @_settings(long if slow else quick, slow)
+    @given(params=wing_params(kind, None if slow else prm))
+    def run(params):
+        check_against_reference(params, mode_set, aero)
+
+    return run
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c[2]], ids=_case_id)
+def test_default_search_matches_reference(case):
+    _make(case, slow=False)()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", CASES, ids=_case_id)
+def test_default_search_matches_reference_campaign(case):
+    _make(case, slow=True)()
+
+
+# --- batched calls ------------------------------------------------------------------------
+
+BATCH = 4
+
+
+def _stack(wings):
+    return jax.tree_util.tree_map(lambda *x: jnp.stack(x), *wings)
+
+
+def _batched_call(batch, modes, aero):
+    wings = ",\n    ".join(constructor(p) for p in batch)
+    return (f"wings = [\n    {wings},\n]\n"
+            "stack = jax.tree_util.tree_map(lambda *x: jnp.stack(x), *wings)\n"
+            f"jax.vmap(lambda w: aerojax.flutter(w, {tuple(modes)}, aero={aero!r}))(stack)")
+
+
+def check_batched_equals_single(batch, modes, aero):
+    """Fail unless the vmapped call over ``batch`` equals the single calls."""
+    note(_batched_call(batch, modes, aero))
+    wings = [build(p) for p in batch]
+    batched = jax.vmap(lambda w: aerojax.flutter(w, modes, aero=aero))(_stack(wings))
+    for j, (params, wing) in enumerate(zip(batch, wings)):
+        single = aerojax.flutter(wing, modes, aero=aero)
+        got = dict(status=int(batched.status[j]), speed=float(batched.speed[j]),
+                   frequency=float(batched.frequency[j]), u_max=float(batched.u_max[j]))
+        want = dict(status=int(single.status), speed=float(single.speed),
+                    frequency=float(single.frequency), u_max=float(single.u_max))
+        msg = (f"batched {got} != single {want} for wing {j} of the stack\n"
+               + _batched_call(batch, modes, aero))
+        assert got["status"] == want["status"], msg
+        for key, rtol in (("speed", 1e-10), ("frequency", 1e-9), ("u_max", 1e-14)):
+            a, b = got[key], want[key]
+            assert (np.isnan(a) and np.isnan(b)) or a == b or abs(a / b - 1) <= rtol, msg
+
+
+def batches(kind, prm):
+    one = wing_params(kind, prm)
+    return st.lists(one, min_size=BATCH, max_size=BATCH)
+
+
+#: (aero, modes or "section", examples default / slow, pitch_rate_moment default).
+VMAP_CASES = [
+    ("quasi_steady", (4, 2, 2), 3, 40, False),
+    ("quasi_steady", "section", 2, 20, True),
+    ("wagner", (4, 2, 2), 2, 20, True),
+    ("theodorsen", "section", 1, 10, False),
+]
+
+
+def _make_batched(case, slow):
+    aero, modes, quick, long, prm = case
+    kind = "section" if modes == "section" else "wing"
+    mode_set = (4, 2, 2) if modes == "section" else modes
+
+    @_settings(long if slow else quick, slow)
+    @given(prm=st.booleans() if slow else st.just(prm), data=st.data())
+    def run(prm, data):
+        batch = data.draw(batches(kind, prm))
+        assume(len(batch) == BATCH)
+        check_batched_equals_single(batch, mode_set, aero)
+
+    return run
+
+
+@pytest.mark.parametrize("case", VMAP_CASES, ids=_case_id)
+def test_vmapped_flutter_equals_single_calls(case):
+    _make_batched(case, slow=False)()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", VMAP_CASES, ids=_case_id)
+def test_vmapped_flutter_equals_single_calls_campaign(case):
+    _make_batched(case, slow=True)()

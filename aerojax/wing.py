@@ -30,6 +30,7 @@ from ._errors import (
     AerojaxInputError,
     Coupled,
     Validated,
+    is_concrete,
     to_f64,
     to_flag,
     to_label,
@@ -233,9 +234,15 @@ class NondimensionalWing(Validated):
             "x_α² (otherwise the inertia about the centre of mass is negative)")),)
 
     def to_wing(self) -> Wing:
-        """Dimensional wing by MODEL.md §5 (m = μπρb², EI = mω²L⁴/β₁⁴, GJ = I_αω_α²L²(2/π)²)."""
+        """Dimensional wing by MODEL.md §5 (m = μπρb², EI = mω²L⁴/β₁⁴, GJ = I_αω_α²L²(2/π)²).
+
+        Traced parameters outside their ranges (inside jit/vmap, where nothing can raise)
+        give a NaN mass, so that the dimensional wing is flagged by ``invalid_input()``
+        too (a negative frequency would otherwise square into a valid stiffness)."""
         b = self.chord / 2
         m = self.mu * jnp.pi * self.rho * b**2
+        if not all(is_concrete(getattr(self, f)) for f in self.RULES):
+            m = jnp.where(self.invalid_input(), jnp.nan, m)
         inertia = m * self.r_alpha**2 * b**2
         return Wing(
             span=self.span, chord=self.chord, a_h=self.a_h, x_alpha=self.x_alpha,

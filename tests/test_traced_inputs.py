@@ -255,3 +255,22 @@ def test_tune_stops_at_an_invalid_design():
     assert np.allclose(res.values, [0.22, 0.558])
     assert float(res.speed) == pytest.approx(float(res.history_speed[0]))
     assert not bool(res.wing.invalid_input())
+
+
+def test_flutter_and_divergence_mark_invalid_traced_inputs():
+    """Inside vmap nothing can raise: μ = −5, μ = NaN and a negative frequency (which the
+    dimensional stiffness would square away) are INVALID_INPUT with a NaN speed, for the
+    quasi-steady, Theodorsen and divergence searches; the valid member is unchanged."""
+    base = aj.paper_wing_parameters(1)
+    mus = jnp.array([-5.0, jnp.nan, 48.0, 48.0])
+    oms = jnp.array([80.0, 80.0, -80.0, float(base.omega_flap)])
+    invalid = int(aj.Status.INVALID_INPUT)
+    single = aj.flutter(base)
+    qs = jax.vmap(lambda m, o: aj.flutter(base.replace(mu=m, omega_flap=o)))(mus, oms)
+    assert list(np.asarray(qs.status)) == [invalid] * 3 + [0]
+    assert np.all(np.isnan(np.asarray(qs.speed[:3])))
+    assert float(qs.speed[3]) == pytest.approx(float(single.speed), rel=1e-12)
+    div = jax.vmap(lambda m: aj.divergence(base.replace(mu=m)))(mus[1:])
+    assert list(np.asarray(div.status)) == [invalid, 0, 0]
+    th = jax.vmap(lambda m: aj.flutter(base.replace(mu=m), aero="theodorsen"))(mus[::2])
+    assert list(np.asarray(th.status)) == [invalid, 0]

@@ -56,6 +56,18 @@ def solve_batched(wings, modes, aero, chunk):
     return out, first, warm / solved
 
 
+def same_result(a, b, speed_rtol=1e-10, frequency_rtol=1e-9):
+    """Equal statuses, and speeds and frequencies within the tolerances."""
+    if int(a.status) != int(b.status):
+        return False
+    for x, y, tol in ((a.speed, b.speed, speed_rtol),
+                      (a.frequency, b.frequency, frequency_rtol)):
+        x, y = float(x), float(y)
+        if not (x == y or (np.isnan(x) and np.isnan(y)) or abs(x / y - 1) <= tol):
+            return False
+    return True
+
+
 def run(args):
     rng = np.random.default_rng(args.seed)
     kind = "section" if args.section else "wing"
@@ -78,7 +90,7 @@ def run(args):
     counts = dict.fromkeys(("agree", "reference_wrong", "ambiguous", "unresolved") + KINDS, 0)
     worst_speed = worst_freq = 0.0
     worst_ok = (0.0, 0.0)
-    bad, t_ref, t_adj = [], 0.0, 0.0
+    bad, t_ref, t_adj, mismatches = [], 0.0, 0.0, []
     for i, (p, r) in enumerate(zip(params, results)):
         wing = ref.build(p)
         t0 = time.perf_counter()
@@ -118,6 +130,11 @@ def run(args):
                             truth=dict(status=truth.status, speed=truth.speed,
                                        frequency=truth.frequency, ambiguous=truth.ambiguous),
                             detail=verdict.detail))
+        if args.single:
+            single = aerojax.flutter(wing, modes, aero=args.aero)
+            if not same_result(r, single):
+                mismatches.append((i, int(single.status), float(single.speed),
+                                   ref.compare(single, truth).kind))
         if args.verbose and (i + 1) % 25 == 0:
             print(f"  ... {i + 1} wings, reference {t_ref:.1f} s", flush=True)
         if args.verbose and verdict is not None:
@@ -142,6 +159,13 @@ def run(args):
     print(f"  time per wing: aerojax batched {np.mean(per_wing) * 1e3:.3f} ms (vmap of "
           f"{args.chunk}, warm; compilation {t_compile:.1f} s), reference "
           f"{t_ref / n * 1e3:.1f} ms, adjudication {t_adj:.1f} s in all")
+    if args.single:
+        print(f"  batched != single call: {len(mismatches)} of {n}")
+        for i, status, speed, kind in mismatches:
+            r = results[i]
+            print(f"  - [{i}] batched {ref.STATUS_NAMES[int(r.status)]} {float(r.speed):.10g}, "
+                  f"single {ref.STATUS_NAMES[status]} {speed:.10g} (single vs truth: {kind})"
+                  f"\n      {ref.constructor(params[i])}")
     for b in bad:
         a, t = b["aerojax"], b["truth"]
         print(f"  - [{b['index']}] {b['outcome']}/{b['kind']}: aerojax "
@@ -171,6 +195,8 @@ def main(argv=None):
     parser.add_argument("--n-ref", type=int, default=3000, help="reference grid speeds")
     parser.add_argument("--n-fine", type=int, default=50000, help="adjudication grid speeds")
     parser.add_argument("--dump", help="append the disagreeing wings to this JSON-lines file")
+    parser.add_argument("--single", action="store_true",
+                        help="also solve each wing alone and count batched != single")
     parser.add_argument("--verbose", action="store_true")
     run(parser.parse_args(argv))
 

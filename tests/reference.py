@@ -43,6 +43,9 @@ OSCILLATORY = 1e-9
 MARGINAL = 1e-9
 #: Relative distance to u_max (or to the start) within which a crossing is ambiguous.
 END_MARGIN = 1e-6
+#: A crossing with U·dg/dU below SLOPE_TOL·|λ| is tangential: its speed is not
+#: determined to 1e-8 by a margin known to ~1e-15·|λ|.
+SLOPE_TOL = 1e-7
 #: Largest scaled residual σ_min/σ_max of K_s⁻¹Z at an accepted matched point.
 MATCHED_TOL = 1e-10
 
@@ -71,7 +74,7 @@ class Reference:
 
 # --- matrices from aerojax's assembly, in padded chunks (few compiled shapes) ---------------
 
-_BUCKETS = (1, 16, 256, 4096)
+_BUCKETS = (1, 2048)
 
 
 @functools.cache
@@ -143,8 +146,35 @@ def _state_space_reference(ss, u_max, start, n):
     lo = start * u_max
     grid = speed_grid(lo, u_max, n)
     g, _, scale = ss.margins(grid)
+    grid, g, scale = _hidden_humps(ss, grid, g, scale)
     return _classify(grid, g, scale, u_max, start,
                      refine=lambda a, b: _refine_state(ss, a, b, u_max, start))
+
+
+def _hidden_humps(ss, grid, g, scale, reach=1e-2, most=20):
+    """Look between the samples for humps that reach zero: each strict local maximum of
+    g below its first sign change (at most ``most``, those within ``reach``·|λ| of zero)
+    is maximized by bounded Brent, and the peak speed added to the samples."""
+    up = np.nonzero((g[:-1] <= 0) & (g[1:] > 0))[0]
+    end = up[0] if len(up) else len(g) - 1
+    i = np.arange(1, end)
+    peaks = i[(g[i] > g[i - 1]) & (g[i] >= g[i + 1]) & (g[i] > -reach * scale[i])]
+    peaks = peaks[np.argsort(g[peaks] / scale[peaks])[::-1][:most]]
+    extra = []
+    for i in np.sort(peaks):
+        res = scipy.optimize.minimize_scalar(
+            lambda u: -_finite(ss.g(u)), bounds=(grid[i - 1], grid[i + 1]), method="bounded",
+            options={"xatol": 1e-12 * grid[i]})
+        if -res.fun > g[i]:
+            extra.append(res.x)
+        if -res.fun > 0:
+            break
+    if not extra:
+        return grid, g, scale
+    g_x, _, s_x = ss.margins(extra)
+    order = np.argsort(np.concatenate([grid, extra]), kind="stable")
+    return (np.concatenate([grid, extra])[order], np.concatenate([g, g_x])[order],
+            np.concatenate([scale, s_x])[order])
 
 
 def _refine_state(ss, a, b, u_max, start):
@@ -158,6 +188,10 @@ def _refine_state(ss, a, b, u_max, start):
     scale = np.abs(lam).max()
     near = [ss.g(root * (1 - END_MARGIN)), ss.g(root * (1 + END_MARGIN))]
     why = _crossing_doubts(root, re[order[0]], near, scale, u_max, start)
+    h = 1e-6
+    slope = (ss.g(root * (1 + h)) - ss.g(root * (1 - h))) / (2 * h)  # dg/d(ln U)
+    if not why and slope < SLOPE_TOL * scale:
+        why = f"tangential crossing (U dg/dU = {slope:.2e}, |λ| = {scale:.3g})"
     if not why and np.sum(osc) > 1:  # two modes at the axis at once
         other = lam[order[1]]
         if abs(other.real - crit.real) < MARGINAL * scale and abs(other - crit) > 1e-6 * scale:
@@ -373,6 +407,9 @@ def _refine_pk(pk, a, b, p_lo, u_max, start):
     scale = np.abs(p).max()
     near = [margin(root * (1 - END_MARGIN)), margin(root * (1 + END_MARGIN))]
     why = _crossing_doubts(root, g_root, near, scale, u_max, start)
+    slope = (margin(root * (1 + 1e-6)) - margin(root * (1 - 1e-6))) / 2e-6  # dg/d(ln U)
+    if not why and slope < SLOPE_TOL * scale:
+        why = f"tangential crossing (U dg/dU = {slope:.2e}, |p| = {scale:.3g})"
     j = int(np.argmin(np.abs(p - crit)))
     if not why and not conv[j]:
         why = "p-k iteration of the critical branch did not converge"

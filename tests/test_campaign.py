@@ -19,6 +19,8 @@ from hypothesis import strategies as st
 from reference import (
     SECTION_RANGES,
     WING_RANGES,
+    _state_space_reference,
+    _StateSpace,
     adjudicate,
     admissible,
     build,
@@ -26,12 +28,68 @@ from reference import (
     constructor,
     describe,
     reference_flutter,
+    theodorsen_c,
 )
 
 import aerojax
 
 #: Reference grid speeds of the default run (disagreements are rerun on 50000).
 N_REF = 2000
+
+
+# --- the reference itself ----------------------------------------------------------------
+
+def test_reference_reproduces_published_values():
+    """Table 2 (paper, 4-2-2: 0.1 %), Lee–Price–Wong Wagner U* = 6.2851, Goland with
+    Theodorsen 137.2 m/s at 70.7 rad/s (strip theory; 4-2-2 modes: 0.5 %, 1.5 %), and
+    tabulated C(k)."""
+    from aerojax import paper_data
+
+    for case in (1, 2):
+        ref = reference_flutter(aerojax.paper_wing_parameters(case), (4, 2, 2), n=N_REF)
+        u_f = paper_data.table2(case, (4, 2, 2))[0]
+        assert ref.status == 0 and abs(ref.speed / u_f - 1) < paper_data.PAPER_RTOL, ref
+    ref = reference_flutter(aerojax.lee_price_wong_section(), aero="wagner", n=N_REF)
+    assert ref.status == 0 and abs(ref.speed / 6.2851 - 1) < 1e-4, ref
+    ref = reference_flutter(aerojax.goland_wing(), (4, 2, 2), "theodorsen", n=N_REF)
+    assert ref.status == 0 and abs(ref.speed / 137.2 - 1) < 5e-3, ref
+    assert abs(ref.frequency / 70.7 - 1) < 1.5e-2 and ref.residual < 1e-10, ref
+    np.testing.assert_allclose(theodorsen_c(np.array([0.0, 0.1, 1.0])),
+                               [1.0, 0.8319 - 0.1723j, 0.5394 - 0.1003j], atol=1e-4)
+
+
+class _Synthetic:
+    """A 2-state system with eigenvalues a(U) ± iω (stands in for a wing's state matrix)."""
+
+    def __init__(self, a, omega=10.0):
+        self.a, self.omega = a, omega
+
+    def eigs(self, speeds):
+        re = np.array([self.a(u) for u in np.atleast_1d(speeds)])
+        return np.stack([re + 1j * self.omega, re - 1j * self.omega], axis=1)
+
+    margins = _StateSpace.margins
+    g = _StateSpace.g
+
+
+@pytest.mark.parametrize("a, status, speed, ambiguous", [
+    (lambda u: u - 3.0, 0, 3.0, ""),
+    (lambda u: -((u - 3.0) ** 2), 1, math.inf, "touches zero"),
+    (lambda u: (u - 3.0) ** 3, 0, 3.0, "tangential"),
+    (lambda u: 1.0 - u, 2, math.inf, ""),
+    (lambda u: u - 10.0 * (1 - 1e-9), 0, 10.0, "u_max"),
+    (lambda u: -1.0 + 2.0 * ((u > 4.0) & (u < 4.1)), 0, 4.0, "discontinuous"),
+    (lambda u: -1e-3 + 1e-2 * math.exp(-((u - 6.0) / 5e-4) ** 2), 0, 5.99924129, ""),
+])
+def test_reference_classifies_crossings(a, status, speed, ambiguous):
+    """Status, speed and the ambiguity flags of the state-space search on synthetic
+    margins: a clean crossing, touching zero, a triple root, unstable at the start, a
+    crossing at u_max, a jump, a hump between two grid speeds (spacing 4e-3)."""
+    ref = _state_space_reference(_Synthetic(a), 10.0, 1e-3, 3000)
+    assert ref.status == status and (ambiguous in ref.ambiguous if ambiguous
+                                     else not ref.ambiguous), ref
+    if status == 0:
+        assert abs(ref.speed / speed - 1) < 1e-6 and ref.frequency == 10.0, ref
 
 
 def _field(lo, hi, log):

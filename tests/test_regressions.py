@@ -149,35 +149,44 @@ def test_qs_not_converged_on_stable_wing_flap_above_torsion():
     check(wing, truth=(NOT_FOUND, None))
 
 
-def test_qs_flutter_with_elastic_axis_forward_reported_not_found():
-    # wing 271. truth: 1522.84749178 m/s at 1312.14867029 rad/s (a_h = −0.59)
-    wing = W(mu=9.136686805263302, r_alpha=0.8596055633632876, a_h=-0.594128055899889,
+def wing_271():
+    return W(mu=9.136686805263302, r_alpha=0.8596055633632876, a_h=-0.594128055899889,
              x_alpha=0.2557491285169728, omega_flap=13.835893922594636,
              omega_lag=230.12524278759653, omega_torsion=1549.5172647952745,
              zeta_flap=0.018344782871931066, zeta_lag=0.0, zeta_torsion=0.028687165288674144,
              span=11.448231448838246, chord=0.5508628753285596, rho=1.274276882284474)
-    check(wing, truth=(FOUND, 1522.8474917771402))
 
 
-def test_qs_flutter_at_fifth_of_u_max_reported_not_found():
-    # wing 307. truth: 540.551161282 m/s at 1207.70321439 rad/s (0.20 u_max)
-    wing = W(mu=166.04016993029364, r_alpha=0.595295427372924, a_h=-0.1427458130028697,
+def test_qs_flutter_with_elastic_axis_forward_reported_not_found():
+    # wing 271. truth: 1522.84749178 m/s at 1312.14867029 rad/s (a_h = −0.59)
+    check(wing_271(), truth=(FOUND, 1522.8474917771402))
+
+
+def wing_307():
+    return W(mu=166.04016993029364, r_alpha=0.595295427372924, a_h=-0.1427458130028697,
              x_alpha=0.14450282760718808, omega_flap=12.845435238016625,
              omega_lag=128.40660083298195, omega_torsion=1549.4110804776137, zeta_flap=0.0,
              zeta_lag=0.033342641247777326, zeta_torsion=0.021315386769177904,
              span=6.599682618413583, chord=0.1382002185547985, rho=0.9497594188030175)
-    check(wing, truth=(FOUND, 540.5511612817814))
+
+
+def test_qs_flutter_at_fifth_of_u_max_reported_not_found():
+    # wing 307. truth: 540.551161282 m/s at 1207.70321439 rad/s (0.20 u_max)
+    check(wing_307(), truth=(FOUND, 540.5511612817814))
+
+
+def wing_392():
+    return W(mu=8.985510034117986, r_alpha=0.707675397499227, a_h=0.16568877305114693,
+             x_alpha=0.3352519338893693, omega_flap=26.803435832781993,
+             omega_lag=91.29139296900358, omega_torsion=724.7107490728943,
+             zeta_flap=0.013326451206030605, zeta_lag=0.02411702581362792, zeta_torsion=0.0,
+             span=15.388638114041541, chord=1.4352781109351054, rho=0.6047924026879758)
 
 
 def test_qs_slow_low_speed_crossing_reported_not_found():
     # wing 392. truth: 8.80486873698 m/s at 2352.69258544 rad/s (0.3 % of u_max, an
     # undamped torsion mode whose margin grows slowly)
-    wing = W(mu=8.985510034117986, r_alpha=0.707675397499227, a_h=0.16568877305114693,
-             x_alpha=0.3352519338893693, omega_flap=26.803435832781993,
-             omega_lag=91.29139296900358, omega_torsion=724.7107490728943,
-             zeta_flap=0.013326451206030605, zeta_lag=0.02411702581362792, zeta_torsion=0.0,
-             span=15.388638114041541, chord=1.4352781109351054, rho=0.6047924026879758)
-    check(wing, truth=(FOUND, 8.804868736979927))
+    check(wing_392(), truth=(FOUND, 8.804868736979927))
 
 
 def test_qs_not_converged_on_stable_wing_close_flap_torsion_frequencies():
@@ -192,15 +201,18 @@ def test_qs_not_converged_on_stable_wing_close_flap_torsion_frequencies():
 
 # --- found by benchmarks/campaign.py (quasi-steady, 3-3-1, seed 1; 5-3-3, seed 2) ---------
 
-def test_qs_331_high_frequency_crossing_reported_not_found():
-    # wing 1. truth: 87.5911305834 m/s at 4923.67408542 rad/s (a higher torsion mode)
-    wing = W(mu=26.04748911607558, r_alpha=0.3822459064394973, a_h=-0.3327613233814107,
+def wing_331_1():
+    return W(mu=26.04748911607558, r_alpha=0.3822459064394973, a_h=-0.3327613233814107,
              x_alpha=0.3753282053670473, omega_flap=30.988780484821117,
              omega_lag=327.23953682511996, omega_torsion=1765.4183300313446,
              zeta_flap=0.048082859683189344, zeta_lag=0.02706134277737171,
              zeta_torsion=0.008032600438756343, span=2.6204945380286704,
              chord=0.07666438682210094, rho=0.8481877066450004)
-    check(wing, (3, 3, 1), truth=(FOUND, 87.59113058341624))
+
+
+def test_qs_331_high_frequency_crossing_reported_not_found():
+    # wing 1. truth: 87.5911305834 m/s at 4923.67408542 rad/s (a higher torsion mode)
+    check(wing_331_1(), (3, 3, 1), truth=(FOUND, 87.59113058341624))
 
 
 def test_qs_331_not_converged_on_very_low_speed_crossing():
@@ -214,14 +226,17 @@ def test_qs_331_not_converged_on_very_low_speed_crossing():
     check(wing, (3, 3, 1), truth=(FOUND, 0.2928772760489611))
 
 
-def test_qs_331_not_converged_on_low_speed_crossing():
-    # wing 15. truth: 7.57859211402 m/s at 6180.80734724 rad/s
-    wing = W(mu=33.68757734942894, r_alpha=0.3098578276979255, a_h=0.18445306908386183,
+def wing_331_15():
+    return W(mu=33.68757734942894, r_alpha=0.3098578276979255, a_h=0.18445306908386183,
              x_alpha=0.25474541198541917, omega_flap=13.933417959123139,
              omega_lag=979.1319444569538, omega_torsion=912.79054496393,
              zeta_flap=0.04576541343076543, zeta_lag=0.03464311161676117, zeta_torsion=0.0,
              span=17.227042428433386, chord=0.5413203695675008, rho=1.2362879997920888)
-    check(wing, (3, 3, 1), truth=(FOUND, 7.578592114021054))
+
+
+def test_qs_331_not_converged_on_low_speed_crossing():
+    # wing 15. truth: 7.57859211402 m/s at 6180.80734724 rad/s
+    check(wing_331_15(), (3, 3, 1), truth=(FOUND, 7.578592114021054))
 
 
 def test_qs_331_flutter_frequency_of_the_wrong_eigenvalue():
@@ -315,16 +330,34 @@ def test_qs_flutter_frequency_off_undamped_torsion():
     check(STACK[2], truth=STACK_TRUTH[2])
 
 
-def test_vmapped_flutter_not_converged_where_single_call_finds_it():
-    stack = jax.tree_util.tree_map(lambda *x: jnp.stack(x), *STACK)
-    batched = jax.vmap(lambda w: aerojax.flutter(w, (4, 2, 2)))(stack)
-    for j, (wing, truth) in enumerate(zip(STACK, STACK_TRUTH)):
-        ref = reference_flutter(wing, (4, 2, 2), "quasi_steady", float(batched.u_max[j]),
+def _check_batched(wings, modes, truths=None):
+    """The vmapped call over ``wings`` against the reference, wing by wing (``truths``:
+    the stored reference statuses, default all found)."""
+    stack = jax.tree_util.tree_map(lambda *x: jnp.stack(x), *wings)
+    batched = jax.vmap(lambda w: aerojax.flutter(w, modes))(stack)
+    for j, wing in enumerate(wings):
+        ref = reference_flutter(wing, modes, "quasi_steady", float(batched.u_max[j]),
                                 n=20000)
-        assert not ref.ambiguous and ref.status == truth[0], f"reference changed: {ref}"
+        want = FOUND if truths is None else truths[j][0]
+        assert not ref.ambiguous and ref.status == want, f"reference changed: {ref}"
         one = jax.tree_util.tree_map(lambda x, j=j: x[j], batched)
         msg = f"wing {j} of the stack: " + describe(one, ref)
         assert int(one.status) == ref.status, msg
         if ref.status == FOUND:
             assert math.isclose(float(one.speed), ref.speed, rel_tol=1e-8), msg
             assert math.isclose(float(one.frequency), ref.frequency, rel_tol=1e-7), msg
+
+
+def test_vmapped_flutter_not_converged_where_single_call_finds_it():
+    _check_batched(STACK, (4, 2, 2), STACK_TRUTH)
+
+
+def test_vmapped_flutter_not_converged_on_campaign_wings():
+    # campaign 4-2-2 seed 0 at 0e18903: the vmapped call (chunks of 32) reported
+    # not_converged on wings 271, 307 and 392, which the single calls find
+    _check_batched([wing_271(), wing_307(), wing_392()], (4, 2, 2))
+
+
+def test_vmapped_flutter_not_converged_on_campaign_wings_331():
+    # campaign 3-3-1 seed 1 at 0e18903: likewise wings 1 and 15
+    _check_batched([wing_331_1(), wing_331_15()], (3, 3, 1))

@@ -35,6 +35,9 @@ from .stability import companion
 
 #: Resampling of a candidate interval before refinement.
 _SUBDIVISIONS = 8
+#: A sample interval is resampled where the Hermite cubic of h comes within this
+#: fraction of the larger end value of zero.
+_NEAR_DIP = 0.1
 #: Most candidate crossings examined (spurious real pairs, dips that stay positive).
 _MAX_CANDIDATES = 16
 
@@ -191,10 +194,10 @@ def speed_polynomial(system, wing, modes, lo, hi=None, degree=None):
     return jnp.asarray(to_coeff) @ values, r
 
 
-def _hermite_dips(u, h, dh):
+def _hermite_dips(u, h, dh, near=0.0):
     """Intervals whose ends have the same sign of h but whose cubic Hermite interpolant
-    of h crosses zero (a hump crossing between samples) → ``(dip, U at the cubic's
-    extremum)``."""
+    of h comes within ``near`` × the larger end value of zero, or crosses it (a hump
+    crossing between samples) → ``(dip, U at the cubic's extremum)``."""
     du = u[1:] - u[:-1]
     sign = jnp.where(h[:-1] >= 0, 1.0, -1.0)  # reflect so that both ends are positive
     h0, h1, m0, m1 = sign * h[:-1], sign * h[1:], sign * dh[:-1] * du, sign * dh[1:] * du
@@ -215,7 +218,8 @@ def _hermite_dips(u, h, dh):
 
     v1, v2 = value(ts[0]), value(ts[1])
     t_min = jnp.where(v1 <= v2, ts[0], ts[1])
-    dip = (h0 > 0) & (h1 > 0) & (jnp.minimum(v1, v2) <= 0.0)
+    low = jnp.minimum(jnp.minimum(v1, v2), jnp.minimum(h0, h1))
+    dip = (h0 > 0) & (h1 > 0) & (low <= near * jnp.maximum(h0, h1))
     return dip, u[:-1] + jnp.clip(t_min, 0.0, 1.0) * du
 
 
@@ -293,7 +297,9 @@ def _segment_search(margin_of, speeds, rtol):
     evaluate = jax.vmap(margin_of)
     h, dh, q = evaluate(speeds)
     rises = q[1:] > q[:-1]
-    dip, _ = _hermite_dips(speeds, h, dh)
+    # between samples, look closer wherever the cubic comes near zero: a hump can hide
+    # between two samples whose cubic stays (just) positive
+    dip, _ = _hermite_dips(speeds, h, dh, near=_NEAR_DIP)
     candidate = rises | (dip & (q[1:] == q[:-1]))
     index = jnp.arange(n_s - 1)
     sub_index = jnp.arange(_SUBDIVISIONS)

@@ -238,3 +238,17 @@ def test_eigenpair_near_equals_lapack_eigenpair_and_its_derivative():
     g = jax.grad(lambda m: eigenpair_near(m, 1j * lam.imag)[0].real)(a)
     g_ref = jax.grad(lambda m: eigenpair(_critical_index, m)[0].real)(a)
     np.testing.assert_allclose(np.asarray(g), np.asarray(g_ref), rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("mu", [39.0, 43.0])
+def test_hump_between_samples_whose_cubic_stays_positive(mu):
+    """Case 1 with a_h = 0 (Fig. 33(a) points): a branch is unstable on 72.9–77.4 m/s,
+    inside one sample interval whose Hermite cubic of h stays just positive (h ≈ 1 at its
+    right end, ~90 at its left): the interval is resampled because the cubic comes near
+    zero, and the search returns the first crossing, as a 4000-speed grid does (it once
+    returned the second one, 78.8 m/s)."""
+    wing = aj.paper_wing_parameters(1).replace(name="hump2", mu=mu, a_h=0.0)
+    dense = aj.flutter(wing, n_grid=4000, method="grid")
+    fast = aj.flutter(wing, method="routh")
+    assert int(fast.status) == int(dense.status) == 0
+    np.testing.assert_allclose(float(fast.speed), float(dense.speed), rtol=1e-10)

@@ -77,10 +77,50 @@ def search_status(starts_positive, found, converged):
                      jnp.where(~found, 1, jnp.where(converged, 0, 3))).astype(jnp.int32)
 
 
-def first_root(f, grid, *, rtol):
-    """First sign change (≤ 0 → > 0) of the scalar ``f`` on ``grid``, refined by
-    :func:`illinois` → ``(root, status)`` (:func:`search_status`)."""
-    bracket = first_crossing(grid, jax.vmap(f)(grid))
+#: Speeds of the resampling around a local maximum of the margin.
+HUMP_SAMPLES = 16
+
+
+def local_peaks(values):
+    """Interior local maxima of ``values`` along the first axis that lie below zero: their
+    values (−inf elsewhere), maximized over any further axes (e.g. one column per
+    eigenvalue branch)."""
+    inner = values[1:-1]
+    peak = (inner > values[:-2]) & (inner >= values[2:]) & (inner <= 0)
+    score = jnp.where(peak, inner, -jnp.inf)
+    return score.reshape(score.shape[0], -1).max(axis=1)
+
+
+def _hump_bracket(f, grid, bracket, peaks, humps: int) -> Bracket:
+    """An earlier bracket than ``bracket`` from resampling, on :data:`HUMP_SAMPLES`
+    speeds, around the ``humps`` highest of ``peaks`` (:func:`local_peaks`, before the
+    first crossing): a hump that rises above zero between grid speeds peaks there."""
+    n = grid.shape[0]
+    first = jnp.where(bracket.found, jnp.searchsorted(grid, bracket.hi), n)
+    score = jnp.where(jnp.arange(1, n - 1) < first, peaks, -jnp.inf)
+    for _ in range(humps):
+        j = jnp.argmax(score)
+        candidate = jnp.isfinite(score[j])
+        score = score.at[j].set(-jnp.inf)
+        sub = jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1)
+        inner = first_crossing(sub, jax.vmap(f)(sub))
+        use = (candidate & inner.found & ~inner.starts_positive & ~bracket.starts_positive
+               & (~bracket.found | (inner.lo < bracket.lo)))
+        bracket = Bracket(*(jnp.where(use, a, b) for a, b in zip(inner[:4], bracket[:4])),
+                          bracket.found | use, bracket.starts_positive)
+    return bracket
+
+
+def first_root(f, grid, *, rtol, humps: int = 0, values=None, peaks=None):
+    """First sign change (≤ 0 → > 0) of the scalar ``f`` on ``grid`` (with ``humps``,
+    also between grid speeds around the highest ``peaks``, default the local maxima of
+    ``f``: :func:`_hump_bracket`), refined by :func:`illinois` → ``(root, status)``
+    (:func:`search_status`). ``values``: ``f`` on ``grid``, if known."""
+    values = jax.vmap(f)(grid) if values is None else values
+    bracket = first_crossing(grid, values)
+    if humps:
+        peaks = local_peaks(values) if peaks is None else peaks
+        bracket = _hump_bracket(f, grid, bracket, peaks, humps)
     refined = illinois(f, bracket, rtol=rtol)
     return refined.root, search_status(bracket.starts_positive, bracket.found,
                                        refined.converged)

@@ -37,7 +37,7 @@ from ._compile import jit
 from ._errors import check_scalar, is_concrete
 from ._implicit import eigenpair, implicit_root, nan_tangent_unless
 from ._precision import require_x64
-from ._root import first_root
+from ._root import first_root, local_peaks
 from ._status import StatusCode
 from .assembly import Modes, assemble
 from .routh import (
@@ -177,6 +177,27 @@ def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
     return first_root(lambda u: margin(wing, u, modes), grid, rtol=rtol)
 
 
+def _flutter_grid_search(state, wing, modes, u_max, n_grid, rtol):
+    """The eigenvalue grid's first flutter crossing (:func:`_grid_search` on
+    :func:`flutter_margin`), also between grid speeds: the oscillatory eigenvalues
+    ordered by frequency at each speed (a cheap branch tracking), the speeds where a
+    branch's real part peaks below zero are resampled (:data:`_GRID_HUMPS` of them)."""
+    grid = grid_speeds(wing, u_max, n_grid)
+    lam = jax.vmap(lambda u: jnp.linalg.eigvals(state(wing, u, modes)))(grid)
+    oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
+    values = jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf), axis=1)
+    order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)
+    branches = jnp.take_along_axis(jnp.where(oscillatory, lam.real, -jnp.inf), order, 1)
+    return first_root(lambda u: flutter_margin(wing, u, modes, state=state), grid,
+                      rtol=rtol, humps=_GRID_HUMPS, values=values,
+                      peaks=local_peaks(branches))
+
+
+#: Local maxima of the margin below the first grid crossing that the grid search
+#: resamples (a hump crossing can hide between grid speeds; it peaks near a maximum).
+_GRID_HUMPS = 2
+
+
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
     """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.routh`:
     ``(root, status, ω)``."""
@@ -257,7 +278,7 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
     if method == "routh":  # pure JAX from the search to the eigenpair
         search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
     else:
-        search = partial(_grid_search, partial(flutter_margin, state=state))
+        search = partial(_flutter_grid_search, state)
         pair = partial(critical_eigenpair, state=state)
     # the Routh search knows the crossing frequency ω: the eigenpair's shift iω
     def critical(w, u, m, *omega):

@@ -272,12 +272,11 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     from .flutter import (
         FlutterResult,
         Status,
-        _grid_search,
+        _flutter_grid_search,
         _mark_invalid,
         _not_found_speed,
         _screen,
         critical_eigenpair,
-        flutter_margin,
     )
     from .stability import linear_state_matrix
 
@@ -295,8 +294,7 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
             y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
             y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
         else:
-            root, status = _grid_search(partial(flutter_margin, state=wagner), m, modes, um,
-                                        n_grid, rt)
+            root, status = _flutter_grid_search(wagner, m, modes, um, n_grid, rt)
             lam, _ = critical_eigenpair(m, root, modes, state=wagner)
             y, change = homotopy_matched_point(m, modes, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))

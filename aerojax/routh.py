@@ -371,6 +371,53 @@ class _SegmentMargin:
         return _clenshaw(self.coeffs, self._x(u))[-1]
 
 
+def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):
+    """``ω²`` of the imaginary pair ``±iω`` of a real polynomial (highest power first) at
+    a Hopf point: the positive root ``w`` of ``E(w) = Re p(i√w)`` where
+    ``O(w) = Im p(i√w)/√w`` also vanishes (relative to its terms' size).
+
+    The auxiliary row of the Routh table gives ω² directly (``omega2_guess``) where the
+    table is regular; where it degenerates (the crossing mode nearly decoupled, another
+    Hurwitz determinant vanishing with Δ_{n−1}) that row belongs to another pair. Here
+    E's sign changes on a log grid of ``n_samples`` values of ``w`` in [1e-8, 1e8]
+    (scaled units: the balanced ``s = λ/r``), the one where ``O`` is smallest refined by
+    bisection, compete with the guess: the one with the smaller relative ``|p(iω)|``."""
+    b = coefficients[::-1]  # ascending powers of s
+    signs = (-1.0) ** np.arange((b.shape[0] + 1) // 2)
+    even, odd = b[0::2] * signs[: b[0::2].shape[0]], b[1::2] * signs[: b[1::2].shape[0]]
+
+    def poly(c, w):
+        return jnp.polyval(c[::-1], w), jnp.polyval(jnp.abs(c[::-1]), jnp.abs(w))
+
+    def misfit(w):
+        (e, e_size), (o, o_size) = poly(even, w), poly(odd, w)
+        return jnp.abs(e) / e_size + jnp.abs(o) / o_size
+
+    log_w = jnp.linspace(-8.0, 8.0, n_samples)
+    w = 10.0 ** log_w
+    e = jax.vmap(lambda x: poly(even, x)[0])(w)
+    change = jnp.sign(e[1:]) != jnp.sign(e[:-1])
+
+    def illinois_step(_, bounds):  # every bracket of E at once, on w
+        a, b, fa, fb = bounds
+        c = (a * fb - b * fa) / (fb - fa)
+        c = jnp.where(jnp.isfinite(c) & (c > a) & (c < b), c, 0.5 * (a + b))
+        fc = jax.vmap(lambda x: poly(even, x)[0])(c)
+        left = jnp.sign(fc) == jnp.sign(fa)
+        return (jnp.where(left, c, a), jnp.where(left, b, c),
+                jnp.where(left, fc, fa), jnp.where(left, fb / 2, fc))
+
+    lo, hi, f_lo, f_hi = jax.lax.fori_loop(0, 24, illinois_step,
+                                           (w[:-1], w[1:], e[:-1], e[1:]))
+    roots = jnp.where(jnp.abs(f_lo) < jnp.abs(f_hi), lo, hi)
+    fits = jnp.where(change, jax.vmap(misfit)(roots), jnp.inf)
+    found = roots[jnp.argmin(fits)]
+    guess_ok = omega2_guess > 0
+    use_found = jnp.any(change) & (~guess_ok | (misfit(found) < misfit(
+        jnp.where(guess_ok, omega2_guess, 1.0))))
+    return jnp.where(use_found, found, omega2_guess)
+
+
 def routh_search(system, wing, modes, u_ref, u_max, n_grid: int, rtol, *, degree=None):
     """First flutter (Hopf) crossing in [START·U_ref, u_max] → ``(root, status, ω)``.
 
@@ -391,8 +438,9 @@ def routh_search(system, wing, modes, u_ref, u_max, n_grid: int, rtol, *, degree
         j, lo, hi, *_ = carry
         coeffs, r = speed_polynomial(system, wing, modes, lo, hi, degree)
         speeds = segment_speeds(u_ref, u_max, j, lo, hi, n_grid)
-        found, root, omega2, converged, q_first = _segment_search(
-            _SegmentMargin(coeffs, lo, hi), speeds, rtol)
+        margin_of = _SegmentMargin(coeffs, lo, hi)
+        found, root, omega2, converged, q_first = _segment_search(margin_of, speeds, rtol)
+        omega2 = crossing_omega2(_clenshaw(coeffs, margin_of._x(root)), omega2)
         unstable = (j == 0) & (q_first > 0)
         return (j + 1, hi, jnp.minimum(2 * hi, u_max), found, unstable, root,
                 r * jnp.sqrt(jnp.maximum(omega2, 0.0)), converged)

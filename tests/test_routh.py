@@ -130,16 +130,23 @@ def test_routh_equals_grid_search_on_the_paper_wings(case, modes):
 
 def test_narrow_hump_is_found_where_the_grid_steps_over_it():
     """Case 1 with μ = 56, a_h = −0.05 (a Fig. 33(a) point): a branch crosses at
-    86.70 m/s, returns below the axis and crosses again near 99 m/s. The 36-point
-    eigenvalue grid steps over the first crossing; the Routh search (36 samples, cubic
-    Hermite dip detection, resampling) finds it, as a 1600-point grid does."""
+    86.70 m/s, returns below the axis and crosses again near 99 m/s, between two of 36
+    sample speeds; the Routh search (cubic Hermite dip detection, resampling) and the
+    eigenvalue grid (resampling where a branch peaks below zero) find it, as a 1600-point
+    grid does."""
     wing = aj.paper_wing_parameters(1).replace(name="hump", mu=56.0, a_h=-0.05)
     dense = float(aj.flutter(wing, n_grid=1600, method="grid").speed)
-    coarse_grid = float(aj.flutter(wing, n_grid=36, method="grid").speed)
-    fast = aj.flutter(wing, n_grid=36, method="routh")
-    assert coarse_grid > 1.05 * dense  # the hump is real and the plain grid misses it
-    assert int(fast.status) == 0
-    np.testing.assert_allclose(float(fast.speed), dense, rtol=1e-10)
+    # the hump is real and hides between the 36 speeds: no sample below 1.05 U_F is
+    # unstable, so a plain first sign change would return the later crossing
+    from aerojax.flutter import grid_speeds
+    speeds = np.asarray(grid_speeds(aj.as_wing(wing), float(aj.flutter(wing).u_max), 36))
+    for u in speeds[speeds < 1.05 * dense]:
+        lam = np.linalg.eigvals(np.asarray(linear_state_matrix(aj.as_wing(wing), u, MODES)))
+        assert np.max(lam.real[lam.imag > 0]) <= 0
+    for method in ("routh", "grid"):  # the Routh dips and the grid's peak resampling
+        fast = aj.flutter(wing, n_grid=36, method=method)
+        assert int(fast.status) == 0
+        np.testing.assert_allclose(float(fast.speed), dense, rtol=1e-10)
     lam = np.linalg.eigvals(np.asarray(linear_state_matrix(aj.as_wing(wing), 0.99 * dense, MODES)))
     assert np.max(lam.real[lam.imag > 0]) < 0  # stable just below: it is the first crossing
 

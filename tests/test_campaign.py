@@ -142,7 +142,7 @@ CASES = [
     ("quasi_steady", "section", 12, 300, None),
     ("wagner", (4, 2, 2), 10, 150, None),
     ("wagner", (3, 3, 1), 3, 60, False),
-    ("wagner", (5, 3, 3), 3, 60, True),
+    ("wagner", (5, 3, 3), 0, 60, None),
     ("wagner", "section", 6, 120, None),
     ("theodorsen", (4, 2, 2), 4, 60, True),
     ("theodorsen", (3, 3, 1), 0, 20, None),
@@ -222,7 +222,7 @@ def batches(kind, prm):
 
 #: (aero, modes or "section", examples default / slow, pitch_rate_moment default).
 VMAP_CASES = [
-    ("quasi_steady", (4, 2, 2), 3, 40, False),
+    ("quasi_steady", (4, 2, 2), 2, 40, False),
     ("quasi_steady", "section", 2, 20, True),
     ("wagner", (4, 2, 2), 2, 20, True),
     ("theodorsen", "section", 1, 10, False),

@@ -177,6 +177,26 @@ class _Refused:
         return _short(self.value)
 
 
+class Label(str):
+    """A wing's name: shown in reports, invisible to compilation caches.
+
+    It is static PyTree metadata, and all labels compare equal to each other as such, so
+    wings that differ only by name share compiled code (and can be stacked for ``vmap``).
+    Against a plain ``str`` it compares as a string.
+    """
+
+    __slots__ = ()
+
+    def __eq__(self, other):
+        return isinstance(other, Label) or str.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self.__eq__(other)
+
+    def __hash__(self):
+        return 0
+
+
 def to_flag(x):
     """Field converter for a static switch: a ``bool``, or a marker for the check."""
     return bool(x) if isinstance(x, (bool, np.bool_)) else _Refused(x)
@@ -184,8 +204,6 @@ def to_flag(x):
 
 def to_label(x):
     """Field converter for a name: a :class:`Label`, or a marker for the check."""
-    from .wing import Label
-
     return Label(x) if isinstance(x, str) else _Refused(x)
 
 

@@ -46,26 +46,6 @@ _f64 = to_f64
 Scalar = Float[Array, "..."]
 
 
-class Label(str):
-    """A wing's name: shown in reports, invisible to compilation caches.
-
-    It is static PyTree metadata, and all labels compare equal to each other as such, so
-    wings that differ only by name share compiled code (and can be stacked for ``vmap``).
-    Against a plain ``str`` it compares as a string.
-    """
-
-    __slots__ = ()
-
-    def __eq__(self, other):
-        return isinstance(other, Label) or str.__eq__(self, other)
-
-    def __ne__(self, other):
-        return not self.__eq__(other)
-
-    def __hash__(self):
-        return 0
-
-
 class Wing(Validated):
     """Dimensional, uniform cantilever wing (SI units).
 

@@ -117,7 +117,7 @@ def test_table2_flutter_and_divergence(modes):
 
 
 def test_wings_differing_only_by_name_share_compiled_code():
-    """Names are static metadata that never splits jit caches (aerojax.wing.Label)."""
+    """Names are static metadata that never splits jit caches (aerojax._errors.Label)."""
     a, b = aj.paper_wing(1), aj.paper_wing(2)
     assert jax.tree.structure(a) == jax.tree.structure(b.replace(name="renamed"))
     assert a.name == "case 1" and b.name == "case 2" and str(b.replace(name="x").name) == "x"

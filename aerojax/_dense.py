@@ -81,3 +81,40 @@ def det(a):
     cycles = jnp.sum(smallest == jnp.arange(n))
     sign = jnp.where((n - cycles) % 2 == 0, 1.0, -1.0)
     return sign * jnp.prod(jnp.diagonal(lu))
+
+
+# Eigenvalues have no short pure-JAX form, so they stay LAPACK's, one matrix per call:
+# jaxlib 0.10's batched CPU LAPACK kernels (``ParallelBatchMap``) fan a large batch out
+# to XLA's intra-op thread pool and block a pool thread until it is done, which wedges
+# the pool when two such calls run at once (seen in vmapped Wagner searches: every
+# thread in a futex wait). A batch of one always runs inline on the calling thread, so
+# under ``vmap`` these are mapped one matrix at a time (``sequential_vmap``; measured:
+# no slower than the batched kernel on aerojax's 8–40-state matrices).
+
+
+@jax.custom_batching.sequential_vmap
+def eig(a):
+    """``(values, right vectors)`` of a square matrix (``jnp.linalg.eig``), one matrix per
+    LAPACK call under ``vmap``. Not differentiable (see
+    :func:`aerojax._implicit.eigenpair` for the derivative of one eigenpair)."""
+    return jnp.linalg.eig(a)
+
+
+@jax.custom_batching.sequential_vmap
+def _eigvals(a):
+    return jnp.linalg.eigvals(a)
+
+
+@jax.custom_jvp
+def eigvals(a):
+    """Eigenvalues of a square matrix (``jnp.linalg.eigvals``), one matrix per LAPACK call
+    under ``vmap``; differentiable (simple eigenvalues: ``dλ = diag(V⁻¹ dA V)``)."""
+    return _eigvals(a)
+
+
+@eigvals.defjvp
+def _eigvals_jvp(primals, tangents):
+    (a,), (d_a,) = primals, tangents
+    values, vectors = eig(a)
+    d_values = jnp.diagonal(solve_matrix(vectors, d_a.astype(vectors.dtype) @ vectors))
+    return values, d_values

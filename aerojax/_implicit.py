@@ -48,7 +48,7 @@ def eigenpair(selector, matrix):
         ``(λ, x)``: complex eigenvalue and eigenvector, ``x`` scaled so that its entry of
         largest modulus equals 1 (a gauge that stays fixed under differentiation).
     """
-    values, vectors = jnp.linalg.eig(matrix)
+    values, vectors = dense.eig(matrix)
     k = selector(values)
     x = vectors[:, k]
     return values[k], x / x[jnp.argmax(jnp.abs(x))]
@@ -58,7 +58,7 @@ def eigenpair(selector, matrix):
 def _eigenpair_jvp(selector, primals, tangents):
     (matrix,), (d_matrix,) = primals, tangents
     lam, x = eigenpair(selector, matrix)
-    d_lam, d_x = _bordered_tangent(matrix, d_matrix, lam, x, jnp.linalg.solve)
+    d_lam, d_x = _bordered_tangent(matrix, d_matrix, lam, x, dense.solve)
     return (lam, x), (d_lam, d_x)
 
 

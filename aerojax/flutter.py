@@ -33,6 +33,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float, Int
 
+from . import _dense as dense
 from ._compile import jit
 from ._errors import check_scalar, is_concrete
 from ._implicit import eigenpair, implicit_root, nan_tangent_unless
@@ -130,7 +131,7 @@ def _critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:
 
 def flutter_margin(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
     """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
-    lam = jnp.linalg.eigvals(state(wing, speed, modes))
+    lam = dense.eigvals(state(wing, speed, modes))
     oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
     return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
 
@@ -146,7 +147,7 @@ def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
     """``−det(K_s⁻¹ K(U))``: negative below the first divergence speed, 0 at it."""
     k_u = _static_stiffness(wing, speed, modes)
     k_0 = _static_stiffness(wing, 0.0, modes)
-    return -jnp.linalg.det(jnp.linalg.solve(k_0, k_u))
+    return -dense.det(dense.solve_matrix(k_0, k_u))
 
 
 def _static_stiffness(wing, speed, modes):
@@ -183,7 +184,7 @@ def _flutter_grid_search(state, wing, modes, u_max, n_grid, rtol):
     ordered by frequency at each speed (a cheap branch tracking), the speeds where a
     branch's real part peaks below zero are resampled (:data:`_GRID_HUMPS` of them)."""
     grid = grid_speeds(wing, u_max, n_grid)
-    lam = jax.vmap(lambda u: jnp.linalg.eigvals(state(wing, u, modes)))(grid)
+    lam = jax.vmap(lambda u: dense.eigvals(state(wing, u, modes)))(grid)
     oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
     values = jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf), axis=1)
     order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)

@@ -31,6 +31,7 @@ import numpy as np
 
 from ._compile import jit
 from ._dense import det as dense_det
+from ._dense import eigvals as dense_eigvals
 from ._dense import solve as dense_solve
 from ._dense import solve_matrix as dense_solve_matrix
 from ._root import Bracket, illinois
@@ -76,7 +77,7 @@ def _pk_branch(split, aero, p, iterations):
     def body(carry):
         p, _, it = carry
         k = jnp.abs(p.imag) * b / u
-        lam = jnp.linalg.eigvals(_matrix_at(split, aero, k))
+        lam = dense_eigvals(_matrix_at(split, aero, k))
         new = lam[jnp.argmin(jnp.abs(lam - p))]
         change = jnp.abs(jnp.abs(new.imag) - jnp.abs(p.imag)) * b / u
         return new, change / jnp.maximum(k, 1e-3), it + 1
@@ -98,7 +99,7 @@ def pk_eigenvalues(model, speed, modes: Modes, aero: str, guess, iterations=PK_I
 def _initial_branches(model, speed, modes, n):
     """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0)."""
     split = split_system(model, speed, modes)
-    lam = jnp.linalg.eigvals(_matrix_at(split, "quasi_steady", 0.0))
+    lam = dense_eigvals(_matrix_at(split, "quasi_steady", 0.0))
     return lam[jnp.argsort(-lam.imag)[:n]]
 
 
@@ -130,7 +131,7 @@ def matched_point_residual(model, modes, aero, y):
     k = omega * split.semichord / speed
     z = frequency_matrix(split, omega, lift_deficiency(aero, k))
     scale = split_system(model, 0.0, modes).stiffness
-    d = jnp.linalg.det(jnp.linalg.solve(scale + 0j, z))
+    d = dense_det(dense_solve_matrix(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
 
 
@@ -155,7 +156,7 @@ def _matched_point_jvp(search, residual, primals, tangents):
     jac = jax.jacfwd(lambda v: residual(v, params))(y)
     _, d_f = jax.jvp(lambda p: residual(y, p), (params,), (d_params,))
     jac = jnp.where(found, jac, jnp.eye(2))
-    d_y = -jnp.linalg.solve(jac, d_f) * jnp.where(found, 1.0, jnp.nan)
+    d_y = -dense_solve(jac, d_f) * jnp.where(found, 1.0, jnp.nan)
     zero = jax.tree_util.tree_map(jnp.zeros_like, extra)
     return (y, status, extra), (d_y, np.zeros(jnp.shape(status), jax.dtypes.float0), zero)
 

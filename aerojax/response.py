@@ -40,6 +40,7 @@ import numpy as np
 from jaxtyping import Array, Float, Int
 
 from ._compile import jit
+from ._dense import spd_inverse
 from ._errors import (
     FINITE,
     NONNEGATIVE,
@@ -195,7 +196,7 @@ def first_order_rhs(wing: Wing | TypicalSection, speed, modes: Modes, *,
         return wagner_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
     system = quasi_steady_system(wing, speed, modes)
     n = modes.total
-    inv_mass = jnp.linalg.inv(system.mass)
+    inv_mass = spd_inverse(system.mass)
     k_over_m = inv_mass @ system.stiffness
     c_over_m = inv_mass @ system.damping
 

@@ -14,6 +14,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float
 
+from . import _dense as dense
 from ._compile import jit
 from ._errors import NONNEGATIVE, AerojaxInputError, is_concrete, real_array
 from ._precision import require_x64
@@ -31,7 +32,7 @@ def companion(stiffness_term, damping_term) -> Float[Array, "2n 2n"]:
 def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
     """``A = [[0, I], [−M⁻¹K, −M⁻¹C]]`` of the first-order form."""
     n = system.mass.shape[0]
-    rhs = jnp.linalg.solve(system.mass, jnp.concatenate([system.stiffness, system.damping], 1))
+    rhs = dense.solve_matrix(system.mass, jnp.concatenate([system.stiffness, system.damping], 1))
     return companion(rhs[:, :n], rhs[:, n:])
 
 
@@ -66,7 +67,7 @@ def linear_state_matrix(wing: Wing, speed, modes: Modes,
 
 def system_eigenvalues(wing: Wing, speed, modes: Modes) -> Complex[Array, " 2n"]:
     """Eigenvalues of the linear flap–torsion system at one speed (unordered)."""
-    return jnp.linalg.eigvals(linear_state_matrix(wing, speed, modes))
+    return dense.eigvals(linear_state_matrix(wing, speed, modes))
 
 
 def track_branches(values: Complex[Array, "s k"]) -> Complex[Array, "s k"]:
@@ -136,7 +137,7 @@ def _eigenvalues(wing, speeds, modes, track, aero="quasi_steady"):
 
         return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
     values = jax.vmap(
-        lambda u: jnp.linalg.eigvals(linear_state_matrix(wing, u, modes, aero)))(speeds)
+        lambda u: dense.eigvals(linear_state_matrix(wing, u, modes, aero)))(speeds)
     return EigenBranches(speeds, track_branches(values) if track else values)
 
 

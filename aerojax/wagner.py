@@ -29,6 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from ._dense import solve_matrix, spd_inverse
 from .assembly import ModalSystem
 
 #: R.T. Jones' coefficients (ψ₁, ψ₂) and exponents (ε₁, ε₂) of Wagner's function.
@@ -52,7 +53,7 @@ def wagner_state_matrix(split) -> Float[Array, "4n 4n"]:
         split.stiffness + phi0 * split.load @ split.displacement))
     rates = lag_rates(split)
     coupling = jnp.concatenate(
-        [-jnp.linalg.solve(split.mass, psi * rate * split.load)
+        [-solve_matrix(split.mass, psi * rate * split.load)
          for psi, rate in zip(JONES_PSI, rates)], axis=1)  # n × 2n
     top = jnp.concatenate(
         [structural, jnp.concatenate([jnp.zeros((n, 2 * n)), coupling], axis=0)], axis=1)
@@ -123,7 +124,7 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
         n = mass.shape[0]
         mass = jnp.block([[mass, jnp.zeros((n, n_all - n))],
                           [jnp.zeros((n_all - n, n)), lag.mass]])
-    inv_mass = jnp.linalg.inv(mass)
+    inv_mass = spd_inverse(mass)
 
     def rhs(t, y, args=None):
         dy = a @ y

@@ -40,6 +40,8 @@ _SUBDIVISIONS = 8
 _NEAR_DIP = 0.1
 #: Most candidate crossings examined (spurious real pairs, dips that stay positive).
 _MAX_CANDIDATES = 16
+#: Brackets of E(w) refined by :func:`crossing_omega2` beyond its degree.
+_SPARE_BRACKETS = 4
 
 
 def hessenberg(a):
@@ -266,21 +268,26 @@ def _refine(evaluate, lo, hi, q_lo, rtol, max_iter: int = 100):
         return (b - a > rtol * b) & (it < max_iter)
 
     def body(state):
-        a, b, fa, fb, side, it = state
+        a, b, fa, fb, side, checked, it = state
         c = (a * fb - b * fa) / (fb - fa)
         width = b - a
-        inside = jnp.isfinite(c) & (c > a + 1e-3 * width) & (c < b - 1e-3 * width)
-        c = jnp.where(inside & (it % 4 != 3), c, 0.5 * (a + b))  # bisect every 4th step
+        inside = jnp.isfinite(c) & (c > a) & (c < b)
+        # every 4th step, bisect unless the last three shrank the bracket 8-fold (a pole
+        # of h can slow the secant; bisecting regardless took 24 steps instead of ~8)
+        check = it % 4 == 3
+        slow = check & (width > 0.125 * checked)
+        c = jnp.where(inside & ~slow, c, 0.5 * (a + b))
         fc, _, qc = evaluate(c)
         above = qc > q_lo  # c replaces b
         new_a, new_b = jnp.where(above, a, c), jnp.where(above, c, b)
         # Illinois: halve the value of the end kept twice in a row
         new_fa = jnp.where(above, jnp.where(side == 1, fa / 2, fa), fc)
         new_fb = jnp.where(above, fc, jnp.where(side == -1, fb / 2, fb))
-        return new_a, new_b, new_fa, new_fb, jnp.where(above, 1, -1), it + 1
+        return (new_a, new_b, new_fa, new_fb, jnp.where(above, 1, -1),
+                jnp.where(check, new_b - new_a, checked), it + 1)
 
-    a, b, fa, fb, _, _ = jax.lax.while_loop(cond, body, (lo, hi, h_lo, h_hi, jnp.array(0),
-                                                         jnp.array(0)))
+    a, b, fa, fb, *_ = jax.lax.while_loop(cond, body, (lo, hi, h_lo, h_hi, jnp.array(0),
+                                                       hi - lo, jnp.array(0)))
     # the secant point of the final bracket, where h changes sign there (far inside rtol)
     fa, fb = evaluate(a)[0], evaluate(b)[0]
     c = (a * fb - b * fa) / (fb - fa)
@@ -380,8 +387,9 @@ def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):
     table is regular; where it degenerates (the crossing mode nearly decoupled, another
     Hurwitz determinant vanishing with Δ_{n−1}) that row belongs to another pair. Here
     E's sign changes on a log grid of ``n_samples`` values of ``w`` in [1e-8, 1e8]
-    (scaled units: the balanced ``s = λ/r``), the one where ``O`` is smallest refined by
-    bisection, compete with the guess: the one with the smaller relative ``|p(iω)|``."""
+    (scaled units: the balanced ``s = λ/r``), each refined by Illinois steps; the root
+    where ``O`` is smallest competes with the guess: the one with the smaller relative
+    ``|p(iω)|`` is returned."""
     b = coefficients[::-1]  # ascending powers of s
     signs = (-1.0) ** np.arange((b.shape[0] + 1) // 2)
     even, odd = b[0::2] * signs[: b[0::2].shape[0]], b[1::2] * signs[: b[1::2].shape[0]]
@@ -397,8 +405,14 @@ def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):
     w = 10.0 ** log_w
     e = jax.vmap(lambda x: poly(even, x)[0])(w)
     change = jnp.sign(e[1:]) != jnp.sign(e[:-1])
+    # E has at most deg E real roots, so only the first brackets holding a sign change
+    # need refining (a few more allow for rounding's spurious pairs): refining all
+    # n_samples − 1 brackets cost a sixth of the whole search (Fig. 33(a))
+    n_brackets = even.shape[0] + _SPARE_BRACKETS
+    (pick,) = jnp.nonzero(change, size=n_brackets, fill_value=0)
+    held = jnp.arange(n_brackets) < jnp.sum(change)
 
-    def illinois_step(_, bounds):  # every bracket of E at once, on w
+    def illinois_step(_, bounds):  # the brackets of E at once, on w
         a, b, fa, fb = bounds
         c = (a * fb - b * fa) / (fb - fa)
         c = jnp.where(jnp.isfinite(c) & (c > a) & (c < b), c, 0.5 * (a + b))
@@ -408,9 +422,9 @@ def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):
                 jnp.where(left, fc, fa), jnp.where(left, fb / 2, fc))
 
     lo, hi, f_lo, f_hi = jax.lax.fori_loop(0, 24, illinois_step,
-                                           (w[:-1], w[1:], e[:-1], e[1:]))
+                                           (w[pick], w[pick + 1], e[pick], e[pick + 1]))
     roots = jnp.where(jnp.abs(f_lo) < jnp.abs(f_hi), lo, hi)
-    fits = jnp.where(change, jax.vmap(misfit)(roots), jnp.inf)
+    fits = jnp.where(held, jax.vmap(misfit)(roots), jnp.inf)
     found = roots[jnp.argmin(fits)]
     guess_ok = omega2_guess > 0
     use_found = jnp.any(change) & (~guess_ok | (misfit(found) < misfit(

@@ -42,3 +42,9 @@ def test_figures(data, tmp_path):
     # the time history draws the tip flap in mm
     y = figs[0].axes[0].lines[0].get_ydata()
     np.testing.assert_allclose(y, np.asarray(resp.tip_flap) * 1e3)
+
+
+def test_every_lco_status_has_a_marker():
+    # a status without a style would silently drop its points from the bifurcation figure
+    assert set(pn._STATUS_STYLE) == set(aerojax.LCOStatus)
+    assert len({s["label"] for s in pn._STATUS_STYLE.values()}) == len(aerojax.LCOStatus)

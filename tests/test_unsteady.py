@@ -378,3 +378,17 @@ def test_lco_with_wagner_decays_below_flutter_and_rejects_theodorsen():
         aerojax.lco(wing, u_f, modes, aero="theodorsen")
     with pytest.raises(aerojax.AerojaxInputError, match="theodorsen"):
         aerojax.simulate(wing, u_f, modes, t_end=0.1, aero="theodorsen")
+
+
+@pytest.mark.parametrize("aero", ["wagner", "theodorsen"])
+def test_unsteady_answers_do_not_depend_on_u_max(aero):
+    """Case 1: any u_max above the answer gives the same flutter point to 1e-10 (the
+    eigenvalue grid starts at START·U_ref whatever u_max, and resamples its humps)."""
+    wing = aerojax.paper_wing(1)
+    ref = aerojax.flutter(wing, aero=aero)
+    assert int(ref.status) == 0
+    for u_max in (300.0, 1e5):
+        far = aerojax.flutter(wing, aero=aero, u_max=u_max)
+        assert int(far.status) == 0, u_max
+        np.testing.assert_allclose(float(far.speed), float(ref.speed), rtol=1e-10)
+        np.testing.assert_allclose(float(far.frequency), float(ref.frequency), rtol=1e-10)

@@ -30,6 +30,7 @@ _STATUS_STYLE = {
     LCOStatus.LCO: dict(marker="o", color="tab:blue", label="LCO"),
     LCOStatus.NOT_CONVERGED: dict(marker="s", color="tab:orange", label="not converged"),
     LCOStatus.RUNAWAY: dict(marker="x", color="tab:red", label="runaway"),
+    LCOStatus.INVALID_INPUT: dict(marker="D", color="0.5", label="invalid input"),
 }
 
 

@@ -17,10 +17,10 @@ import functools
 
 import jax
 
-#: The options asked for, where supported. Single-threaded Eigen: XLA's CPU intra-op
-#: thread pool can wedge (every thread in a futex wait) on vmapped programs that hold
-#: batched LAPACK calls, such as the eigenvalue grids of the Wagner and grid searches;
-#: aerojax's programs are small and batched, so they lose nothing measurable by it.
+#: The options asked for, where supported. Single-threaded Eigen: a second guard for
+#: vmapped programs that wedge XLA's CPU intra-op thread pool (the first: aerojax's
+#: programs hold no batched LAPACK call, see :mod:`aerojax._dense`); aerojax's programs
+#: are small and batched, so they lose nothing measurable by it.
 _WANTED = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_multi_thread_eigen": False}
 #: jaxlib versions known to accept the same choice as an ``XLA_FLAGS`` entry (XLA aborts
 #: the process on an unknown flag, so it is never guessed).

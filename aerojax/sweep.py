@@ -17,7 +17,6 @@ wing diverges statically before (or without) fluttering.
 
 from __future__ import annotations
 
-import functools
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -143,9 +142,8 @@ def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, aero,
 
 
 _STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "aero", "mesh")
-# Flutter and divergence are compiled as separate programs, run one after the other:
-# in one program XLA runs their LAPACK calls concurrently, which was seen to deadlock
-# the CPU runtime (scipy-openblas 0.3.30).
+# Flutter and divergence are compiled as separate programs, run one after the other
+# (each compiles and runs on its own; neither holds a batched LAPACK call, see _dense).
 _flutter_chunk = jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
 _divergence_chunk = jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
 _fallback_point = jit(partial(_flutter_point, method="grid"), static_argnames=_STATIC[:-1])
@@ -164,21 +162,6 @@ def _redo_uncertified(base, points, speed, freq, status, grads, names, sens, mod
         speed[i], freq[i], status[i] = (np.asarray(x) for x in out[:3])
         for k in grads:
             grads[k][i] = np.asarray(out[3][k])
-
-
-@functools.cache
-def _warm_lapack() -> None:
-    """Call each LAPACK kernel the sweep uses once, serially, before any concurrent use.
-
-    jaxlib's CPU LAPACK kernels initialize lazily; first calls from several XLA threads at
-    once (sharded devices, or independent loops of one program) were seen to deadlock.
-    """
-    a = jnp.asarray(np.random.default_rng(0).random((4, 12, 12)))
-    for x in (a, a + 0j):
-        jnp.linalg.eig(x)[0].block_until_ready()
-        jnp.linalg.eigvals(x).block_until_ready()
-        jnp.linalg.solve(x, x).block_until_ready()
-        jnp.linalg.det(x).block_until_ready()
 
 
 def _validate_grid(base, grid: Mapping[str, np.ndarray]) -> None:
@@ -260,7 +243,6 @@ def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, S
 
         chunks = tqdm(chunks, desc=f"sweep {'×'.join(map(str, shape))}", unit="chunk")
     u_static = None if u_max is None else float(u_max)
-    _warm_lapack()
     outs = []
     for c in chunks:
         values = jnp.asarray(padded[c * per_call:(c + 1) * per_call])

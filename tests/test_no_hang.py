@@ -21,7 +21,8 @@ import pytest
 
 import aerojax
 
-_LAPACK = re.compile(r'custom_call_target="(lapack_\w+)", operand_layout_constraints=\{(\w+)\[([\d,]*)\]')
+_LAPACK = re.compile(
+    r'custom_call_target="(lapack_\w+)", operand_layout_constraints=\{(\w+)\[([\d,]*)\]')
 
 
 def batched_lapack_calls(fn, *args):

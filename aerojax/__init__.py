@@ -4,48 +4,43 @@ Implements Eskandary et al., Acta Astronautica 70 (2012) 6–22: a cantilever wi
 lag and torsion (Hodges–Dowell, quadratic nonlinearity), quasi-steady strip
 aerodynamics, Galerkin assumed modes. Importing aerojax enables JAX's float64 mode
 (see :mod:`aerojax._precision`).
+
+The public names are imported on first use (module ``__getattr__``), so that a program
+using only :func:`flutter` does not pay for the time-domain solvers (diffrax) or the
+optimisers (optax). Submodules resolve the same way: ``aerojax.stability``.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+import importlib
+import importlib.util
+import sys
+import types
 
 from . import _precision  # noqa: F401  (enables float64 first)
 from ._compile import compiler_options, single_threaded_eigen_for_the_process
-from ._errors import AerojaxInputError
 from ._precision import PrecisionError
-from .assembly import (
-    ModalSystem,
-    Modes,
-    assemble,
-    nonlinear_force,
-    nonlinear_potential,
-    nonlinear_tensor,
-    structural_system,
-)
-from .benchmark_wings import (
-    benchmark_wing,
-    goland_wing,
-    hale_wing,
-    hodges_pierce_section,
-    lee_price_wong_section,
-)
-from .flutter import DivergenceResult, FlutterResult, Status, divergence, flutter
-from .lco import LCOResult, LCOStatus, lco
-from .response import ResponseStatus, TimeResponse, simulate
-from .stability import EigenBranches, eigenvalues, state_matrix
-from .sweep import SweepResult, sweep
-from .theodorsen import theodorsen
-from .tuning import TuningResult, tune
-from .typical_section import TypicalSection, typical_section
-from .validation import validation_table
-from .wing import NondimensionalWing, Wing, as_wing, paper_wing, paper_wing_parameters
-from .wing_file import load_wing, wing_from_dict
 
 single_threaded_eigen_for_the_process()
 
-try:
-    __version__ = version("aerojax")
-except PackageNotFoundError:  # pragma: no cover
-    __version__ = "0.0.0"
+#: Submodule of each public name that is imported on first use.
+_LAZY = {
+    "_errors": ("AerojaxInputError",),
+    "assembly": ("ModalSystem", "Modes", "assemble", "nonlinear_force", "nonlinear_potential",
+                 "nonlinear_tensor", "structural_system"),
+    "benchmark_wings": ("benchmark_wing", "goland_wing", "hale_wing", "hodges_pierce_section",
+                        "lee_price_wong_section"),
+    "flutter": ("DivergenceResult", "FlutterResult", "Status", "divergence", "flutter"),
+    "lco": ("LCOResult", "LCOStatus", "lco"),
+    "response": ("ResponseStatus", "TimeResponse", "simulate"),
+    "stability": ("EigenBranches", "eigenvalues", "state_matrix"),
+    "sweep": ("SweepResult", "sweep"),
+    "theodorsen": ("theodorsen",),
+    "tuning": ("TuningResult", "tune"),
+    "typical_section": ("TypicalSection", "typical_section"),
+    "validation": ("validation_table",),
+    "wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing", "paper_wing_parameters"),
+    "wing_file": ("load_wing", "wing_from_dict"),
+}
+_MODULE_OF = {name: module for module, names in _LAZY.items() for name in names}
 
 __all__ = [
     "AerojaxInputError", "DivergenceResult", "EigenBranches", "FlutterResult", "ModalSystem",
@@ -58,3 +53,40 @@ __all__ = [
     "lee_price_wong_section", "theodorsen", "typical_section", "validation_table",
     "SweepResult", "TuningResult", "sweep", "tune", "compiler_options",
 ]
+
+
+def __getattr__(name: str):
+    """Import a public name, a submodule or ``__version__`` on first use."""
+    if name in _MODULE_OF:
+        value = getattr(importlib.import_module(f"{__name__}.{_MODULE_OF[name]}"), name)
+    elif name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("aerojax")
+        except PackageNotFoundError:  # pragma: no cover
+            value = "0.0.0"
+    elif not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}"):
+        return importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *__all__, "__version__"})
+
+
+class _Package(types.ModuleType):
+    """``import aerojax.flutter`` binds the submodule as an attribute of the package; where
+    a public function has the submodule's name (flutter, lco, sweep, theodorsen,
+    typical_section), the function is bound instead, as an eager ``__init__`` would."""
+
+    def __setattr__(self, name, value):
+        if isinstance(value, types.ModuleType) and _MODULE_OF.get(name) == name:
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

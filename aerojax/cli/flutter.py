@@ -54,6 +54,8 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     ``aero`` (the aerodynamic model) and ``flutter_reduced_frequency`` (k_F = ω_F b/U_F).
     Values not found are None (JSON null).
     """
+    import jax
+
     import aerojax
     from aerojax.flutter import status_label
     from aerojax.paper_data import table2
@@ -76,8 +78,9 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
         "status": status_label(fl.status),
         "divergence_speed": _common.finite_or_none(dv.speed),
         "divergence_status": status_label(dv.status),
+        # one compiled program, not one per eager operation of the formula
         "divergence_speed_closed_form": _common.finite_or_none(
-            wing.divergence_speed_closed_form),
+            jax.jit(lambda w: w.divergence_speed_closed_form)(wing)),
         "paper": None if paper is None else {
             "table": "Table 2", "flutter_speed": paper[0], "divergence_speed": paper[1]},
         "aero": aero,

@@ -38,12 +38,15 @@ def register(subparsers) -> None:
 
 
 def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = None,
-                   points: int = DEFAULT_POINTS, aero: str = "quasi_steady"):
+                   points: int = DEFAULT_POINTS, aero: str = "quasi_steady",
+                   values: bool = True):
     """Tracked eigenvalue branches on ``points`` speeds in [u_min, u_max], with the flutter
-    and divergence results (searched on their default range).
+    and divergence results (searched on their default range). ``values=False``: the
+    branches' shapes only (``jax.eval_shape``: traced, not compiled or run).
 
     Returns ``(branches, flutter_result, divergence_result)``.
     """
+    import jax
     import jax.numpy as jnp
 
     import aerojax
@@ -65,8 +68,11 @@ def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = Non
     if not u_max > u_min:
         raise AerojaxInputError(
             f"u_max = {u_max!r} is not allowed: it must exceed u_min = {u_min!r}")
-    branches = aerojax.eigenvalues(wing, jnp.linspace(u_min, u_max, points), modes, aero=aero)
-    return branches, fl, dv
+    speeds = jnp.linspace(u_min, u_max, points)
+    if values:
+        return aerojax.eigenvalues(wing, speeds, modes, aero=aero), fl, dv
+    shapes = jax.eval_shape(lambda s: aerojax.eigenvalues(wing, s, modes, aero=aero), speeds)
+    return aerojax.EigenBranches(speeds, shapes.values), fl, dv
 
 
 def write_stability_plot(path, wing, modes, *, title: str, **range_options) -> list[str]:
@@ -105,7 +111,7 @@ def run(args) -> int:
         for line in write_stability_plot(args.plot, wing, modes, title=title, **options):
             print(line)
         return 0
-    branches, fl, dv = stability_data(wing, modes, **options)
+    branches, fl, dv = stability_data(wing, modes, values=False, **options)  # not plotted
     speeds = branches.speeds
     print(f"{title}: {_boundaries(fl, dv)}")
     print(f"  {len(speeds)} speeds in [{float(speeds[0]):.3f}, {float(speeds[-1]):.3f}] m/s, "

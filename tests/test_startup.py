@@ -1,0 +1,102 @@
+"""Start-up: what ``import aerojax`` and the CLI's commands import and compile (fresh
+processes), and that the lazy package still exports every public name."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+#: Heavy dependencies only some commands need.
+HEAVY = ("matplotlib", "diffrax", "optax", "optimistix", "aerojax.plots")
+
+# Runs ``aerojax.cli.main`` with the arguments given, then prints which HEAVY modules were
+# imported.
+_CLI = (
+    "import sys\n"
+    "from aerojax.cli import main\n"
+    "code = main(sys.argv[1:])\n"
+    f"print('IMPORTED', *[m for m in {HEAVY!r} if m in sys.modules])\n"
+    "sys.exit(code)\n"
+)
+
+
+def _python(code, *args, **env):
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                          timeout=600, cwd=ROOT,
+                          env={**os.environ, "AEROJAX_CACHE_DIR": "off", **env})
+
+
+def _imported(proc) -> set[str]:
+    assert proc.returncode == 0, proc.stderr
+    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("IMPORTED")][-1]
+    return set(line.split()[1:])
+
+
+def test_import_aerojax_is_light():
+    code = (f"import sys, aerojax\nprint('IMPORTED', *[m for m in {HEAVY + ('equinox',)!r} "
+            "if m in sys.modules])")
+    assert _imported(_python(code)) == set()
+
+
+def test_flutter_command_imports_no_plotting_or_time_domain():
+    proc = _python(_CLI, "flutter", "--case", "1", "--modes", "1", "1", "1")
+    assert _imported(proc) == set()
+    assert "flutter speed" in proc.stdout
+
+
+def test_plot_imports_matplotlib_and_only_stability_plot_compiles_eigenvalues(tmp_path):
+    target = tmp_path / "out.png"
+    args = ["stability", "--case", "1", "--modes", "1", "1", "1", "--points", "5"]
+    plain = _python(_CLI, *args, JAX_LOG_COMPILES="1")
+    assert _imported(plain) == set()
+    compiled = [ln for ln in plain.stderr.splitlines() if ln.startswith("Compiling")]
+    assert any("_flutter" in ln for ln in compiled)
+    assert not any("eigenvalues" in ln for ln in compiled)  # only counted, never computed
+    assert "5 speeds in" in plain.stdout
+    plotted = _python(_CLI, *args, "--plot", str(target), JAX_LOG_COMPILES="1")
+    assert {"matplotlib", "aerojax.plots"} <= _imported(plotted)
+    assert any("eigenvalues" in ln for ln in plotted.stderr.splitlines()
+               if ln.startswith("Compiling"))
+    assert target.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_every_public_name_resolves():
+    code = (
+        "import aerojax, sys\n"
+        "missing = [n for n in aerojax.__all__ if getattr(aerojax, n, None) is None]\n"
+        "assert not missing, missing\n"
+        "assert set(aerojax.__all__) <= set(dir(aerojax))\n"
+        "assert aerojax.__version__ and '__version__' in dir(aerojax)\n"
+        "print('OK')\n"
+    )
+    proc = _python(code)
+    assert proc.returncode == 0 and proc.stdout.strip() == "OK", proc.stderr
+
+
+@pytest.mark.parametrize("name", ["flutter", "lco", "sweep", "theodorsen", "typical_section"])
+def test_submodule_import_keeps_the_function(name):
+    # ``import aerojax.<name>`` binds the submodule on the package; the public function of
+    # the same name must stay what ``aerojax.<name>`` is, as with an eager __init__.
+    code = (
+        f"import sys, aerojax.{name}\n"
+        f"import aerojax\n"
+        f"assert aerojax.{name} is sys.modules['aerojax.{name}'].{name}, aerojax.{name}\n"
+        f"from aerojax import {name} as f\n"
+        f"assert f is aerojax.{name} and callable(f)\n"
+        "print('OK')\n"
+    )
+    proc = _python(code)
+    assert proc.returncode == 0 and proc.stdout.strip() == "OK", proc.stderr
+
+
+def test_submodules_and_errors_in_process():
+    import aerojax
+    import aerojax.stability
+
+    assert aerojax.stability is sys.modules["aerojax.stability"]
+    assert callable(aerojax.flutter) and aerojax.Wing.__name__ == "Wing"
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        aerojax.not_a_name  # noqa: B018

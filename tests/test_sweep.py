@@ -182,3 +182,15 @@ def test_fig33_plots(fig33a, base, tmp_path):
     fig_b = sweep_figure(line)
     labels = fig_b.axes[0].get_legend_handles_labels()[1]
     assert "no flutter below u_max" in labels and "divergence first (U_D)" in labels
+
+
+def test_devices_are_this_processes(base):
+    """``devices``: a subset of this process's devices (tests/test_distributed.py: across
+    processes)."""
+    import jax
+
+    one = sweep(base, {"mu": [30.0]}, (2, 1, 1), devices=jax.local_devices()[:1])
+    assert int(one.status[0]) == Status.FOUND
+    with pytest.raises(aj.AerojaxInputError, match="devices = \\['cpu'\\] is not allowed: "
+                       "it must be a non-empty list of this process's devices"):
+        sweep(base, {"mu": [30.0]}, (2, 1, 1), devices=["cpu"])

@@ -7,6 +7,11 @@ grid) over NondimensionalWing fields. Writes ``DIR/sweep.csv`` (one row per poin
 swept fields, flutter speed [m/s] and frequency [Hz] — empty where not found —, status,
 divergence speed, divergence_first, and ``dU_F/d<p>`` columns for ``--sensitivities``)
 and ``DIR/sweep.png``. ``--aero`` picks the aerodynamic model (default quasi_steady).
+
+``--distributed`` splits the grid over several processes, one per host (run the same
+command in each; only process 0 writes): ``--coordinator HOST:PORT`` (process 0's),
+``--num-processes N`` and ``--process-id I``, each defaulting to ``$AEROJAX_COORDINATOR``,
+``$AEROJAX_NUM_PROCESSES``, ``$AEROJAX_PROCESS_ID`` or what JAX detects (SLURM, Open MPI).
 """
 
 from __future__ import annotations
@@ -36,7 +41,51 @@ def register(subparsers) -> None:
                         **checked)
     parser.add_argument("--out", required=True, metavar="DIR", check=_common.out_folder,
                         help="output folder for sweep.csv and sweep.png", **checked)
+    group = parser.add_argument_group(
+        "across processes", "one process per host, each solving its share of the grid on "
+        "its own devices; the options default to the environment, then to what JAX detects "
+        "(SLURM, Open MPI)")
+    group.add_argument("--distributed", action="store_true",
+                       help="split the grid over the processes; only process 0 writes")
+    group.add_argument("--coordinator", metavar="HOST:PORT", check=_address,
+                       help="process 0's address and a free port ($AEROJAX_COORDINATOR)",
+                       **checked)
+    group.add_argument("--num-processes", metavar="N", check=_common.numeric(
+        integer=True, at_least=1), help="number of processes ($AEROJAX_NUM_PROCESSES)",
+        **checked)
+    group.add_argument("--process-id", metavar="I", check=_common.numeric(
+        integer=True, at_least=0), help="this process, 0..N-1 ($AEROJAX_PROCESS_ID)",
+        **checked)
     parser.set_defaults(func=run)
+
+
+_DISTRIBUTED = ("--coordinator", "--num-processes", "--process-id")
+
+
+def _address(option: str, text: str) -> str:
+    from aerojax.sweep import is_address
+
+    if not is_address(text):
+        raise _common.refuse(option, text, "it must be HOST:PORT (process 0's address and a "
+                             "free port)")
+    return text
+
+
+def start_distributed(args) -> int:
+    """Join the processes of ``--distributed`` (before any JAX computation); this
+    process's id. Without ``--distributed`` its options are refused."""
+    given = getattr(args, "_given", {})
+    if not args.distributed:
+        for option in _DISTRIBUTED:
+            if option in given:
+                raise _common.refuse(option, given[option], "it applies only with "
+                                     "--distributed")
+        return 0
+    from aerojax.sweep import initialize_distributed
+
+    rank, _ = initialize_distributed(args.coordinator, args.num_processes, args.process_id,
+                                     names=_DISTRIBUTED)
+    return rank
 
 
 #: Most grid points one sweep may have.
@@ -62,6 +111,17 @@ def sweep_grid(args, nd) -> dict:
 
 
 def run(args) -> int:
+    rank = start_distributed(args)
+    try:
+        return _run(args, rank)
+    finally:
+        if args.distributed:  # every process leaves together (process 0 hosts the service)
+            import jax
+
+            jax.distributed.shutdown()
+
+
+def _run(args, rank: int) -> int:
     import numpy as np
 
     import aerojax
@@ -72,7 +132,9 @@ def run(args) -> int:
     grid = sweep_grid(args, nd)
     sens = args.sensitivities
     res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens,
-                        aero=args.aero)
+                        aero=args.aero, distributed=args.distributed)
+    if rank != 0:  # process 0 writes the output of all
+        return 0
     args.out.mkdir(parents=True, exist_ok=True)
     points = res.grid()
     cols = list(res.names) + ["flutter_speed", "flutter_frequency_hz", "status",

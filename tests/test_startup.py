@@ -100,3 +100,19 @@ def test_submodules_and_errors_in_process():
     assert callable(aerojax.flutter) and aerojax.Wing.__name__ == "Wing"
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         aerojax.not_a_name  # noqa: B018
+
+
+@pytest.mark.parametrize("aero", ["quasi_steady", "wagner"])
+def test_flutter_program_is_kept_between_runs(tmp_path, aero):
+    # the second run loads the compiled job: nothing of the flutter or divergence search
+    # is traced or compiled again (Wagner: the loaded program calls LAPACK)
+    args = ["-m", "aerojax.cli", "flutter", "--case", "2", "--modes", "1", "1", "1", "--aero",
+            aero, "--json"]
+    env = {**os.environ, "AEROJAX_CACHE_DIR": str(tmp_path), "JAX_LOG_COMPILES": "1"}
+    first, second = (subprocess.run([sys.executable, *args], capture_output=True, text=True,
+                                    timeout=600, cwd=ROOT, env=env) for _ in range(2))
+    assert first.returncode == 0 and second.returncode == 0, second.stderr
+    assert first.stdout == second.stdout and '"status": "found"' in first.stdout
+    assert list((tmp_path / "aot").glob("*.pkl"))
+    assert "Compiling jit(flutter_job)" in first.stderr
+    assert "flutter" not in second.stderr and "divergence" not in second.stderr

@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        enable_compilation_cache()
+        args.cache_folder = enable_compilation_cache()
         code = args.func(args)
         return 0 if code is None else int(code)
     except SystemExit as exit_:  # --help / --version

@@ -109,6 +109,61 @@ def output_path(path) -> Path:
     return path
 
 
+# Compiled programs kept between runs ------------------------------------------------
+
+def cached_program(folder, key, fun, *args):
+    """``fun`` (arrays in, arrays out) compiled for ``args`` and kept in ``folder/aot``: a
+    later run loads the executable instead of tracing, lowering and compiling ``fun`` again
+    (JAX's persistent cache skips only the compilation). ``key``: what else the program
+    depends on (closed-over options); the file name also hashes the argument types, JAX's
+    version, ``XLA_FLAGS`` and aerojax's source. Returns the compiled program."""
+    import hashlib
+    import os
+    import pickle
+
+    import jax
+    import jaxlib
+    from jax.experimental import serialize_executable
+
+    import aerojax
+
+    types = [(jax.numpy.shape(a), str(jax.numpy.result_type(a))) for a in args]
+    text = repr((key, types, jax.__version__, jaxlib.__version__, os.environ.get("XLA_FLAGS"),
+                 jax.devices()[0].device_kind, _source_digest()))
+    path = Path(folder) / "aot" / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.pkl"
+    # Lowering a LAPACK call loads LAPACK's kernels, which a loaded program calls (without
+    # them it crashes); jax.export does the same before it runs a serialized program.
+    jax.jit(jax.numpy.linalg.eigvals).lower(jax.ShapeDtypeStruct((1, 1), "float64"))
+    try:
+        return serialize_executable.deserialize_and_load(*pickle.loads(path.read_bytes()))
+    except Exception:  # not kept yet, unreadable or stale: compile it (again)
+        pass
+    compiled = jax.jit(fun, compiler_options=aerojax.compiler_options()).lower(*args).compile()
+    if "callback" in compiled.as_text():  # calls back into this process: not kept
+        return compiled
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        part = path.with_suffix(f".{os.getpid()}.part")
+        part.write_bytes(pickle.dumps(serialize_executable.serialize(compiled)))
+        os.replace(part, path)
+    except (OSError, ValueError, NotImplementedError):  # a read-only cache, or not serializable
+        pass
+    return compiled
+
+
+@functools.cache
+def _source_digest() -> str:
+    """A hash of aerojax's source files (a kept program is stale once they change)."""
+    import hashlib
+
+    import aerojax
+
+    digest = hashlib.sha256()
+    for file in sorted(Path(aerojax.__file__).parent.rglob("*.py")):
+        digest.update(file.read_bytes())
+    return digest.hexdigest()
+
+
 # Validation ------------------------------------------------------------------------
 # Every option is converted and checked while argparse parses it (the :class:`Checked`
 # action), so bad input ends before any computation and before anything is written.

@@ -11,6 +11,8 @@ generically.
 
 from __future__ import annotations
 
+import math
+
 from . import _common
 
 #: Keys :func:`format_text` lays out itself; any other key is printed as ``key: value``.
@@ -42,7 +44,8 @@ def register(subparsers) -> None:
 
 
 def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
-                   case: int | None = None, aero: str = "quasi_steady") -> dict:
+                   case: int | None = None, aero: str = "quasi_steady",
+                   cache=None) -> dict:
     """Flutter and divergence of ``wing`` as a JSON-ready dict.
 
     Keys: ``wing`` (label), ``modes`` ([flap, torsion, lag]), ``u_max`` [m/s],
@@ -52,41 +55,64 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     ``divergence_status``, ``divergence_speed_closed_form`` [m/s] (MODEL.md §8), and
     ``paper`` (Table 2's values for a paper case and mode combination, else null),
     ``aero`` (the aerodynamic model) and ``flutter_reduced_frequency`` (k_F = ω_F b/U_F).
-    Values not found are None (JSON null).
+    Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
+    as one compiled program (:func:`_common.cached_program`); None: the library calls.
     """
     import jax
 
-    import aerojax
-    from aerojax.flutter import status_label
+    from aerojax.flutter import Status, status_label
     from aerojax.paper_data import table2
     from aerojax.unsteady import as_model
 
     label = label if label is not None else as_model(wing).name
     wing = as_model(wing)  # a Wing or a TypicalSection
-    fl = aerojax.flutter(wing, modes, u_max=u_max, aero=aero)
-    dv = aerojax.divergence(wing, modes, u_max=u_max)
-    found = bool(fl.found)
-    lam = complex(fl.eigenvalue)
+    values = None
+    if cache is not None:
+        leaves, tree = jax.tree_util.tree_flatten(wing)
+
+        def flutter_job(*leaves):
+            return _flutter_values(tree.unflatten(leaves), modes, u_max, aero)
+
+        program = _common.cached_program(
+            cache, ("flutter", str(tree), tuple(modes), u_max, aero), flutter_job, *leaves)
+        values = program(*leaves)
+    if values is None or int(values[4]) == Status.NOT_CONVERGED:
+        values = _flutter_values(wing, modes, u_max, aero)  # a concrete call can fall back
+    speed, omega, lam, k_f, status, u_max, dv_speed, dv_status, closed = values
+    found = int(status) == Status.FOUND
+    lam = complex(lam)
     paper = table2(case, modes) if case is not None else None
     return {
         "wing": label,
         "modes": list(modes),
-        "u_max": float(fl.u_max),
-        "flutter_speed": _common.finite_or_none(fl.speed),
-        "flutter_frequency_hz": _common.finite_or_none(fl.frequency_hz) if found else None,
+        "u_max": float(u_max),
+        "flutter_speed": _common.finite_or_none(speed),
+        "flutter_frequency_hz": _common.finite_or_none(float(omega) / (2 * math.pi))
+        if found else None,
         "flutter_eigenvalue": [lam.real, lam.imag] if found else None,
-        "status": status_label(fl.status),
-        "divergence_speed": _common.finite_or_none(dv.speed),
-        "divergence_status": status_label(dv.status),
-        # one compiled program, not one per eager operation of the formula
-        "divergence_speed_closed_form": _common.finite_or_none(
-            jax.jit(lambda w: w.divergence_speed_closed_form)(wing)),
+        "status": status_label(status),
+        "divergence_speed": _common.finite_or_none(dv_speed),
+        "divergence_status": status_label(dv_status),
+        "divergence_speed_closed_form": _common.finite_or_none(closed),
         "paper": None if paper is None else {
             "table": "Table 2", "flutter_speed": paper[0], "divergence_speed": paper[1]},
         "aero": aero,
-        "flutter_reduced_frequency": (_common.finite_or_none(fl.reduced_frequency)
-                                      if found else None),
+        "flutter_reduced_frequency": _common.finite_or_none(k_f) if found else None,
     }
+
+
+def _flutter_values(wing, modes, u_max, aero) -> tuple:
+    """The arrays :func:`flutter_report` reads (traceable: the cached program's body)."""
+    import jax
+
+    import aerojax
+
+    fl = aerojax.flutter(wing, modes, u_max=u_max, aero=aero)
+    dv = aerojax.divergence(wing, modes, u_max=u_max)
+    # one compiled program, not one per eager operation of the formula
+    closed = jax.jit(lambda w: w.divergence_speed_closed_form)(wing)
+    return (fl.speed, fl.frequency, fl.eigenvalue, fl.reduced_frequency, fl.status, fl.u_max,
+            dv.speed, dv.status, closed)
 
 
 def build_report(args) -> dict:
@@ -95,8 +121,9 @@ def build_report(args) -> dict:
     modes = _common.modes_from_args(args)
     grad = getattr(args, "grad", None)
     nd = gradient_wing(wing, grad) if grad else None  # checked before any search
-    report = flutter_report(wing, modes, u_max=args.u_max,
-                            label=_common.wing_label(args, wing), case=args.case, aero=args.aero)
+    report = flutter_report(wing, modes, u_max=args.u_max, label=_common.wing_label(args, wing),
+                            case=args.case, aero=args.aero,
+                            cache=getattr(args, "cache_folder", None))
     if grad:
         report["gradient"] = flutter_gradient(nd, modes, grad, u_max=args.u_max,
                                               aero=args.aero)

@@ -11,12 +11,13 @@ def spd_inverse(m):
     """Inverse of a symmetric positive definite matrix (a mass or stiffness matrix) by
     Gauss–Jordan elimination without pivoting, which is stable for SPD matrices."""
     n = m.shape[0]
-    aug = jnp.concatenate([m, jnp.eye(n, dtype=m.dtype)], axis=1)
-    for k in range(n):
+
+    def step(k, aug):
         row = aug[k] / aug[k, k]
-        aug = aug - jnp.outer(aug[:, k], row)
-        aug = aug.at[k].set(row)
-    return aug[:, n:]
+        return (aug - jnp.outer(aug[:, k], row)).at[k].set(row)
+
+    aug = jnp.concatenate([m, jnp.eye(n, dtype=m.dtype)], axis=1)
+    return jax.lax.fori_loop(0, n, step, aug)[:, n:]
 
 
 def lu_factor(a):

@@ -95,13 +95,20 @@ def eigenpair_near(matrix, shift):
     # (the shift may be off by more than rounding, e.g. from a nearly degenerate Routh
     # auxiliary row); a tiny offset keeps A − σI invertible when σ is exact. The
     # convergence factor per iteration is |λ − σ|/|λ' − σ|.
-    for _ in range(2):
+    # (loops, not unrolled: one factorization and one solve in the compiled program)
+    def solve_step(_, carry):
+        factors, x = carry
+        x = dense.lu_solve(factors, x)
+        return factors, x / x[jnp.argmax(jnp.abs(x))]
+
+    def round_(_, carry):
+        shift, x = carry
         sigma = shift + 1e-10 * (1 + 1j) * jnp.maximum(jnp.abs(shift), 1.0)
         factors = dense.lu_factor(matrix - sigma * jnp.eye(n, dtype=jnp.complex128))
-        for _ in range(3):
-            x = dense.lu_solve(factors, x)
-            x = x / x[jnp.argmax(jnp.abs(x))]
-        shift = (matrix @ x)[jnp.argmax(jnp.abs(x))]
+        _, x = jax.lax.fori_loop(0, 3, solve_step, (factors, x))
+        return (matrix @ x)[jnp.argmax(jnp.abs(x))], x
+
+    shift, x = jax.lax.fori_loop(0, 2, round_, (shift + 0j, x))
     return shift, x  # λ = (A x)_j with x_j = 1
 
 

@@ -74,34 +74,49 @@ def characteristic_polynomial(a):
     Hessenberg reduction, then La Budde's recurrence on the leading principal minors
     (Rehman & Ipsen, 2011: backward stable in practice),
     ``p_{i+1} = (s − h_ii) p_i − Σ_m h_{i−m,i} (h_{i,i−1}⋯h_{i−m+1,i−m}) p_{i−m}``,
-    unrolled into n(n+1)/2 fused vector updates (the matrices are small).
+    one ``fori_loop`` step per minor (the sum as a masked matrix–vector product).
     """
     h = hessenberg(a)
     n = h.shape[-1]
-    p = [jnp.zeros(n + 1, dtype=h.dtype).at[0].set(1.0)]  # p_i, ascending powers
-    products = []  # products[j] = h[i, i−1] ⋯ h[j+1, j]
-    for i in range(n):
-        products = [q * h[i, i - 1] for q in products] + [1.0]
-        new = jnp.roll(p[i], 1)  # s p_i
-        for j in range(i + 1):
-            new = new - (h[j, i] * products[j]) * p[j]
-        p.append(new)
+    index = jnp.arange(n)
+
+    def step(i, carry):
+        p, products = carry  # p[j]: p_j in ascending powers; products[j] = h[i,i−1]⋯h[j+1,j]
+        products = jnp.where(index < i, products * h[i, i - 1], 0.0).at[i].set(1.0)
+        weights = jnp.where(index <= i, h[:, i] * products, 0.0)
+        new = jnp.roll(p[i], 1) - weights @ p[:n]
+        return p.at[i + 1].set(new), products
+
+    p = jnp.zeros((n + 1, n + 1), h.dtype).at[0, 0].set(1.0)
+    p, _ = jax.lax.fori_loop(0, n, step, (p, jnp.zeros(n, h.dtype)))
     return p[n][::-1]
 
 
 def _routh_table(coefficients):
     """First column of the Routh table of a real polynomial (highest power first) and
-    its row ``n − 2`` (the auxiliary row ``c s² + d``), unrolled on scalars: row k is
-    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``."""
+    its row ``n − 2`` (the auxiliary row ``c s² + d``): row k is
+    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``, of length
+    ``len(r_{k−2}) − 1``. Rows are zero-padded to one width and built by a ``scan`` (one
+    loop body in the compiled program instead of n rows of scalar code)."""
     n = coefficients.shape[0] - 1
-    rows = [[coefficients[i] for i in range(0, n + 1, 2)],
-            [coefficients[i] for i in range(1, n + 1, 2)]]
-    for _ in range(2, n + 1):
-        before, last = rows[-2], rows[-1]
+    width = max(n // 2 + 1, 2)
+
+    def padded(row):
+        return jnp.zeros(width, coefficients.dtype).at[: row.shape[0]].set(row)
+
+    def step(rows, k):
+        before, last = rows
+        length = jnp.where(k % 2 == 0, (n // 2 + 1) - k // 2, (n + 1) // 2 - (k - 1) // 2)
         ratio = before[0] / last[0]
-        rows.append([before[j + 1] - ratio * (last[j + 1] if j + 1 < len(last) else 0.0)
-                     for j in range(len(before) - 1)])
-    return jnp.stack([row[0] for row in rows]), jnp.stack(rows[n - 2])
+        new = before[1:] - ratio * last[1:]
+        new = jnp.where(jnp.arange(width - 1) < length, new, 0.0)
+        new = jnp.concatenate([new, jnp.zeros(1, new.dtype)])
+        return (last, new), new[:2]
+
+    first = (padded(coefficients[0::2]), padded(coefficients[1::2]))
+    _, heads = jax.lax.scan(step, first, jnp.arange(2, n + 1))
+    heads = jnp.concatenate([jnp.stack([first[0][:2], first[1][:2]]), heads])  # (n+1, 2)
+    return heads[:, 0], heads[n - 2]
 
 
 def routh_margin(coefficients):
@@ -131,11 +146,13 @@ def _unstable_count(lead, coefficients):
 
 
 def _margin_and_slope(coefficients, d_coefficients):
-    """``(h, dh, Q)``: the margin of :func:`routh_margin`, its derivative along the
-    coefficients' tangent, and :func:`_unstable_count`, from one table (forward mode)."""
-    (lead, _), (d_lead, _) = jax.jvp(_routh_table, (coefficients,), (d_coefficients,))
+    """``(h, dh, Q, a_n, ω²)``: the margin of :func:`routh_margin`, its derivative along
+    the coefficients' tangent, :func:`_unstable_count`, the constant coefficient and the
+    auxiliary row's ω², from one table (forward mode)."""
+    (lead, aux), (d_lead, _) = jax.jvp(_routh_table, (coefficients,), (d_coefficients,))
     sign = _hurwitz_sign(lead)
-    return sign * lead[-2], sign * d_lead[-2], _unstable_count(lead, coefficients)
+    return (sign * lead[-2], sign * d_lead[-2], _unstable_count(lead, coefficients),
+            coefficients[-1], aux[1] / aux[0])
 
 
 def _balanced_companion(system, inverse_mass, r):
@@ -163,9 +180,12 @@ def _chebyshev(n_nodes: int):
 
 def _clenshaw(coeffs, x):
     """``Σ_m coeffs[m] T_m(x)`` (rows of coefficients), by Clenshaw's recurrence."""
-    b1 = b2 = jnp.zeros_like(coeffs[0])
-    for c in coeffs[:0:-1]:
-        b1, b2 = 2 * x * b1 - b2 + c, b1
+    def step(carry, c):
+        b1, b2 = carry
+        return (2 * x * b1 - b2 + c, b1), None
+
+    zero = jnp.zeros_like(coeffs[0] * x)
+    (b1, b2), _ = jax.lax.scan(step, (zero, zero), coeffs[:0:-1])
     return x * b1 - b2 + coeffs[0]
 
 
@@ -256,19 +276,21 @@ def segment_speeds(u_ref, u_max, j, lo, hi, n_grid: int):
     return jnp.where(j == 0, first, later)
 
 
-def _refine(evaluate, lo, hi, q_lo, rtol, max_iter: int = 100):
+def _refine(evaluate, lo, hi, at_lo, at_hi, q_lo, rtol, max_iter: int = 100):
     """The speed in [lo, hi] where Q first exceeds ``q_lo`` (Q(lo) = q_lo < Q(hi)), to
     ``rtol``: Illinois steps on h, the bracket kept by Q, bisection where the secant
-    leaves the bracket (h may change sign through a pole instead of a zero)."""
-    h_lo, _, _ = evaluate(lo)
-    h_hi, _, _ = evaluate(hi)
+    leaves the bracket (h may change sign through a pole instead of a zero).
+
+    ``at_lo``, ``at_hi``: ``evaluate`` at the ends (the caller has them). Returns ``(U,
+    converged, evaluate at the final bracket's ends)``; one ``evaluate`` in the loop
+    body is the only one compiled here."""
 
     def cond(state):
         a, b, *_, it = state
         return (b - a > rtol * b) & (it < max_iter)
 
     def body(state):
-        a, b, fa, fb, side, checked, it = state
+        a, b, fa, fb, at_a, at_b, side, checked, it = state
         c = (a * fb - b * fa) / (fb - fa)
         width = b - a
         inside = jnp.isfinite(c) & (c > a) & (c < b)
@@ -277,22 +299,26 @@ def _refine(evaluate, lo, hi, q_lo, rtol, max_iter: int = 100):
         check = it % 4 == 3
         slow = check & (width > 0.125 * checked)
         c = jnp.where(inside & ~slow, c, 0.5 * (a + b))
-        fc, _, qc = evaluate(c)
+        at_c = evaluate(c)
+        fc, qc = at_c[0], at_c[2]
         above = qc > q_lo  # c replaces b
         new_a, new_b = jnp.where(above, a, c), jnp.where(above, c, b)
         # Illinois: halve the value of the end kept twice in a row
         new_fa = jnp.where(above, jnp.where(side == 1, fa / 2, fa), fc)
         new_fb = jnp.where(above, fc, jnp.where(side == -1, fb / 2, fb))
-        return (new_a, new_b, new_fa, new_fb, jnp.where(above, 1, -1),
+        keep = jax.tree_util.tree_map(lambda x, y: jnp.where(above, x, y), at_a, at_c)
+        move = jax.tree_util.tree_map(lambda x, y: jnp.where(above, x, y), at_c, at_b)
+        return (new_a, new_b, new_fa, new_fb, keep, move, jnp.where(above, 1, -1),
                 jnp.where(check, new_b - new_a, checked), it + 1)
 
-    a, b, fa, fb, *_ = jax.lax.while_loop(cond, body, (lo, hi, h_lo, h_hi, jnp.array(0),
-                                                       hi - lo, jnp.array(0)))
+    a, b, _, _, at_a, at_b, *_ = jax.lax.while_loop(
+        cond, body, (lo, hi, at_lo[0], at_hi[0], at_lo, at_hi, jnp.array(0), hi - lo,
+                     jnp.array(0)))
     # the secant point of the final bracket, where h changes sign there (far inside rtol)
-    fa, fb = evaluate(a)[0], evaluate(b)[0]
+    fa, fb = at_a[0], at_b[0]
     c = (a * fb - b * fa) / (fb - fa)
     c = jnp.where(jnp.isfinite(c) & (c >= a) & (c <= b) & (fa * fb < 0), c, b)
-    return c, b - a <= rtol * b, (a, b)
+    return c, b - a <= rtol * b, (at_a, at_b)
 
 
 def _segment_search(margin_of, speeds, rtol):
@@ -302,7 +328,7 @@ def _segment_search(margin_of, speeds, rtol):
     sample)``. A rise of Q at a real pair (a second divergence: ω² < 0) is passed over."""
     n_s = speeds.shape[0]
     evaluate = jax.vmap(margin_of)
-    h, dh, q = evaluate(speeds)
+    h, dh, q, *_ = evaluate(speeds)
     rises = q[1:] > q[:-1]
     # between samples, look closer wherever the cubic comes near zero: a hump can hide
     # between two samples whose cubic stays (just) positive
@@ -319,7 +345,8 @@ def _segment_search(margin_of, speeds, rtol):
         # it): the first crossing in it (an interval may hold several roots; refining the
         # whole interval would find any one of them)
         sub = jnp.linspace(jnp.maximum(speeds[i], floor), speeds[i + 1], _SUBDIVISIONS + 1)
-        h_sub, dh_sub, q_sub = evaluate(sub)
+        at_sub = evaluate(sub)
+        h_sub, dh_sub, q_sub = at_sub[:3]
         sub_rise = q_sub[1:] > q_sub[:-1]
         sub_dip, sub_at = _hermite_dips(sub, h_sub, dh_sub)
         sub_dip = sub_dip & (q_sub[1:] == q_sub[:-1])
@@ -331,11 +358,15 @@ def _segment_search(margin_of, speeds, rtol):
         bottom = sub_at[j]
         hi = jnp.where(sub_rise[j], hi, bottom)
         q_lo = q_sub[j]
-        bracketed = open_[i] & sub_open[j] & (margin_of(hi)[2] > q_lo)
-        got, ok, (a, b) = _refine(margin_of, lo, jnp.where(bracketed, hi, lo), q_lo, rtol)
-        got_omega2 = margin_of.omega2(got)
+        at_lo = jax.tree_util.tree_map(lambda x: x[j], at_sub)
+        at_hi = margin_of(hi)
+        bracketed = open_[i] & sub_open[j] & (at_hi[2] > q_lo)
+        at_hi = jax.tree_util.tree_map(lambda x, y: jnp.where(bracketed, x, y), at_hi, at_lo)
+        got, ok, (at_a, at_b) = _refine(margin_of, lo, jnp.where(bracketed, hi, lo), at_lo,
+                                        at_hi, q_lo, rtol)
+        got_omega2 = at_b[4]  # the auxiliary row's ω² within rtol of the crossing
         # ±iω, not a real root through 0 (a second divergence: a_n changes sign there)
-        accept = bracketed & (jnp.sign(margin_of.constant(a)) == jnp.sign(margin_of.constant(b)))
+        accept = bracketed & (jnp.sign(at_a[3]) == jnp.sign(at_b[3]))
         passed_over = bracketed & ~accept  # a real pair: look on from just past it
         more_here = sub_open[j] & jnp.any(sub_open & (sub_index > j))
         next_first = jnp.where(~open_[i], n_s, jnp.where(passed_over | more_here, i, i + 1))
@@ -356,7 +387,8 @@ def _segment_search(margin_of, speeds, rtol):
 
 
 class _SegmentMargin:
-    """``U ↦ (h, dh/dU, Q)`` on one search interval's polynomial fit, and ``ω²(U)``."""
+    """``U ↦ (h, dh/dU, Q, a_n, ω²)`` (:func:`_margin_and_slope`) on one search
+    interval's polynomial fit."""
 
     def __init__(self, coeffs, lo, hi):
         self.coeffs, self.lo, self.hi = coeffs, lo, hi
@@ -367,15 +399,6 @@ class _SegmentMargin:
     def __call__(self, u):
         return _margin_and_slope(*jax.jvp(lambda v: _clenshaw(self.coeffs, self._x(v)),
                                           (u,), (jnp.ones_like(u),)))
-
-    def omega2(self, u):
-        """``ω²/r²`` of the auxiliary row (the crossing pair's where the table is not
-        degenerate there; see :func:`crossing_eigenpair`)."""
-        return routh_margin(_clenshaw(self.coeffs, self._x(u)))[1]
-
-    def constant(self, u):
-        """``a_n(U) = det(−A/r)``: its sign changes at a real root through 0."""
-        return _clenshaw(self.coeffs, self._x(u))[-1]
 
 
 def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):
@@ -395,7 +418,8 @@ def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):
     even, odd = b[0::2] * signs[: b[0::2].shape[0]], b[1::2] * signs[: b[1::2].shape[0]]
 
     def poly(c, w):
-        return jnp.polyval(c[::-1], w), jnp.polyval(jnp.abs(c[::-1]), jnp.abs(w))
+        return (jnp.polyval(c[::-1], w, unroll=1),
+                jnp.polyval(jnp.abs(c[::-1]), jnp.abs(w), unroll=1))
 
     def misfit(w):
         (e, e_size), (o, o_size) = poly(even, w), poly(odd, w)

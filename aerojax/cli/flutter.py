@@ -58,26 +58,12 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
     as one compiled program (:func:`_common.cached_program`); None: the library calls.
     """
-    import jax
-
     from aerojax.flutter import Status, status_label
     from aerojax.paper_data import table2
     from aerojax.unsteady import as_model
 
     label = label if label is not None else as_model(wing).name
-    wing = as_model(wing)  # a Wing or a TypicalSection
-    values = None
-    if cache is not None:
-        leaves, tree = jax.tree_util.tree_flatten(wing)
-
-        def flutter_job(*leaves):
-            return _flutter_values(tree.unflatten(leaves), modes, u_max, aero)
-
-        program = _common.cached_program(
-            cache, ("flutter", str(tree), tuple(modes), u_max, aero), flutter_job, *leaves)
-        values = program(*leaves)
-    if values is None or int(values[4]) == Status.NOT_CONVERGED:
-        values = _flutter_values(wing, modes, u_max, aero)  # a concrete call can fall back
+    values = flutter_values(as_model(wing), modes, u_max=u_max, aero=aero, cache=cache)
     speed, omega, lam, k_f, status, u_max, dv_speed, dv_status, closed = values
     found = int(status) == Status.FOUND
     lam = complex(lam)
@@ -99,6 +85,29 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
         "aero": aero,
         "flutter_reduced_frequency": _common.finite_or_none(k_f) if found else None,
     }
+
+
+def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None) -> tuple:
+    """Flutter and divergence of a Wing or TypicalSection as arrays: (U_F, ω_F, λ, k_F,
+    status, u_max, U_D, divergence status, closed-form U_D). ``cache``: a folder where the
+    job is kept as one compiled program (:func:`_common.cached_program`, shared by the
+    commands that solve it); None: the library calls."""
+    import jax
+
+    from aerojax.flutter import Status
+
+    if cache is not None:
+        leaves, tree = jax.tree_util.tree_flatten(wing)
+
+        def flutter_job(*leaves):
+            return _flutter_values(tree.unflatten(leaves), modes, u_max, aero)
+
+        program = _common.cached_program(
+            cache, ("flutter", str(tree), tuple(modes), u_max, aero), flutter_job, *leaves)
+        values = program(*leaves)
+        if int(values[4]) != Status.NOT_CONVERGED:
+            return values
+    return _flutter_values(wing, modes, u_max, aero)  # a concrete call can fall back
 
 
 def _flutter_values(wing, modes, u_max, aero) -> tuple:

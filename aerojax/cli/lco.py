@@ -72,8 +72,12 @@ def speed_from_args(args, wing, modes):
     """(speed [m/s], U_F [m/s] or None) from ``--speed`` / ``--speed-ratio``."""
     import aerojax
 
-    result = aerojax.flutter(wing, modes, aero=getattr(args, "aero", "quasi_steady"))
-    u_f = _common.finite_or_none(result.speed)
+    from .flutter import flutter_values
+
+    # the program of ``aerojax flutter`` (kept in the cache folder, shared with it)
+    u_f = _common.finite_or_none(flutter_values(
+        wing, modes, aero=getattr(args, "aero", "quasi_steady"),
+        cache=getattr(args, "cache_folder", None))[0])
     if args.speed is not None:
         return float(args.speed), u_f
     if u_f is None:

@@ -116,7 +116,8 @@ def cached_program(folder, key, fun, *args):
     later run loads the executable instead of tracing, lowering and compiling ``fun`` again
     (JAX's persistent cache skips only the compilation). ``key``: what else the program
     depends on (closed-over options); the file name also hashes the argument types, JAX's
-    version, ``XLA_FLAGS`` and aerojax's source. Returns the compiled program."""
+    version, ``XLA_FLAGS`` and aerojax's source (programs kept for an older source are
+    removed). Returns the compiled program."""
     import hashlib
     import os
     import pickle
@@ -129,26 +130,42 @@ def cached_program(folder, key, fun, *args):
 
     types = [(jax.numpy.shape(a), str(jax.numpy.result_type(a))) for a in args]
     text = repr((key, types, jax.__version__, jaxlib.__version__, os.environ.get("XLA_FLAGS"),
-                 jax.devices()[0].device_kind, _source_digest()))
-    path = Path(folder) / "aot" / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.pkl"
-    # Lowering a LAPACK call loads LAPACK's kernels, which a loaded program calls (without
-    # them it crashes); jax.export does the same before it runs a serialized program.
-    jax.jit(jax.numpy.linalg.eigvals).lower(jax.ShapeDtypeStruct((1, 1), "float64"))
+                 jax.devices()[0].device_kind))
+    source = _source_digest()[:16]
+    path = Path(folder) / "aot" / f"{source}-{hashlib.sha256(text.encode()).hexdigest()[:32]}.pkl"
     try:
-        return serialize_executable.deserialize_and_load(*pickle.loads(path.read_bytes()))
+        kept = pickle.loads(path.read_bytes())
+        if kept["custom_calls"]:
+            _load_kernels()
+        return serialize_executable.deserialize_and_load(*kept["program"])
     except Exception:  # not kept yet, unreadable or stale: compile it (again)
         pass
     compiled = jax.jit(fun, compiler_options=aerojax.compiler_options()).lower(*args).compile()
-    if "callback" in compiled.as_text():  # calls back into this process: not kept
+    hlo = compiled.as_text()
+    if "callback" in hlo:  # calls back into this process: not kept
         return compiled
     try:
+        kept = {"program": serialize_executable.serialize(compiled),
+                "custom_calls": "custom_call_target" in hlo}
         path.parent.mkdir(parents=True, exist_ok=True)
         part = path.with_suffix(f".{os.getpid()}.part")
-        part.write_bytes(pickle.dumps(serialize_executable.serialize(compiled)))
+        part.write_bytes(pickle.dumps(kept))
         os.replace(part, path)
+        for stale in path.parent.glob("*.pkl"):  # kept for an earlier source of aerojax
+            if not stale.name.startswith(source):
+                stale.unlink(missing_ok=True)
     except (OSError, ValueError, NotImplementedError):  # a read-only cache, or not serializable
         pass
     return compiled
+
+
+def _load_kernels() -> None:
+    """Load the kernels (LAPACK's) that a loaded program's custom calls run, else it crashes:
+    lowering an eigenvalue call does it, as jax.export does before it runs a serialized
+    program."""
+    import jax
+
+    jax.jit(jax.numpy.linalg.eigvals).lower(jax.ShapeDtypeStruct((1, 1), "float64"))
 
 
 @functools.cache

@@ -12,7 +12,10 @@ is not allowed: <what is>``), before any computation and before anything is writ
 
 Start-up: the CLI (and only the CLI) enables JAX's persistent compilation cache in
 ``$AEROJAX_CACHE_DIR`` (default ``~/.cache/aerojax/jax``; set it to ``off`` to disable), so
-repeat runs skip XLA compilation. matplotlib is imported only by the commands that plot.
+repeat runs skip XLA compilation; ``aerojax flutter`` (and the flutter search of ``aerojax
+lco --speed-ratio``) also keeps its whole job there as one compiled program (``aot/``), so
+that repeat runs skip tracing and lowering too (:func:`aerojax.cli._common.cached_program`).
+matplotlib is imported only by the commands that plot.
 """
 
 from __future__ import annotations

@@ -212,7 +212,42 @@ def check_batched_equals_single(batch, modes, aero):
         assert got["status"] == want["status"], msg
         for key, rtol in (("speed", 1e-10), ("frequency", 1e-9), ("u_max", 1e-14)):
             a, b = got[key], want[key]
+            if (key == "speed" and got["status"] == 0 and abs(a / b - 1) > rtol
+                    and flat_margin(wing, modes, aero, a, b)):
+                continue  # both ends of a plateau of the margin: the crossing is rounding
             assert (np.isnan(a) and np.isnan(b)) or a == b or abs(a / b - 1) <= rtol, msg
+
+
+#: Where the flutter margin max Re λ stays within this fraction of |λ| of zero between
+#: two speeds, the crossing between them is fixed only to rounding (e.g. an undamped
+#: torsion mode at low speed: Re λ ~ 1e-16·|λ| over 1e-4 of the speed).
+FLAT = 1e-12
+
+
+def flat_margin(wing, modes, aero, a, b, n=32):
+    """Whether the margin is zero to rounding on all of [a, b] (a plateau, not two
+    crossings): then two searches may stop anywhere on it."""
+    speeds = jnp.linspace(min(a, b), max(a, b), n)
+    lam = np.asarray(aerojax.eigenvalues(wing, speeds, modes, track=False, aero=aero).values)
+    oscillatory = lam.imag > 1e-9 * np.abs(lam)
+    scale = np.max(np.abs(lam), axis=1)
+    margin = np.max(np.where(oscillatory, lam.real, -np.inf), axis=1)
+    return bool(np.all(np.abs(margin) <= FLAT * scale))
+
+
+def test_flat_margin_tells_a_plateau_from_a_crossing():
+    # the slow campaign's wing (batched 2.161583 vs single 2.161636 m/s, both certified,
+    # reference 2.160948 'marginal at the start'): undamped torsion, Re λ ~ 1e-12 there
+    wing = aerojax.NondimensionalWing(
+        mu=57.82660259196149, r_alpha=0.8299049515559414, a_h=2.2758446363718608e-265,
+        x_alpha=-3.161051784885244e-08, omega_flap=57.94328364889491,
+        omega_lag=227.38340398044872, omega_torsion=1017.2633462011579,
+        zeta_flap=0.018675568798470193, zeta_lag=0.018006812599809678,
+        zeta_torsion=1.5431277857928636e-298, span=1.0, chord=1.0, rho=1.1887451494907435)
+    assert flat_margin(wing, (4, 2, 2), "quasi_steady", 2.1615829494903114, 2.161635555142229)
+    # case 1 across its flutter speed (102.3 m/s): a real crossing, not a plateau
+    case1 = aerojax.paper_wing(1)
+    assert not flat_margin(case1, (4, 2, 2), "quasi_steady", 102.0, 102.6)
 
 
 def batches(kind, prm):

@@ -94,29 +94,19 @@ def characteristic_polynomial(a):
 
 def _routh_table(coefficients):
     """First column of the Routh table of a real polynomial (highest power first) and
-    its row ``n − 2`` (the auxiliary row ``c s² + d``): row k is
-    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``, of length
-    ``len(r_{k−2}) − 1``. Rows are zero-padded to one width and built by a ``scan`` (one
-    loop body in the compiled program instead of n rows of scalar code)."""
+    its row ``n − 2`` (the auxiliary row ``c s² + d``), unrolled on scalars: row k is
+    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``. (A ``scan`` over
+    the rows halves this code's compile time but costs 50 % more steady-state time in
+    the vmapped search, measured on Fig. 33(a): XLA fuses the unrolled scalar chain.)"""
     n = coefficients.shape[0] - 1
-    width = max(n // 2 + 1, 2)
-
-    def padded(row):
-        return jnp.zeros(width, coefficients.dtype).at[: row.shape[0]].set(row)
-
-    def step(rows, k):
-        before, last = rows
-        length = jnp.where(k % 2 == 0, (n // 2 + 1) - k // 2, (n + 1) // 2 - (k - 1) // 2)
+    rows = [[coefficients[i] for i in range(0, n + 1, 2)],
+            [coefficients[i] for i in range(1, n + 1, 2)]]
+    for _ in range(2, n + 1):
+        before, last = rows[-2], rows[-1]
         ratio = before[0] / last[0]
-        new = before[1:] - ratio * last[1:]
-        new = jnp.where(jnp.arange(width - 1) < length, new, 0.0)
-        new = jnp.concatenate([new, jnp.zeros(1, new.dtype)])
-        return (last, new), new[:2]
-
-    first = (padded(coefficients[0::2]), padded(coefficients[1::2]))
-    _, heads = jax.lax.scan(step, first, jnp.arange(2, n + 1))
-    heads = jnp.concatenate([jnp.stack([first[0][:2], first[1][:2]]), heads])  # (n+1, 2)
-    return heads[:, 0], heads[n - 2]
+        rows.append([before[j + 1] - ratio * (last[j + 1] if j + 1 < len(last) else 0.0)
+                     for j in range(len(before) - 1)])
+    return jnp.stack([row[0] for row in rows]), jnp.stack(rows[n - 2])
 
 
 def routh_margin(coefficients):
@@ -179,13 +169,11 @@ def _chebyshev(n_nodes: int):
 
 
 def _clenshaw(coeffs, x):
-    """``Σ_m coeffs[m] T_m(x)`` (rows of coefficients), by Clenshaw's recurrence."""
-    def step(carry, c):
-        b1, b2 = carry
-        return (2 * x * b1 - b2 + c, b1), None
-
-    zero = jnp.zeros_like(coeffs[0] * x)
-    (b1, b2), _ = jax.lax.scan(step, (zero, zero), coeffs[:0:-1])
+    """``Σ_m coeffs[m] T_m(x)`` (rows of coefficients), by Clenshaw's recurrence
+    (unrolled: as a ``scan`` it cost 25 % more steady-state time in the search)."""
+    b1 = b2 = jnp.zeros_like(coeffs[0])
+    for c in coeffs[:0:-1]:
+        b1, b2 = 2 * x * b1 - b2 + c, b1
     return x * b1 - b2 + coeffs[0]
 
 

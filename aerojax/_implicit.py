@@ -19,7 +19,7 @@ order work, under ``jit`` and ``vmap``:
       U̇* = −(∂g/∂p · ṗ) / (∂g/∂U),
 
   evaluated with ``g`` itself; the search loop is never differentiated. For flutter
-  ``g = Re λ_c(A(U, p))`` (MODEL.md §7: the critical eigenvalue crosses the imaginary
+  ``g = Re λ_c(A(U, p))`` (the critical eigenvalue crosses the imaginary
   axis), for divergence ``g`` is the divergence determinant.
 
 Where the search reports no root (status ≠ FOUND) the root has no derivative: its

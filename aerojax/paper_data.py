@@ -1,4 +1,4 @@
-"""The paper's published numbers, in ONE place (MODEL.md §8).
+"""The paper's published numbers, in ONE place (the paper's Table 2 and §3.1).
 
 Eskandary, Dardel, Pashaei, Moosavi, Acta Astronautica 70 (2012) 6–22. Used by the CLI
 (``aerojax table2``), the tests and the notebooks; never computed by aerojax itself.
@@ -16,7 +16,7 @@ TABLE2_FLUTTER: dict[int, dict[tuple[int, int, int], float]] = {
 }
 
 #: Table 2 divergence speeds U_D [m/s]: ``TABLE2_DIVERGENCE[case][modes]`` (the same for
-#: every mode combination: strip-theory divergence is torsional, MODEL.md §8).
+#: every mode combination: strip-theory divergence is torsional).
 TABLE2_DIVERGENCE: dict[int, dict[tuple[int, int, int], float]] = {
     1: dict.fromkeys(TABLE2_MODES, 205.144),
     2: dict.fromkeys(TABLE2_MODES, 123.666),
@@ -25,7 +25,7 @@ TABLE2_DIVERGENCE: dict[int, dict[tuple[int, int, int], float]] = {
 #: Case-1 flutter frequency from the text of §3.1 ("about 83.75 Hz") [Hz].
 CASE1_FLUTTER_FREQUENCY_HZ: float = 83.75
 
-#: Relative agreement with the paper that aerojax shows (MODEL.md §8: every flutter entry
+#: Relative agreement with the paper that aerojax shows (every flutter entry
 #: is reproduced within 0.04 %, every divergence entry within 0.06 %).
 PAPER_RTOL: float = 1e-3
 

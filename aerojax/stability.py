@@ -1,5 +1,5 @@
 """Linear stability: eigenvalues of the first-order aeroelastic system versus U
-(MODEL.md §7; the paper's §3.1, Figs. 3–8).
+(the paper's §3.1, Figs. 3–8).
 
 The linearized equations ``M q̈ + C(U) q̇ + K(U) q = 0`` become ``ẋ = A(U) x`` with
 ``x = (q, q̇)`` and ``A = [[0, I], [−M⁻¹K, −M⁻¹C]]``. Each eigenvalue λ gives damping
@@ -37,7 +37,7 @@ def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
 
 
 def linear_system(wing: Wing, speed, modes: Modes) -> ModalSystem:
-    """Quasi-steady ``M, C(U), K(U)`` of the flap–torsion system (MODEL.md §3, §6) of a
+    """Quasi-steady ``M, C(U), K(U)`` of the flap–torsion system (the paper's Eqs. of motion) of a
     :class:`Wing` or :class:`~aerojax.TypicalSection` (``q = (h, α)``)."""
     from .unsteady import quasi_steady_system
 
@@ -48,7 +48,7 @@ def linear_state_matrix(wing: Wing, speed, modes: Modes,
                         aero: str = "quasi_steady") -> Float[Array, "k k"]:
     """State matrix of the flap–torsion system at ``speed``.
 
-    ``aero="quasi_steady"`` (MODEL.md §3): ``x = (q, q̇)``, 2n states. ``aero="wagner"``:
+    ``aero="quasi_steady"`` (strip theory): ``x = (q, q̇)``, 2n states. ``aero="wagner"``:
     Wagner/Jones augmented states ``x = (q, q̇, z₁, z₂)``, 4n states
     (:mod:`aerojax.wagner`). ``wing`` may also be a :class:`~aerojax.TypicalSection`.
     Theodorsen's C(k) has no state matrix (frequency domain; see :mod:`aerojax.pk`).
@@ -151,7 +151,7 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
         speeds: 1-D array of freestream speeds [m/s], finite and >= 0.
         modes: (flap, torsion, lag) mode counts; lag does not enter the linear system.
         track: order the eigenvalues into continuous branches (see :func:`track_branches`).
-        aero: ``"quasi_steady"`` (MODEL.md §3; 2n eigenvalues), ``"wagner"`` (4n: the
+        aero: ``"quasi_steady"`` (strip theory; 2n eigenvalues), ``"wagner"`` (4n: the
             2n structural ones and the 2n real aerodynamic-lag roots, :mod:`aerojax.wagner`)
             or ``"theodorsen"`` (the n p-k roots p = g + iω with ω > 0 of
             :mod:`aerojax.pk`, continued from ``speeds[0]`` in the given order, which

@@ -1,4 +1,4 @@
-"""Linear-stability figures (MODEL.md §7; the paper's Figs. 3–5 for case 1, 6–8 for case 2).
+"""Linear-stability figures (the paper's Figs. 3–5 for case 1, 6–8 for case 2).
 
 :func:`stability_figure` draws the eigenvalue branches of :func:`aerojax.eigenvalues`:
 damping Re λ versus U (Figs. 3/6), frequency |Im λ|/2π versus U (Figs. 5/8) and the root

@@ -1,4 +1,4 @@
-"""Nonlinear-response figures (MODEL.md §7–§8; the paper's Figs. 9–32).
+"""Nonlinear-response figures (the paper's Figs. 9–32).
 
 * :func:`time_history_figure` — tip flap, twist and lag versus time (Figs. 9–13);
   several responses overlay (mode-count convergence, Figs. 9–11).

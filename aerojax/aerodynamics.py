@@ -1,4 +1,4 @@
-"""Quasi-steady strip aerodynamics (MODEL.md §3; the paper's Eqs. (7)–(9)).
+"""Quasi-steady strip aerodynamics (docs/theory.md §5.1; the paper's Eqs. (7)–(9)).
 
 Per unit span, with ``w`` (down) playing Theodorsen's ``h`` and ``θ`` his ``α``,
 
@@ -29,7 +29,7 @@ class SectionAero(eqx.Module):
 
 
 def quasi_steady_section(wing: Wing, speed) -> SectionAero:
-    """Quasi-steady section matrices at freestream ``speed`` [m/s] (MODEL.md §3)."""
+    """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1)."""
     b, a, rho, u = wing.semichord, wing.a_h, wing.rho, speed
     q = jnp.pi * rho
     pitch = 0.5 if wing.pitch_rate_moment else 0.0

@@ -1,4 +1,4 @@
-"""Galerkin assembly of the modal equations (MODEL.md §6; the paper's Eqs. (21)–(24)).
+"""Galerkin assembly of the modal equations (docs/theory.md §3; the paper's Eqs. (21)–(24)).
 
 Generalized coordinates ``q = (W_1..W_nf, Θ_1..Θ_nt, V_1..V_nl)`` (flap, torsion, lag)
 obey ``M q̈ + C(U) q̇ + K(U) q + f_nl(q) = 0``. All matrices are dimensional (SI): a row
@@ -89,7 +89,7 @@ def _with_lag(flap_torsion: Array, lag: Array) -> Array:
 
 
 def structural_system(wing: Wing, modes, *, include_lag: bool = True) -> ModalSystem:
-    """Structural mass, damping and stiffness (MODEL.md §2, §4, §6)."""
+    """Structural mass, damping and stiffness (docs/theory.md §1, §3.4, §4)."""
     modes = Modes(*modes)
     ints = mode_integrals(*modes)
     L = wing.span
@@ -138,7 +138,7 @@ def assemble(wing: Wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) ->
 
 
 def nonlinear_tensor(modes) -> Float[Array, "nf nt nl"]:
-    """``T_ikj = ∫ψ_i'' φ_k ψ_j'' dξ`` (MODEL.md §6)."""
+    """``T_ikj = ∫ψ_i'' φ_k ψ_j'' dξ`` (docs/theory.md §3.5)."""
     modes = Modes(*modes)
     return jnp.asarray(mode_integrals(*modes).nonlinear)
 
@@ -152,5 +152,5 @@ def nonlinear_potential(wing: Wing, q: Float[Array, " n"], modes) -> Float[Array
 
 
 def nonlinear_force(wing: Wing, q: Float[Array, " n"], modes) -> Float[Array, " n"]:
-    """``f_nl(q) = ∂V_nl/∂q`` — the quadratic Hodges–Dowell terms (MODEL.md §2, §6)."""
+    """``f_nl(q) = ∂V_nl/∂q`` — the quadratic Hodges–Dowell terms (docs/theory.md §1.4, §3.5)."""
     return jax.grad(nonlinear_potential, argnums=1)(wing, q, modes)

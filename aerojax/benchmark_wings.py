@@ -1,4 +1,4 @@
-"""Published benchmark structures (BENCHMARKS.md): the Goland and Patil–Hodges–Cesnik HALE
+"""Published benchmark structures (docs/theory.md §9.6): the Goland and Patil–Hodges–Cesnik HALE
 wings and the Lee–Price–Wong and Hodges–Pierce typical sections.
 
 All are undamped and use aerojax's sign conventions (elastic axis ``a_h·b`` aft of

@@ -1,4 +1,5 @@
-"""Assumed mode shapes of the clamped–free wing (MODEL.md §6, the paper's Eqs. (12)–(14)).
+"""Assumed mode shapes of the clamped–free wing (docs/theory.md §3.2; the paper's Eqs.
+(11)–(13) and (17)–(18)).
 
 Bending (flap and lag) uses the clamped–free Euler–Bernoulli beam modes
 
@@ -98,7 +99,7 @@ def quadrature() -> tuple[np.ndarray, np.ndarray]:
 
 
 class ModeIntegrals:
-    """The spanwise integrals of products of mode shapes, on ξ ∈ [0, 1] (MODEL.md §6).
+    """The spanwise integrals of products of mode shapes, on ξ ∈ [0, 1] (docs/theory.md §3.3).
 
     Attributes (numpy float64):
         psi_psi:   ∫ψ_iψ_j          (n_b × n_b)

@@ -1,5 +1,5 @@
 """Flutter search by the Routh–Hurwitz criterion, with no eigenvalue decomposition
-(MODEL.md §7; the paper's §3.1).
+(docs/theory.md §6.3; the paper's §3.1).
 
 For the quasi-steady model ``A(U) = [[0, I], [−M⁻¹K(U), −M⁻¹C(U)]]`` with
 ``K = K₀ + U²K₁`` and ``C = C₀ + U C₁``, the coefficient ``a_k(U)`` of ``s^(n−k)`` in the

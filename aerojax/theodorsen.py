@@ -1,7 +1,7 @@
 """Theodorsen's lift-deficiency function C(k), exactly, in pure JAX float64.
 
 For harmonic motion ``e^{iωt}`` at reduced frequency ``k = ωb/U`` the circulatory part of
-the thin-airfoil loads (MODEL.md §3 with C = 1 there) carries the factor
+the thin-airfoil loads (docs/theory.md §5.1, where C = 1) carries the factor
 
     C(k) = H₁⁽²⁾(k) / (H₁⁽²⁾(k) + i H₀⁽²⁾(k)),   H_ν⁽²⁾ = J_ν − i Y_ν
 

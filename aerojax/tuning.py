@@ -1,4 +1,4 @@
-"""Gradient-based tuning of the flutter speed with optax (issue 3).
+"""Gradient-based tuning of the flutter speed with optax (docs/theory.md §10).
 
 :func:`tune` maximizes the flutter speed — or drives it to a target — over chosen fields
 of a wing within bounds, optionally minus a penalty (e.g. a mass-balance budget: moving

@@ -1,5 +1,5 @@
-"""The 2-DOF pitch–plunge typical section (BENCHMARKS.md; Hodges & Pierce Ch. 5; Lee,
-Price & Wong 1999), a second structural model behind the same analyses as :class:`Wing`.
+"""The 2-DOF pitch–plunge typical section (docs/theory.md §8; Hodges & Pierce Ch. 5;
+Lee, Price & Wong 1999), a second structural model behind the same analyses as :class:`Wing`.
 
 Per unit span, plunge ``h`` (positive down, like the wing's flap ``w``) and pitch ``α``
 (nose up, like ``θ``), elastic axis ``a_h·b`` aft of mid-chord, centre of mass ``x_α·b``
@@ -10,7 +10,7 @@ aft of it:
 
 with ``S = m x_α b``, ``I_α = m r_α² b²``, ``K_h = m ω_h²``, ``K_α = I_α ω_α²`` and the
 optional cubic pitch stiffness ``β_α`` of Lee, Price & Wong. The aerodynamic loads are
-those of MODEL.md §3 (and their unsteady forms), i.e. the wing's strip loads on a single
+those of docs/theory.md §5 (and their unsteady forms), i.e. the wing's strip loads on a single
 strip: the typical section is a one-strip "wing" whose mode integrals are all 1, which
 is how :mod:`aerojax.unsteady` treats it.
 """
@@ -51,7 +51,7 @@ class TypicalSection(Validated):
         c_plunge: c_h [N·s/m²].   c_pitch: c_α [N·s].
         cubic_pitch: β_α, pitch stiffness K_α(α + β_α α³) [1/rad²] (0 = linear).
         rho: air density [kg/m³].
-        pitch_rate_moment: the paper's extra pitch-rate moment (MODEL.md §3); static,
+        pitch_rate_moment: the paper's extra pitch-rate moment (docs/theory.md §5.1); static,
             off by default (it is not part of the published typical-section cases).
         name: label. Static.
     """
@@ -87,7 +87,7 @@ class TypicalSection(Validated):
     def chord(self) -> Scalar:
         return 2 * self.semichord
 
-    # The section properties shared with the wing, by the same formulas (MODEL.md §5):
+    # The section properties shared with the wing, by the same formulas (docs/theory.md §2):
     # S = m x_α b, r_α = √(I_α/m)/b, μ = m/(πρb²).
     static_moment = Wing.static_moment
     r_alpha = Wing.r_alpha

@@ -1,7 +1,7 @@
 """Linear aeroelastic operators split into a circulatory part and the rest, for every
 aerodynamic model and both structural models.
 
-The strip loads of MODEL.md §3 are ``noncirculatory + 2πρUb·C·w₃/₄·(1, b(a_h+½))``:
+The strip loads of docs/theory.md §5.1 are ``noncirculatory + 2πρUb·C·w₃/₄·(1, b(a_h+½))``:
 the circulatory lift acts through the 3/4-chord downwash
 
     w₃/₄ = ẇ + Uθ + b(½−a_h)θ̇
@@ -43,7 +43,7 @@ from .modes import mode_integrals
 from .typical_section import TypicalSection
 from .wing import NondimensionalWing, Wing
 
-#: The aerodynamic models of issue 5.
+#: The aerodynamic models (docs/theory.md §5).
 AERO_MODELS = ("quasi_steady", "theodorsen", "wagner")
 
 
@@ -116,7 +116,7 @@ def speed_degree(model, modes: Modes) -> int:
     """Degree in U of the quasi-steady ``det(s²M + sC(U) + K(U))``: ``n_w + 2n_θ``.
 
     U multiplies the aerodynamic damping of every coordinate, but U² only the pitch angle
-    (the downwash ``ẇ + Uθ + b(½−a_h)θ̇``, MODEL.md §3): each flap/plunge column of the
+    (the downwash ``ẇ + Uθ + b(½−a_h)θ̇``, docs/theory.md §5.1, §6.3): each flap/plunge column of the
     matrix is linear in U, each torsion/pitch column quadratic, and the determinant's
     degree is at most the sum of its column degrees.
     """

@@ -1,6 +1,6 @@
-"""Validation on published cases no one on this project wrote (BENCHMARKS.md).
+"""Validation on published cases no one on this project wrote (docs/theory.md §9.6).
 
-:func:`validation_table` computes every case of issue 5 and compares it with the
+:func:`validation_table` computes every case of docs/theory.md §9.6 and compares it with the
 published value; ``aerojax validate`` prints it (:func:`format_table`) and
 ``tests/test_validation_cases.py`` asserts it. Each row states its tolerance.
 
@@ -80,7 +80,7 @@ def _neutral(model):
 
 
 def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
-    """Compute every published benchmark of BENCHMARKS.md and compare (issue 5)."""
+    """Compute every published benchmark of docs/theory.md §9.6 and compare."""
     wing_modes = check_modes(wing_modes)
     rows = []
 
@@ -93,7 +93,7 @@ def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
         float(wagner.speed) / scale, 1e-3, source="Lee, Price & Wong 1999"))
     rows.append(ValidationRow(
         "Lee-Price-Wong section", "flutter U* (Theodorsen; 'slightly lower')", 6.2851,
-        float(theo.speed) / scale, 0.0, kind="below", source="BENCHMARKS.md"))
+        float(theo.speed) / scale, 0.0, kind="below", source="docs/theory.md §9.6"))
 
     hp = _neutral(hodges_pierce_section())
     scale = _speed_scale(hp)
@@ -110,7 +110,8 @@ def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
                               2.2, speeds["wagner"], 0.03, source="Hodges & Pierce Ch. 5"))
     rows.append(ValidationRow(
         "Hodges-Pierce section", "flutter quasi-steady / Theodorsen ('less than half')", 0.5,
-        speeds["quasi_steady"] / speeds["theodorsen"], 0.0, kind="below", source="issue 5"))
+        speeds["quasi_steady"] / speeds["theodorsen"], 0.0, kind="below",
+        source="docs/theory.md §9.6"))
 
     goland = _neutral(goland_wing())
     res = _flutter(goland, wing_modes, "theodorsen")
@@ -127,7 +128,7 @@ def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
     u_div = _divergence_speed(hale, wing_modes)
     rows.append(ValidationRow(f"HALE wing ({wing_modes})",
                               "divergence [m/s] vs strip closed form", math.sqrt(2 * q_d / rho),
-                              u_div, 0.01, source="BENCHMARKS.md"))
+                              u_div, 0.01, source="docs/theory.md §9.6"))
     rows.append(ValidationRow(f"HALE wing ({wing_modes})", "divergence [m/s]", 37.29, u_div,
                               0.02, source="Patil, Hodges & Cesnik 2001"))
     res = _flutter(hale, wing_modes, "theodorsen")

@@ -1,11 +1,12 @@
-"""The wing: a uniform cantilever's section properties (MODEL.md §1, §4, §5; Table 1).
+"""The wing: a uniform cantilever's section properties (docs/theory.md §1, §2, §4; the
+paper's Table 1).
 
 Two equivalent descriptions, both PyTrees that ``jit``, ``vmap`` and ``grad`` see through:
 
 * :class:`Wing` — dimensional SI section properties, what every solver consumes;
 * :class:`NondimensionalWing` — the paper's parameters (μ, r_α, a_h, x_α, first uncoupled
   frequencies, damping ratios), converted by :meth:`NondimensionalWing.to_wing` with the
-  formulas of MODEL.md §5. Sweeps over μ, a_h or x_α (Fig. 33) vary these and hold the
+  formulas of docs/theory.md §2.2. Sweeps over μ, a_h or x_α (Fig. 33) vary these and hold the
   frequencies fixed, so stiffnesses follow the mass.
 
 Sign conventions: flap ``w`` positive down, lag ``v`` positive aft, twist ``θ`` nose up;
@@ -64,7 +65,7 @@ class Wing(Validated):
         c_torsion: c_θ, viscous torsion damping per unit span [N·s].
         rho: air density ρ [kg/m³] (0 = vacuum).
         pitch_rate_moment: include the paper's extra quarter-chord pitch-rate moment
-            −(1/16)πρUc³θ̇ of its Eq. (8) (MODEL.md §3). Static (not traced).
+            −(1/16)πρUc³θ̇ of its Eq. (8) (docs/theory.md §5.1). Static (not traced).
         name: a label for reports. Static.
     """
 
@@ -138,7 +139,7 @@ class Wing(Validated):
     def divergence_speed_closed_form(self) -> Scalar:
         """Strip-theory torsional divergence U_D = ω_α b r_α √(μ / (2(a_h + ½))) [m/s].
 
-        Exact for this model (MODEL.md §8); inf where the elastic axis lies at or ahead
+        Exact for this model (docs/theory.md §6.2); inf where the elastic axis lies at or ahead
         of the quarter chord (a_h ≤ −½) or in vacuum.
         """
         e = self.a_h + 0.5
@@ -150,14 +151,14 @@ class Wing(Validated):
     def reference_speed(self) -> Scalar:
         """A speed scale ω_α √(m/(πρ)) = b ω_α √μ [m/s], used to size speed searches.
 
-        Flutter and divergence of the wings in MODEL.md and BENCHMARKS.md lie between
-        0.4 and 0.9 times this speed.
+        Flutter and divergence of the paper's wings and of the benchmark wings
+        (docs/theory.md §9) lie between 0.4 and 0.9 times this speed.
         """
         rho = jnp.where(self.rho > 0, self.rho, 1.0)
         return self.omega_torsion * jnp.sqrt(self.mass / (jnp.pi * rho))
 
     def to_nondimensional(self) -> NondimensionalWing:
-        """The same wing in the paper's nondimensional parameters (MODEL.md §5)."""
+        """The same wing in the paper's nondimensional parameters (docs/theory.md §2)."""
         return NondimensionalWing(
             span=self.span, chord=self.chord, a_h=self.a_h, x_alpha=self.x_alpha,
             mu=self.mu, r_alpha=self.r_alpha, omega_flap=self.omega_flap,
@@ -170,7 +171,7 @@ class Wing(Validated):
 
 
 class NondimensionalWing(Validated):
-    """The paper's wing parameters (MODEL.md §5, Table 1).
+    """The paper's wing parameters (docs/theory.md §2; the paper's Table 1).
 
     Attributes:
         span: L [m].   chord: c [m].
@@ -181,7 +182,7 @@ class NondimensionalWing(Validated):
         omega_flap, omega_lag, omega_torsion: first uncoupled clamped–free frequencies
             ω_ζ, ω_η, ω_α [rad/s].
         zeta_flap, zeta_lag, zeta_torsion: damping ratios ζ_w, ζ_v, ζ_θ, applied as
-            viscous damping c_w = 2ζ_wω_ζm, c_v = 2ζ_vω_ηm, c_θ = 2ζ_θω_αI_α (MODEL.md §4).
+            viscous damping c_w = 2ζ_wω_ζm, c_v = 2ζ_vω_ηm, c_θ = 2ζ_θω_αI_α (docs/theory.md §4).
         rho: air density [kg/m³], > 0.
         pitch_rate_moment, name: as in :class:`Wing`.
     """
@@ -214,7 +215,8 @@ class NondimensionalWing(Validated):
             "x_α² (otherwise the inertia about the centre of mass is negative)")),)
 
     def to_wing(self) -> Wing:
-        """Dimensional wing by MODEL.md §5 (m = μπρb², EI = mω²L⁴/β₁⁴, GJ = I_αω_α²L²(2/π)²).
+        """Dimensional wing by docs/theory.md §2.2 (m = μπρb², EI = mω²L⁴/β₁⁴,
+        GJ = I_αω_α²L²(2/π)²).
 
         Traced parameters outside their ranges (inside jit/vmap, where nothing can raise)
         give a NaN mass, so that the dimensional wing is flagged by ``invalid_input()``
@@ -253,7 +255,7 @@ def as_wing(wing: AnyWing) -> Wing:
 
 
 _PAPER_CASES = {
-    # MODEL.md §5, Table 1 (x_α in aerojax's sign convention: aft of the elastic axis).
+    # The paper's Table 1 (docs/theory.md §9.1), x_α in aerojax's sign: aft of the axis.
     1: dict(a_h=-0.3, x_alpha=0.22, mu=48.0, omega_flap=26 * math.pi,
             omega_lag=172.6 * math.pi, omega_torsion=210 * math.pi),
     2: dict(a_h=-0.19, x_alpha=0.02, mu=36.8, omega_flap=18 * math.pi,
@@ -264,7 +266,7 @@ _PAPER_CASES = {
 def paper_wing_parameters(case: int) -> NondimensionalWing:
     """The paper's Table 1 wing ``case`` (1 or 2) in nondimensional form.
 
-    Damping ratios ζ_w, ζ_v, ζ_θ = 0.02, 0.025, 0.031 read as in MODEL.md §4, and the
+    Damping ratios ζ_w, ζ_v, ζ_θ = 0.02, 0.025, 0.031 read as in docs/theory.md §4, and the
     extra pitch-rate moment of the paper's Eq. (8) switched on.
     """
     if isinstance(case, bool) or not isinstance(case, int) or case not in _PAPER_CASES:

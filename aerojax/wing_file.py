@@ -8,16 +8,18 @@ A wing file holds exactly one of two tables:
   optionally the viscous damping ``c_flap``, ``c_lag`` [N·s/m²], ``c_torsion`` [N·s]
   (default 0);
 * ``[nondimensional]`` — the paper's parameters of :class:`~aerojax.NondimensionalWing`
-  (MODEL.md §5, Table 1): ``span``, ``chord``, ``a_h``, ``x_alpha``, ``mu``, ``r_alpha``,
-  ``omega_flap``, ``omega_lag``, ``omega_torsion`` [rad/s], ``rho``, and optionally the
-  damping ratios ``zeta_flap``, ``zeta_lag``, ``zeta_torsion`` (default 0).
+  (docs/theory.md §2, the paper's Table 1): ``span``, ``chord``, ``a_h``, ``x_alpha``,
+  ``mu``, ``r_alpha``, ``omega_flap``, ``omega_lag``, ``omega_torsion`` [rad/s], ``rho``,
+  and optionally the damping ratios ``zeta_flap``, ``zeta_lag``, ``zeta_torsion``
+  (default 0).
 
 Optional: a top-level ``name = "..."`` and an ``[aerodynamics]`` table with
 ``pitch_rate_moment = true | false`` (the paper's extra pitch-rate moment of its Eq. (8),
-MODEL.md §3; default false as in :class:`~aerojax.Wing`). Conventions as in MODEL.md §1:
-``a_h`` is the elastic axis aft of mid-chord and ``x_alpha`` the centre of mass aft of the
-elastic axis, both in semi-chords. The density is required (no silent sea-level default).
-See ``examples/case1_nondimensional.toml`` and ``examples/case1_dimensional.toml``.
+docs/theory.md §5.1; default false as in :class:`~aerojax.Wing`). Conventions as in
+docs/theory.md §1.1: ``a_h`` is the elastic axis aft of mid-chord and ``x_alpha`` the
+centre of mass aft of the elastic axis, both in semi-chords. The density is required (no
+silent sea-level default). See ``examples/case1_nondimensional.toml`` and
+``examples/case1_dimensional.toml``.
 
 Every problem — missing file, malformed TOML, unknown or missing keys, wrong types,
 physically invalid values — raises :class:`~aerojax.AerojaxInputError` naming the file,

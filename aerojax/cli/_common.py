@@ -12,7 +12,7 @@ from pathlib import Path
 DEFAULT_MODES = (4, 2, 2)
 
 
-#: ``--wing`` preset names (aerojax.benchmark_wings.BENCHMARK_WINGS; BENCHMARKS.md).
+#: ``--wing`` preset names (aerojax.benchmark_wings.BENCHMARK_WINGS; docs/theory.md §9.6).
 WING_PRESETS = ("goland", "hale", "typical-section-lpw", "typical-section-hp")
 
 

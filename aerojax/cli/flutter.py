@@ -25,7 +25,7 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "flutter", help="flutter and divergence speeds of a wing",
         description="Linear flutter speed and frequency and divergence speed "
-        "(quasi-steady strip theory, MODEL.md §7), searched on (0, u_max].")
+        "(quasi-steady strip theory, docs/theory.md §6), searched on (0, u_max].")
     _common.add_wing_arguments(parser)
     _common.add_modes_argument(parser)
     _common.add_aero_argument(parser)
@@ -52,7 +52,7 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     ``flutter_speed`` [m/s], ``flutter_frequency_hz`` [Hz], ``flutter_eigenvalue``
     ([Re, Im] in 1/s), ``status`` (the flutter search's status: ``found``, ``not_found``,
     ``unstable_at_start``, ``not_converged``), ``divergence_speed`` [m/s],
-    ``divergence_status``, ``divergence_speed_closed_form`` [m/s] (MODEL.md §8), and
+    ``divergence_status``, ``divergence_speed_closed_form`` [m/s] (docs/theory.md §2.3), and
     ``paper`` (Table 2's values for a paper case and mode combination, else null),
     ``aero`` (the aerodynamic model) and ``flutter_reduced_frequency`` (k_F = ω_F b/U_F).
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept

@@ -13,7 +13,7 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "table2", help="reproduce the paper's Table 2 (convergence in mode counts)",
         description="Flutter and divergence speeds of the paper's two wings for the six "
-        "mode combinations of its Table 2, beside the published values (MODEL.md §8).")
+        "mode combinations of its Table 2, beside the published values (docs/theory.md §9.2).")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON")
     parser.set_defaults(func=run)
 

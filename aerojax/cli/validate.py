@@ -1,4 +1,4 @@
-"""``aerojax validate``: the published benchmarks of BENCHMARKS.md, recomputed.
+"""``aerojax validate``: the published benchmarks of docs/theory.md §9.6, recomputed.
 
     aerojax validate
     aerojax validate --json

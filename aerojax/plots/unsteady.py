@@ -1,4 +1,4 @@
-"""Figures comparing the aerodynamic models (issue 5; notebook 05).
+"""Figures comparing the aerodynamic models (docs/theory.md §5; notebook 05).
 
 :func:`vg_comparison_figure` puts the V-g data of several aerodynamic models side by side:
 one column per model, damping ``Re p`` [1/s] versus U on top and frequency

@@ -52,7 +52,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from ._compile import jit
+from ._compile import THROUGHPUT, jit
 from ._errors import (
     FINITE,
     NONNEGATIVE,
@@ -259,8 +259,9 @@ class _Carry(eqx.Module):
     hist_amp: Float[Array, "3 h"]
 
 
-@partial(jit, static_argnames=("modes", "n_per_segment", "n_segments", "n_stations",
-                                   "solver", "max_steps", "aero"))
+@partial(jit, profile=THROUGHPUT,
+         static_argnames=("modes", "n_per_segment", "n_segments", "n_stations", "solver",
+                          "max_steps", "aero"))
 def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
          rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero="quasi_steady",
          invalid=False):

@@ -39,7 +39,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from ._compile import jit
+from ._compile import THROUGHPUT, jit
 from ._dense import spd_inverse
 from ._errors import (
     FINITE,
@@ -309,8 +309,9 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection,
     return sol, status.astype(jnp.int32)
 
 
-@partial(jit, static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps",
-                                   "nonlinear", "aero"))
+@partial(jit, profile=THROUGHPUT,
+         static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps", "nonlinear",
+                          "aero"))
 def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
               max_steps, runaway_limit, nonlinear, aero="quasi_steady", invalid=False):
     ts_given, length = jnp.linspace(0.0, t_end, n_save), reference_length(wing)

@@ -32,7 +32,7 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from jaxtyping import Array, Bool, Float, Int
 
-from ._compile import jit
+from ._compile import THROUGHPUT, jit
 from ._errors import AerojaxInputError
 from ._precision import require_x64
 from .assembly import check_modes
@@ -147,8 +147,10 @@ def _batched(point, base, values, names, sens, modes, n_grid, u_max, rtol, aero,
 _STATIC = ("names", "sens", "modes", "n_grid", "u_max", "rtol", "aero", "mesh")
 # Flutter and divergence are compiled as separate programs, run one after the other
 # (each compiles and runs on its own; neither holds a batched LAPACK call, see _dense).
-_flutter_chunk = jit(partial(_batched, _flutter_point), static_argnames=_STATIC)
-_divergence_chunk = jit(partial(_batched, _divergence_point), static_argnames=_STATIC)
+_flutter_chunk = jit(partial(_batched, _flutter_point), profile=THROUGHPUT,
+                     static_argnames=_STATIC)
+_divergence_chunk = jit(partial(_batched, _divergence_point), profile=THROUGHPUT,
+                        static_argnames=_STATIC)
 _fallback_point = jit(partial(_flutter_point, method="grid"), static_argnames=_STATIC[:-1])
 
 

@@ -73,7 +73,12 @@ def child_compile(program: str, n: int) -> None:
 
     import aerojax as aj
 
-    options = aj.compiler_options()  # compiles a trivial program: before the clock starts
+    # the profile aerojax's own jit gives the program (aerojax/_compile.py): one wing's
+    # search and its derivative run once (latency); the batched sweep and the time
+    # integration run long (throughput). Asked before the clock starts (it compiles a
+    # trivial program once).
+    profile = "throughput" if program in ("vmap", "lco") else "latency"
+    options = aj.compiler_options(profile)
     nd = aj.paper_wing_parameters(1)
     wing = nd.to_wing()
     if program == "flutter":

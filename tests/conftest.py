@@ -15,8 +15,11 @@ from aerojax._compile import process_flag  # noqa: E402
 
 # XLA's classic CPU emitters for every program of the session, including the eager
 # gradients and user-level jits that aerojax's per-program option does not reach
-# (aerojax/_compile.py: 20–40 % less compile time, same numerics to rounding). Set before
-# JAX starts its backend; inherited by notebook kernels and CLI subprocesses.
-_FLAG = process_flag()
-if _FLAG and _FLAG.split("=")[0] not in os.environ.get("XLA_FLAGS", ""):
+# (aerojax/_compile.py: 20–40 % less compile time, same numerics to rounding), and the
+# latency profile (LLVM optimisations off): the tests' own programs run once, so they
+# wait on compilation, not on the run. aerojax's throughput programs (sweep chunks, time
+# integration) keep their full optimisation by their per-program options. Set before JAX
+# starts its backend; inherited by notebook kernels and CLI subprocesses.
+_FLAG = process_flag("latency")
+if _FLAG and "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
     os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_FLAG}".strip()

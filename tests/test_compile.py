@@ -4,6 +4,7 @@ jit wherever JAX refuses them (inside another jit, under eager transformations).
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import aerojax as aj
 from aerojax._compile import jit
@@ -14,11 +15,42 @@ def _f(x, scale):
 
 
 def test_compiler_options_are_accepted_or_empty():
-    options = aj.compiler_options()
-    assert options in ({}, {"xla_cpu_use_fusion_emitters": False,
-                           "xla_cpu_multi_thread_eigen": False})
-    # whatever was chosen compiles and runs at top level
-    assert float(jax.jit(lambda x: x * 2, compiler_options=options)(1.5)) == 3.0
+    for profile, level in (("throughput", 3), ("latency", 0)):
+        options = aj.compiler_options(profile)
+        assert options in ({}, {"xla_cpu_use_fusion_emitters": False,
+                               "xla_cpu_multi_thread_eigen": False,
+                               "xla_backend_optimization_level": level})
+        # whatever was chosen compiles and runs at top level
+        assert float(jax.jit(lambda x: x * 2, compiler_options=options)(1.5)) == 3.0
+    assert aj.compiler_options() == aj.compiler_options("throughput")
+    with pytest.raises(ValueError, match="profile = 'fast' is not allowed"):
+        aj.compiler_options("fast")
+
+
+def test_each_profile_reaches_the_top_level_jit(monkeypatch):
+    """aerojax's jit asks XLA for its profile's optimisation level at top level: latency
+    (level 0) by default, throughput (level 3) where asked; results equal to rounding."""
+    if not aj.compiler_options():
+        pytest.skip("this XLA does not accept aerojax's compiler options")
+    seen, real_jit = [], jax.jit
+
+    def spy(fun, **kwargs):
+        seen.append(kwargs.get("compiler_options"))
+        return real_jit(fun, **kwargs)
+
+    monkeypatch.setattr(jax, "jit", spy)
+    x = jnp.linspace(0.1, 1.0, 5)
+    values = {}
+    for profile in ("latency", "throughput"):
+        seen.clear()
+        values[profile] = np.asarray(jit(_f, profile=profile, static_argnames=("scale",))(
+            x, scale=2.0))
+        assert {"xla_backend_optimization_level": {"latency": 0, "throughput": 3}[profile],
+                "xla_cpu_use_fusion_emitters": False}.items() <= seen[-1].items()
+    seen.clear()
+    jit(_f, static_argnames=("scale",))(x, scale=2.0)
+    assert seen[-1]["xla_backend_optimization_level"] == 0
+    np.testing.assert_allclose(values["latency"], values["throughput"], rtol=1e-14)
 
 
 def test_jit_wrapper_top_level_nested_and_transformed():

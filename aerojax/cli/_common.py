@@ -111,13 +111,14 @@ def output_path(path) -> Path:
 
 # Compiled programs kept between runs ------------------------------------------------
 
-def cached_program(folder, key, fun, *args):
+def cached_program(folder, key, fun, *args, profile: str = "latency"):
     """``fun`` (arrays in, arrays out) compiled for ``args`` and kept in ``folder/aot``: a
     later run loads the executable instead of tracing, lowering and compiling ``fun`` again
     (JAX's persistent cache skips only the compilation). ``key``: what else the program
     depends on (closed-over options); the file name also hashes the argument types, JAX's
     version, ``XLA_FLAGS`` and aerojax's source (programs kept for an older source are
-    removed). Returns the compiled program."""
+    removed). ``profile``: its compiler options (:func:`aerojax.compiler_options`). Returns
+    the compiled program."""
     import hashlib
     import os
     import pickle
@@ -129,8 +130,8 @@ def cached_program(folder, key, fun, *args):
     import aerojax
 
     types = [(jax.numpy.shape(a), str(jax.numpy.result_type(a))) for a in args]
-    text = repr((key, types, jax.__version__, jaxlib.__version__, os.environ.get("XLA_FLAGS"),
-                 jax.devices()[0].device_kind))
+    text = repr((key, profile, types, jax.__version__, jaxlib.__version__,
+                 os.environ.get("XLA_FLAGS"), jax.devices()[0].device_kind))
     source = _source_digest()[:16]
     path = Path(folder) / "aot" / f"{source}-{hashlib.sha256(text.encode()).hexdigest()[:32]}.pkl"
     try:
@@ -140,7 +141,8 @@ def cached_program(folder, key, fun, *args):
         return serialize_executable.deserialize_and_load(*kept["program"])
     except Exception:  # not kept yet, unreadable or stale: compile it (again)
         pass
-    compiled = jax.jit(fun, compiler_options=aerojax.compiler_options()).lower(*args).compile()
+    options = aerojax.compiler_options(profile)
+    compiled = jax.jit(fun, compiler_options=options).lower(*args).compile()
     hlo = compiled.as_text()
     if "callback" in hlo:  # calls back into this process: not kept
         return compiled

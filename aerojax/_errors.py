@@ -19,6 +19,8 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Bool
 
+from ._precision import require_x64
+
 
 class AerojaxInputError(ValueError):
     """Bad user input: the message names the parameter, its value and what is allowed."""
@@ -229,8 +231,6 @@ class Validated(eqx.Module):
     COUPLED: ClassVar[tuple[Coupled, ...]] = ()
 
     def __check_init__(self):
-        from ._precision import require_x64
-
         require_x64()
         for name, kind in (("pitch_rate_moment", "a bool (True or False)"),
                            ("name", "a string")):

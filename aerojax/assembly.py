@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from . import _dense as dense
 from ._errors import AerojaxInputError
 from .aerodynamics import SectionAero, quasi_steady_section
 from .modes import MAX_MODES, mode_integrals
@@ -154,3 +155,17 @@ def nonlinear_potential(wing: Wing, q: Float[Array, " n"], modes) -> Float[Array
 def nonlinear_force(wing: Wing, q: Float[Array, " n"], modes) -> Float[Array, " n"]:
     """``f_nl(q) = ∂V_nl/∂q`` — the quadratic Hodges–Dowell terms (docs/theory.md §1.4, §3.5)."""
     return jax.grad(nonlinear_potential, argnums=1)(wing, q, modes)
+
+
+def companion(stiffness_term, damping_term) -> Float[Array, "2n 2n"]:
+    """``[[0, I], [−S, −D]]`` from ``S = M⁻¹K`` and ``D = M⁻¹C`` (possibly scaled)."""
+    n = stiffness_term.shape[0]
+    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
+    return jnp.concatenate([top, -jnp.concatenate([stiffness_term, damping_term], 1)], 0)
+
+
+def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
+    """``A = [[0, I], [−M⁻¹K, −M⁻¹C]]`` of the first-order form."""
+    n = system.mass.shape[0]
+    rhs = dense.solve_matrix(system.mass, jnp.concatenate([system.stiffness, system.damping], 1))
+    return companion(rhs[:, :n], rhs[:, n:])

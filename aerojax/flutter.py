@@ -1,5 +1,5 @@
 """Flutter and divergence speeds by jit-compiled search, with exact derivatives
-(MODEL.md §7; Table 2).
+(docs/theory.md §6; the paper's Table 2).
 
 Flutter: the lowest speed where an oscillatory eigenvalue's real part crosses zero,
 ``g(U) = max{Re λ : Im λ > 0} = 0``. Divergence: the lowest speed where a real eigenvalue
@@ -18,185 +18,42 @@ the flutter condition ``Re λ_c(U_F, p) = 0`` (divergence: ``det K(U_D, p) = 0``
 the eigenvalue derivative from the bordered eigen-system (:mod:`aerojax._implicit`) —
 never from differentiating the search loop. Where ``status != FOUND`` the derivatives
 are NaN (the speed is inf there and has none).
-
-The three layers are kept apart so that another state matrix can be plugged in:
-``state`` (wing, speed, modes → first-order matrix A), the margins built on it
-(:func:`flutter_margin`, :func:`divergence_margin`), and the generic search
-(:func:`_grid_search`, or :mod:`aerojax.routh` for quasi-steady flutter).
 """
 
-import math
 from functools import partial
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
-from jaxtyping import Array, Complex, Float, Int
 
-from . import _dense as dense
 from ._compile import jit
-from ._errors import check_scalar, is_concrete
-from ._implicit import eigenpair, implicit_root, nan_tangent_unless
+from ._errors import AerojaxInputError, check_scalar, is_concrete
+from ._implicit import nan_tangent_unless
 from ._precision import require_x64
-from ._root import first_root, local_peaks
-from ._status import StatusCode
-from .assembly import Modes, assemble
-from .routh import (
-    all_segment_speeds,
-    crossing_eigenpair,
-    divergence_polynomial,
-    routh_search,
-    segment_speeds,
+from ._root import first_root
+from .boundary import (
+    FALLBACK_N_GRID,
+    critical_eigenpair,
+    divergence_margin,
+    flutter_grid_search,
+    implicit_boundary,
+    mark_invalid,
+    not_found_speed,
+    screen,
+    static_stiffness,
 )
-from .stability import linear_state_matrix, linear_system
-from .unsteady import speed_degree
-from .wing import AnyWing, Wing
+from .pk import pk_result
+from .results import DivergenceResult, FlutterResult, Status, status_label
+from .routh import all_segment_speeds, crossing_eigenpair, divergence_polynomial, routh_search
+from .state_space import linear_state_matrix, linear_system
+from .unsteady import block_sizes, check_aero, model_and_modes, speed_degree
+from .wing import AnyWing
 
-#: Default search limit, in multiples of :meth:`Wing.reference_speed`.
-DEFAULT_U_MAX_FACTOR = 2.0
+__all__ = ["DEFAULT_N_GRID", "FALLBACK_N_GRID", "METHODS", "DivergenceResult",
+           "FlutterResult", "Status", "divergence", "flutter", "status_label"]
+
 DEFAULT_N_GRID = 48
 #: Search intervals sampled by the divergence search (the last ends at 2^(n+1)·U_ref).
 _DIVERGENCE_SEGMENTS = 24
-#: Eigenvalues with Im λ below this fraction of |λ| count as real (non-oscillatory).
-_OSCILLATORY = 1e-9
-
-
-class Status(StatusCode):
-    """Outcome of a stability search."""
-
-    FOUND = 0  #: the boundary was found and refined to tolerance
-    NOT_FOUND = 1  #: stable over the whole search range (0, u_max]
-    UNSTABLE_AT_START = 2  #: already unstable at the lowest searched speed
-    NOT_CONVERGED = 3  #: bracketed but not refined to rtol, or the fast search could not
-    #: certify its answer (see :func:`flutter`: the public call then falls back to the grid)
-    INVALID_INPUT = 4  #: a traced parameter (inside jit/vmap) is non-finite or out of range
-
-
-def status_label(status) -> str:
-    """Readable name of an integer status code."""
-    return Status(int(status)).label
-
-
-class FlutterResult(eqx.Module):
-    """Flutter boundary of a wing (the paper's §3.1).
-
-    Attributes:
-        speed: flutter speed U_F [m/s]; inf unless ``status == FOUND``.
-        frequency: flutter frequency ω_F = Im λ [rad/s] (nan unless found).
-        reduced_frequency: k_F = ω_F b / U_F [-] (nan unless found).
-        eigenvalue: the critical eigenvalue λ at U_F [1/s].
-        eigenvector: its modal shape (W, Θ) normalized to unit largest entry, real there.
-        status: a :class:`Status` code (int array; vmapped results carry one each).
-        u_max: the upper end of the search [m/s].
-    """
-
-    speed: Float[Array, "..."]
-    frequency: Float[Array, "..."]
-    eigenvalue: Complex[Array, "..."]
-    eigenvector: Complex[Array, "... n"]
-    status: Int[Array, "..."]
-    u_max: Float[Array, "..."]
-    reduced_frequency: Float[Array, "..."] = math.nan
-
-    @property
-    def frequency_hz(self) -> Float[Array, "..."]:
-        """Flutter frequency [Hz]."""
-        return self.frequency / (2 * jnp.pi)
-
-    @property
-    def found(self) -> Array:
-        return self.status == Status.FOUND
-
-
-class DivergenceResult(eqx.Module):
-    """Static divergence boundary: the lowest U with det K(U) = 0.
-
-    Attributes: ``speed`` [m/s] (inf unless found), ``status`` (:class:`Status`), ``u_max``.
-    """
-
-    speed: Float[Array, "..."]
-    status: Int[Array, "..."]
-    u_max: Float[Array, "..."]
-
-    @property
-    def found(self) -> Array:
-        return self.status == Status.FOUND
-
-
-def _critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:
-    """Index of the oscillatory (Im λ > 0) eigenvalue of largest real part."""
-    oscillatory = values.imag > _OSCILLATORY * jnp.abs(values)
-    return jnp.argmax(jnp.where(oscillatory, values.real, -jnp.inf))
-
-
-def flutter_margin(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
-    """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
-    lam = dense.eigvals(state(wing, speed, modes))
-    oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
-    return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
-
-
-def critical_eigenpair(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
-    """The oscillatory eigenvalue of largest real part at ``speed`` and its eigenvector
-    (state-space, entry of largest modulus = 1). Differentiable to any order in the wing
-    and the speed (:func:`aerojax._implicit.eigenpair`)."""
-    return eigenpair(_critical_index, state(wing, speed, modes))
-
-
-def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
-    """``−det(K_s⁻¹ K(U))``: negative below the first divergence speed, 0 at it."""
-    k_u = _static_stiffness(wing, speed, modes)
-    k_0 = _static_stiffness(wing, 0.0, modes)
-    return -dense.det(dense.solve_matrix(k_0, k_u))
-
-
-def _static_stiffness(wing, speed, modes):
-    """K(U) of a :class:`Wing` (quasi-steady assembly) or any model of
-    :mod:`aerojax.unsteady` (steady loads: the same for every aerodynamic model)."""
-    if isinstance(wing, Wing):
-        return assemble(wing, speed, modes, include_lag=False).stiffness
-    from .unsteady import static_stiffness
-
-    return static_stiffness(wing, speed, modes)
-
-
-def grid_speeds(wing, u_max, n_grid):
-    """The eigenvalue grid: geometric from the search's lowest speed
-    (:func:`aerojax.routh.search_range_start`) to u_max/n_grid, then ``n_grid`` evenly
-    spaced speeds to u_max."""
-    return segment_speeds(wing.reference_speed(), u_max, 0, 0.0, u_max, n_grid)
-
-
-def _grid_search(margin, wing, modes, u_max, n_grid, rtol):
-    """First sign change of ``margin(wing, U, modes)`` on :func:`grid_speeds`, refined
-    by Illinois.
-
-    Returns ``(root, status)``: ``root`` is the refined crossing (finite, the last
-    iterate even when ``status != FOUND``). Not differentiable; see :func:`_boundary`.
-    """
-    grid = grid_speeds(wing, u_max, n_grid)
-    return first_root(lambda u: margin(wing, u, modes), grid, rtol=rtol)
-
-
-def _flutter_grid_search(state, wing, modes, u_max, n_grid, rtol):
-    """The eigenvalue grid's first flutter crossing (:func:`_grid_search` on
-    :func:`flutter_margin`), also between grid speeds: the oscillatory eigenvalues
-    ordered by frequency at each speed (a cheap branch tracking), the speeds where a
-    branch's real part peaks below zero are resampled (:data:`_GRID_HUMPS` of them)."""
-    grid = grid_speeds(wing, u_max, n_grid)
-    lam = jax.vmap(lambda u: dense.eigvals(state(wing, u, modes)))(grid)
-    oscillatory = lam.imag > _OSCILLATORY * jnp.abs(lam)
-    values = jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf), axis=1)
-    order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)
-    branches = jnp.take_along_axis(jnp.where(oscillatory, lam.real, -jnp.inf), order, 1)
-    return first_root(lambda u: flutter_margin(wing, u, modes, state=state), grid,
-                      rtol=rtol, humps=_GRID_HUMPS, values=values,
-                      peaks=local_peaks(branches))
-
-
-#: Local maxima of the margin below the first grid crossing that the grid search
-#: resamples (a hump crossing can hide between grid speeds; it peaks near a maximum).
-_GRID_HUMPS = 2
 
 
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
@@ -212,53 +69,9 @@ def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
     intervals up to u_max (:func:`aerojax.routh.all_segment_speeds`): the same speed
     whatever u_max above it."""
     u_ref = wing.reference_speed()
-    margin = divergence_polynomial(_static_stiffness, wing, modes, u_ref)
+    margin = divergence_polynomial(static_stiffness, wing, modes, u_ref)
     speeds = all_segment_speeds(u_ref, u_max, n_grid, _DIVERGENCE_SEGMENTS)
     return first_root(margin, speeds, rtol=rtol)
-
-
-def _boundary(search, condition, wing, modes, u_max, n_grid, rtol):
-    """The stability boundary as a differentiable function of ``wing``.
-
-    ``search(wing, modes, u_max, n_grid, rtol) -> (root, status, *aux)`` is never
-    differentiated; ``condition(wing, U, modes, *aux)`` is the smooth equation the
-    implicit function theorem differentiates. Returns ``(root, status, nan_unless_found,
-    *aux)``; ``root`` carries the exact tangent where found and NaN elsewhere.
-    """
-
-    def search_params(params):  # traced values enter through params, never by closure
-        return search(params[0], modes, params[1], n_grid, params[2])
-
-    def cond(u, params, *aux):
-        return condition(params[0], u, modes, *aux)
-
-    root, status, *aux = implicit_root(search_params, cond, (wing, u_max, rtol))
-    found = status == Status.FOUND
-    return root, status, jnp.where(found, 0.0, jnp.nan), *aux
-
-
-def _u_max(wing, u_max):
-    u_max = wing.reference_speed() * DEFAULT_U_MAX_FACTOR if u_max is None else u_max
-    return jnp.asarray(u_max, dtype=jnp.float64)
-
-
-def _screen(wing, u_max, rtol):
-    """``(wing, u_max, rtol, invalid)`` with invalid traced inputs (non-finite or out of
-    range: ``wing.invalid_input()``, u_max ≤ 0, rtol outside (0, 1)) replaced by allowed
-    stand-ins, so that the search runs on finite numbers; the caller marks the result
-    :attr:`Status.INVALID_INPUT`."""
-    u_max = _u_max(wing, u_max)
-    rtol = jnp.asarray(rtol, dtype=jnp.float64)
-    bad_wing = wing.invalid_input()
-    wing = wing.neutralized(bad_wing)
-    bad_search = ~(jnp.isfinite(u_max) & (u_max > 0) & (rtol > 0) & (rtol < 1))
-    u_max = jnp.where(bad_wing | bad_search, _u_max(wing, None), u_max)
-    rtol = jnp.where(bad_search, 1e-12, rtol)
-    return wing, u_max, rtol, bad_wing | bad_search
-
-
-def _mark_invalid(status, invalid):
-    return jnp.where(invalid, Status.INVALID_INPUT, status).astype(jnp.int32)
 
 
 #: Flutter search methods: "routh" (quasi-steady only) and "grid" (any state matrix).
@@ -274,18 +87,18 @@ _ROUTH_CHECK = 1e-7
 
 @partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
 def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
-    wing, u_max, rtol, invalid = _screen(wing, u_max, rtol)
+    wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
     state = partial(linear_state_matrix, aero=aero)
     if method == "routh":  # pure JAX from the search to the eigenpair
         search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
     else:
-        search = partial(_flutter_grid_search, state)
+        search = partial(flutter_grid_search, state)
         pair = partial(critical_eigenpair, state=state)
     # the Routh search knows the crossing frequency ω: the eigenpair's shift iω
     def critical(w, u, m, *omega):
         return pair(w, u, m, *(1j * jax.lax.stop_gradient(o) for o in omega))
 
-    root, status, nan, *omega = _boundary(search, lambda *a: critical(*a)[0].real,
+    root, status, nan, *omega = implicit_boundary(search, lambda *a: critical(*a)[0].real,
                                           wing, modes, u_max, n_grid, rtol)
     lam, vec = critical(wing, root, modes, *omega)
     if method == "routh":
@@ -294,13 +107,13 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
                            status).astype(jnp.int32)
         nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
         root = nan_tangent_unless(status == Status.FOUND, root)
-    status = _mark_invalid(status, invalid)
+    status = mark_invalid(status, invalid)
     nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
     shape = vec[: modes.linear]
     shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
     # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
     return FlutterResult(
-        speed=root + _not_found_speed(status),
+        speed=root + not_found_speed(status),
         frequency=lam.imag + nan,
         reduced_frequency=lam.imag * wing.semichord / root + nan,
         eigenvalue=lam + nan,
@@ -312,27 +125,18 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid
 
 @partial(jit, static_argnames=("modes", "n_grid"))
 def _divergence(wing, modes, u_max, n_grid, rtol):
-    wing, u_max, rtol, invalid = _screen(wing, u_max, rtol)
-    root, status, _ = _boundary(_polynomial_divergence_search, divergence_margin,
+    wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
+    root, status, _ = implicit_boundary(_polynomial_divergence_search, divergence_margin,
                                 wing, modes, u_max, n_grid, rtol)
-    status = _mark_invalid(status, invalid)
-    return DivergenceResult(speed=root + _not_found_speed(status), status=status,
+    status = mark_invalid(status, invalid)
+    return DivergenceResult(speed=root + not_found_speed(status), status=status,
                             u_max=u_max)
-
-
-def _not_found_speed(status):
-    """0 where found, inf where not (stable to u_max, ...), NaN for invalid input."""
-    return jnp.where(status == Status.FOUND, 0.0,
-                     jnp.where(status == Status.INVALID_INPUT, jnp.nan, jnp.inf))
 
 
 def _resolve_method(method, aero: str, model, modes) -> str:
     """Validate a flutter search method and resolve ``"auto"``: ``"routh"`` needs the
     quasi-steady model and at most :data:`ROUTH_MAX_STATES` states (its polynomial
     degree); ``"auto"`` takes it up to :data:`ROUTH_AUTO_STATES`, else the grid."""
-    from ._errors import AerojaxInputError
-    from .unsteady import block_sizes
-
     if method not in METHODS:
         raise AerojaxInputError(
             f"method = {method!r} is not allowed: it must be one of {', '.join(METHODS)}")
@@ -350,12 +154,10 @@ def _resolve_method(method, aero: str, model, modes) -> str:
     return method
 
 
-def _check_search(u_max, n_grid, rtol):
+def check_search(u_max, n_grid, rtol):
     if u_max is not None:
         check_scalar("u_max", u_max, positive=True)
     if not isinstance(n_grid, int) or n_grid < 2:
-        from ._errors import AerojaxInputError
-
         raise AerojaxInputError(f"n_grid = {n_grid!r} is not allowed: it must be an integer >= 2")
     check_scalar("rtol", rtol, positive=True)
 
@@ -395,24 +197,16 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
     """
     require_x64()
-    from .unsteady import check_aero, model_and_modes
-
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
-    _check_search(u_max, n_grid, rtol)
+    check_search(u_max, n_grid, rtol)
     resolved = _resolve_method(method, aero, model, modes)
     if aero == "theodorsen":
-        from .pk import pk_result
-
         return pk_result(model, modes, aero, u_max, n_grid, rtol, march=method == "grid")
     result = _flutter(model, modes, u_max, n_grid, rtol, aero, resolved)
     if method == "auto" and resolved == "routh":
         result = fall_back_to_grid(result, model, modes, u_max, n_grid, rtol)
     return result
-
-
-#: Speeds of the eigenvalue grid that re-checks an uncertified Routh answer.
-FALLBACK_N_GRID = 400
 
 
 def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):
@@ -441,9 +235,7 @@ def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFA
     models give the same speed.
     """
     require_x64()
-    from .unsteady import check_aero, model_and_modes
-
     check_aero(aero)
     model, modes = model_and_modes(wing, modes)
-    _check_search(u_max, n_grid, rtol)
+    check_search(u_max, n_grid, rtol)
     return _divergence(model, modes, u_max, n_grid, rtol)

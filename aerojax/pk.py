@@ -34,9 +34,20 @@ from ._dense import det as dense_det
 from ._dense import eigvals as dense_eigvals
 from ._dense import solve as dense_solve
 from ._dense import solve_matrix as dense_solve_matrix
+from ._errors import is_concrete
 from ._root import Bracket, illinois
-from .assembly import ModalSystem, Modes
-from .stability import state_matrix
+from .assembly import ModalSystem, Modes, state_matrix
+from .boundary import (
+    FALLBACK_N_GRID,
+    critical_eigenpair,
+    flutter_grid_search,
+    grid_speeds,
+    mark_invalid,
+    not_found_speed,
+    screen,
+)
+from .results import FlutterResult, Status
+from .state_space import linear_state_matrix
 from .theodorsen import jones_approximation, theodorsen
 from .unsteady import block_sizes, frequency_matrix, split_system
 from .wagner import JONES_EPS, JONES_PSI
@@ -166,8 +177,6 @@ def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
 
     Returns ``(bracket, refined, p_at_root, residual_at_root)``.
     """
-    from .flutter import grid_speeds
-
     grid = grid_speeds(model, u_max, n_grid)
     n = sum(block_sizes(model, modes))
     guess = _initial_branches(model, grid[0], modes, n)
@@ -270,18 +279,7 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     crossing continued to Theodorsen's matched point (:func:`homotopy_matched_point`),
     or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
     certifies a matched point in the search range."""
-    from .flutter import (
-        FlutterResult,
-        Status,
-        _flutter_grid_search,
-        _mark_invalid,
-        _not_found_speed,
-        _screen,
-        critical_eigenpair,
-    )
-    from .stability import linear_state_matrix
-
-    model, u_max, rtol, invalid = _screen(model, u_max, rtol)
+    model, u_max, rtol, invalid = screen(model, u_max, rtol)
     wagner = partial(linear_state_matrix, aero="wagner")
 
     def search(params):  # traced values enter through params, never by closure
@@ -295,7 +293,7 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
             y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
             y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
         else:
-            root, status = _flutter_grid_search(wagner, m, modes, um, n_grid, rt)
+            root, status = flutter_grid_search(wagner, m, modes, um, n_grid, rt)
             lam, _ = critical_eigenpair(m, root, modes, state=wagner)
             y, change = homotopy_matched_point(m, modes, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))
@@ -310,10 +308,10 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
         return matched_point_residual(params[0], modes, aero, y)
 
     y, status, (shape,) = matched_point(search, residual, (model, u_max, rtol))
-    status = _mark_invalid(status, invalid)
+    status = mark_invalid(status, invalid)
     nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
     return FlutterResult(
-        speed=y[0] + _not_found_speed(status),
+        speed=y[0] + not_found_speed(status),
         frequency=y[1] + nan,
         reduced_frequency=y[1] * model.semichord / y[0] + nan,
         eigenvalue=1j * y[1] + nan,  # Re λ = 0 at flutter; differentiable through ω_F
@@ -324,8 +322,6 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
 
 
 _pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)
-#: Speeds of the p-k march that re-checks an uncertified continuation.
-FALLBACK_N_GRID = 400
 
 
 def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
@@ -333,9 +329,6 @@ def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     (``NOT_CONVERGED``) and the call is concrete, the p-k march on
     :data:`FALLBACK_N_GRID` speeds instead (certified the same way). ``march``: the p-k
     march on ``n_grid`` speeds only."""
-    from ._errors import is_concrete
-    from .flutter import Status
-
     result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
     if march:
         return result

@@ -57,6 +57,14 @@ from ._status import StatusCode
 from .assembly import Modes, check_modes
 from .modes import bending_modes, torsion_modes
 from .typical_section import TypicalSection
+from .unsteady import (
+    as_model,
+    check_aero,
+    quasi_steady_system,
+    structural_nonlinear_force,
+    structural_nonlinear_potential,
+)
+from .wagner import first_order_rhs as wagner_rhs
 from .wing import AnyWing, Wing
 
 #: Default tolerances of the adaptive step-size controller.
@@ -123,8 +131,6 @@ def runaway_limit_for(modes: Modes, runaway_limit):
 def time_domain_model(wing, modes) -> tuple[Wing | TypicalSection, Modes]:
     """The dimensional model (a :class:`Wing` or :class:`TypicalSection`) and its
     validated coordinate layout: ``modes`` for a wing, :data:`SECTION` for a section."""
-    from .unsteady import as_model
-
     model = as_model(wing)
     if isinstance(model, TypicalSection):
         return model, SECTION
@@ -188,11 +194,7 @@ def first_order_rhs(wing: Wing | TypicalSection, speed, modes: Modes, *,
     aerodynamics with ``y = (q, q̇, z₁, z₂)``, two lag states per flap/torsion mode (per
     plunge/pitch coordinate) (:func:`aerojax.wagner.first_order_rhs`).
     """
-    from .unsteady import quasi_steady_system, structural_nonlinear_force
-
     if aero == "wagner":
-        from .wagner import first_order_rhs as wagner_rhs
-
         return wagner_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
     system = quasi_steady_system(wing, speed, modes)
     n = modes.total
@@ -218,8 +220,6 @@ def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[
     A :class:`TypicalSection` (``y = (h, α, ḣ, α̇)``, ``modes`` ignored) gives J/m with
     ``V_nl = ¼K_αβ_αα⁴``.
     """
-    from .unsteady import quasi_steady_system, structural_nonlinear_potential
-
     model, modes = time_domain_model(wing, modes)
     system = quasi_steady_system(model, speed, modes)
     n = modes.total
@@ -389,8 +389,6 @@ def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
 
 def check_time_domain_aero(aero: str) -> str:
     """Validate an aerodynamic model for time integration: quasi-steady or Wagner."""
-    from .unsteady import check_aero
-
     if check_aero(aero) == "theodorsen":
         raise AerojaxInputError(
             "aero = 'theodorsen' is not allowed for time integration (C(k) is a "

@@ -31,7 +31,7 @@ import numpy as np
 from ._dense import spd_inverse
 from ._implicit import eigenpair_near
 from ._root import search_status
-from .stability import companion
+from .assembly import companion
 
 #: Resampling of a candidate interval before refinement.
 _SUBDIVISIONS = 8

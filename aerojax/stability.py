@@ -18,56 +18,10 @@ from . import _dense as dense
 from ._compile import jit
 from ._errors import NONNEGATIVE, AerojaxInputError, is_concrete, real_array
 from ._precision import require_x64
-from .assembly import ModalSystem, Modes
-from .wing import AnyWing, Wing
-
-
-def companion(stiffness_term, damping_term) -> Float[Array, "2n 2n"]:
-    """``[[0, I], [−S, −D]]`` from ``S = M⁻¹K`` and ``D = M⁻¹C`` (possibly scaled)."""
-    n = stiffness_term.shape[0]
-    top = jnp.concatenate([jnp.zeros((n, n)), jnp.eye(n)], axis=1)
-    return jnp.concatenate([top, -jnp.concatenate([stiffness_term, damping_term], 1)], 0)
-
-
-def state_matrix(system: ModalSystem) -> Float[Array, "2n 2n"]:
-    """``A = [[0, I], [−M⁻¹K, −M⁻¹C]]`` of the first-order form."""
-    n = system.mass.shape[0]
-    rhs = dense.solve_matrix(system.mass, jnp.concatenate([system.stiffness, system.damping], 1))
-    return companion(rhs[:, :n], rhs[:, n:])
-
-
-def linear_system(wing: Wing, speed, modes: Modes) -> ModalSystem:
-    """Quasi-steady ``M, C(U), K(U)`` of the flap–torsion system (the paper's Eqs. of motion) of a
-    :class:`Wing` or :class:`~aerojax.TypicalSection` (``q = (h, α)``)."""
-    from .unsteady import quasi_steady_system
-
-    return quasi_steady_system(wing, speed, modes, include_lag=False)
-
-
-def linear_state_matrix(wing: Wing, speed, modes: Modes,
-                        aero: str = "quasi_steady") -> Float[Array, "k k"]:
-    """State matrix of the flap–torsion system at ``speed``.
-
-    ``aero="quasi_steady"`` (strip theory): ``x = (q, q̇)``, 2n states. ``aero="wagner"``:
-    Wagner/Jones augmented states ``x = (q, q̇, z₁, z₂)``, 4n states
-    (:mod:`aerojax.wagner`). ``wing`` may also be a :class:`~aerojax.TypicalSection`.
-    Theodorsen's C(k) has no state matrix (frequency domain; see :mod:`aerojax.pk`).
-    """
-    if aero == "quasi_steady":
-        return state_matrix(linear_system(wing, speed, modes))
-    if aero == "wagner":
-        from .unsteady import split_system
-        from .wagner import wagner_state_matrix
-
-        return wagner_state_matrix(split_system(wing, speed, modes))
-    raise AerojaxInputError(
-        f"aero = {aero!r} is not allowed here: a state matrix exists for 'quasi_steady' and "
-        "'wagner' (Theodorsen's C(k) is frequency-domain: use the p-k search)")
-
-
-def system_eigenvalues(wing: Wing, speed, modes: Modes) -> Complex[Array, " 2n"]:
-    """Eigenvalues of the linear flap–torsion system at one speed (unordered)."""
-    return dense.eigvals(linear_state_matrix(wing, speed, modes))
+from .pk import pk_branches
+from .state_space import linear_state_matrix
+from .unsteady import check_aero, model_and_modes
+from .wing import AnyWing
 
 
 def track_branches(values: Complex[Array, "s k"]) -> Complex[Array, "s k"]:
@@ -133,8 +87,6 @@ class EigenBranches(eqx.Module):
 @partial(jit, static_argnames=("modes", "track", "aero"))
 def _eigenvalues(wing, speeds, modes, track, aero="quasi_steady"):
     if aero == "theodorsen":
-        from .pk import pk_branches
-
         return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
     values = jax.vmap(
         lambda u: dense.eigvals(linear_state_matrix(wing, u, modes, aero)))(speeds)
@@ -158,8 +110,6 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
             should be increasing; tracked by construction).
     """
     require_x64()
-    from .unsteady import check_aero, model_and_modes
-
     aero = check_aero(aero)
     model, modes = model_and_modes(wing, modes)
     given = speeds

@@ -36,7 +36,8 @@ from ._compile import THROUGHPUT, jit
 from ._errors import AerojaxInputError
 from ._precision import require_x64
 from .assembly import check_modes
-from .flutter import DEFAULT_N_GRID, Status, _check_search, divergence, flutter
+from .boundary import FALLBACK_N_GRID
+from .flutter import DEFAULT_N_GRID, Status, check_search, divergence, flutter
 from .typical_section import TypicalSection
 from .unsteady import check_aero
 from .wing import NondimensionalWing, Wing
@@ -159,7 +160,6 @@ def _redo_uncertified(base, points, speed, freq, status, grads, names, sens, mod
     """Re-solve, one by one, the points whose fast search could not certify its answer
     (``NOT_CONVERGED``) with the searches it falls back to (:func:`aerojax.flutter`:
     the eigenvalue grid, or the p-k march for Theodorsen), in place."""
-    from .flutter import FALLBACK_N_GRID
 
     for i in np.flatnonzero(status == Status.NOT_CONVERGED):
         out = _fallback_point(base, names, sens, modes, max(n_grid, FALLBACK_N_GRID), u_max,
@@ -383,7 +383,7 @@ def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, S
     require_x64()
     modes = check_modes(modes)
     aero = check_aero(aero)
-    _check_search(u_max, n_grid, rtol)
+    check_search(u_max, n_grid, rtol)
     if not isinstance(base, NondimensionalWing | Wing | TypicalSection):
         raise AerojaxInputError(
             f"base = {base!r} is not allowed: it must be an aerojax.NondimensionalWing, Wing "

@@ -16,6 +16,7 @@ import numpy as np
 
 from .assembly import Modes, check_modes
 from .benchmark_wings import goland_wing, hale_wing, hodges_pierce_section, lee_price_wong_section
+from .flutter import divergence, flutter
 from .typical_section import TypicalSection
 
 #: Mode counts (flap, torsion, lag) used for the wings; converged to < 0.01 % (notebook 05).
@@ -59,14 +60,10 @@ class ValidationRow:
 
 
 def _flutter(model, modes, aero):
-    from .flutter import flutter
-
     return flutter(model, modes, aero=aero)
 
 
 def _divergence_speed(model, modes) -> float:
-    from .flutter import divergence
-
     return float(divergence(model, modes).speed)
 
 

@@ -30,7 +30,9 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from ._dense import solve_matrix, spd_inverse
-from .assembly import ModalSystem
+from .assembly import ModalSystem, state_matrix, structural_system
+from .typical_section import TypicalSection
+from .unsteady import split_system, structural_nonlinear_force
 
 #: R.T. Jones' coefficients (ψ₁, ψ₂) and exponents (ε₁, ε₂) of Wagner's function.
 JONES_PSI = (0.165, 0.335)
@@ -44,7 +46,6 @@ def lag_rates(split) -> Float[Array, " 2"]:
 
 def wagner_state_matrix(split) -> Float[Array, "4n 4n"]:
     """First-order matrix A on ``x = (q, q̇, z₁, z₂)`` of a :class:`SplitSystem`."""
-    from .stability import state_matrix  # stability imports this module lazily too
 
     n = split.mass.shape[0]
     phi0 = 1.0 - sum(JONES_PSI)
@@ -72,8 +73,6 @@ def _unit(n: int, blocks: int, j: int) -> Array:
 
 def _full_structure(model, modes):
     """(lag-block ModalSystem or None, number of all coordinates N)."""
-    from .assembly import structural_system
-    from .typical_section import TypicalSection
 
     if isinstance(model, TypicalSection):
         return None, 2
@@ -90,8 +89,6 @@ def full_state_matrix(model, speed, modes) -> Float[Array, "m m"]:
     them; lag is structural only), ``z`` the 2n lag states of the flap–torsion modes:
     ``m = 2N + 2n`` states. The typical section has ``q = (h, α)``.
     """
-    from .stability import state_matrix
-    from .unsteady import split_system
 
     split = split_system(model, speed, modes)
     a_ft = wagner_state_matrix(split)
@@ -115,7 +112,6 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
     (:func:`aerojax.nonlinear_force`) or the cubic pitch stiffness of a
     :class:`~aerojax.typical_section.TypicalSection`. Returns ``(rhs, N)``.
     """
-    from .unsteady import split_system, structural_nonlinear_force
 
     a = full_state_matrix(model, speed, modes)
     lag, n_all = _full_structure(model, modes)

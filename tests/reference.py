@@ -29,7 +29,7 @@ import scipy.optimize
 import scipy.special
 
 import aerojax
-from aerojax.stability import linear_state_matrix
+from aerojax.state_space import linear_state_matrix
 from aerojax.unsteady import model_and_modes, split_system
 
 FOUND, NOT_FOUND, UNSTABLE_AT_START, NOT_CONVERGED, INVALID_INPUT = 0, 1, 2, 3, 4
@@ -440,7 +440,7 @@ def aerojax_start(model, aero, u_max):
 
     import aerojax.routh
 
-    module = importlib.import_module("aerojax.pk" if aero == "theodorsen" else "aerojax.flutter")
+    module = importlib.import_module("aerojax.pk" if aero == "theodorsen" else "aerojax.boundary")
     uses = any(hasattr(module, f) for f in ("search_range_start", "segment_speeds"))
     if uses and hasattr(aerojax.routh, "search_range_start"):
         return float(aerojax.routh.search_range_start(float(model.reference_speed()),

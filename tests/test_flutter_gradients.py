@@ -169,7 +169,7 @@ def test_derivative_where_not_found_is_nan_not_zero():
 
 def test_eigenvalue_derivative_matches_fd():
     """The bordered eigen-system derivative of the critical eigenvalue at a fixed speed."""
-    from aerojax.flutter import critical_eigenpair
+    from aerojax.boundary import critical_eigenpair
 
     wing = aj.paper_wing(1)
     modes = aj.Modes(*MODES)

@@ -11,8 +11,8 @@ import pytest
 import aerojax as aj
 from aerojax import routh
 from aerojax.assembly import check_modes
-from aerojax.flutter import _static_stiffness, divergence_margin
-from aerojax.stability import linear_state_matrix, linear_system
+from aerojax.boundary import divergence_margin, static_stiffness
+from aerojax.state_space import linear_state_matrix, linear_system
 from aerojax.unsteady import block_sizes, speed_degree
 
 MODES = check_modes((4, 2, 2))
@@ -138,7 +138,7 @@ def test_narrow_hump_is_found_where_the_grid_steps_over_it():
     dense = float(aj.flutter(wing, n_grid=1600, method="grid").speed)
     # the hump is real and hides between the 36 speeds: no sample below 1.05 U_F is
     # unstable, so a plain first sign change would return the later crossing
-    from aerojax.flutter import grid_speeds
+    from aerojax.boundary import grid_speeds
     speeds = np.asarray(grid_speeds(aj.as_wing(wing), float(aj.flutter(wing).u_max), 36))
     for u in speeds[speeds < 1.05 * dense]:
         lam = np.linalg.eigvals(np.asarray(linear_state_matrix(aj.as_wing(wing), u, MODES)))
@@ -188,7 +188,7 @@ def test_typical_section_routh_equals_grid():
 
 def test_divergence_polynomial_equals_the_determinant():
     wing = _wing(mu=35.0, a_h=0.3)
-    margin = routh.divergence_polynomial(_static_stiffness, wing, MODES, 400.0)
+    margin = routh.divergence_polynomial(static_stiffness, wing, MODES, 400.0)
     for u in (10.0, 150.0, 390.0):
         np.testing.assert_allclose(float(margin(u)),
                                    float(divergence_margin(wing, u, MODES)), rtol=1e-10,
@@ -229,21 +229,21 @@ def test_dense_solve_matches_numpy():
 
 def test_eigenpair_near_equals_lapack_eigenpair_and_its_derivative():
     from aerojax._implicit import eigenpair, eigenpair_near
-    from aerojax.flutter import _critical_index
+    from aerojax.boundary import critical_index
 
     a = linear_state_matrix(aj.as_wing(aj.paper_wing(1)), 102.3, MODES)
-    lam, x = eigenpair(_critical_index, a)
+    lam, x = eigenpair(critical_index, a)
     lam2, x2 = eigenpair_near(a, 1j * lam.imag)
     np.testing.assert_allclose(complex(lam2), complex(lam), rtol=1e-12)
     np.testing.assert_allclose(np.asarray(x2), np.asarray(x), atol=1e-12)
     da = jnp.asarray(np.random.default_rng(0).normal(size=a.shape))
-    ref = jax.jvp(lambda m: eigenpair(_critical_index, m), (a,), (da,))[1]
+    ref = jax.jvp(lambda m: eigenpair(critical_index, m), (a,), (da,))[1]
     ours = jax.jvp(lambda m: eigenpair_near(m, 1j * lam.imag), (a,), (da,))[1]
     np.testing.assert_allclose(complex(ours[0]), complex(ref[0]), rtol=1e-10)
     np.testing.assert_allclose(np.asarray(ours[1]), np.asarray(ref[1]), atol=1e-9)
     # reverse mode through the pure-JAX solve (linear in the tangent)
     g = jax.grad(lambda m: eigenpair_near(m, 1j * lam.imag)[0].real)(a)
-    g_ref = jax.grad(lambda m: eigenpair(_critical_index, m)[0].real)(a)
+    g_ref = jax.grad(lambda m: eigenpair(critical_index, m)[0].real)(a)
     np.testing.assert_allclose(np.asarray(g), np.asarray(g_ref), rtol=1e-9, atol=1e-12)
 
 

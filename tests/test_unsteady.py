@@ -10,9 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import aerojax
-from aerojax.assembly import Modes, assemble
+from aerojax.assembly import Modes, assemble, state_matrix
 from aerojax.pk import pk_result
-from aerojax.stability import state_matrix
 from aerojax.theodorsen import bessel_j0_j1_y0_y1, jones_approximation, theodorsen
 from aerojax.typical_section import TypicalSection, typical_section
 from aerojax.unsteady import split_system

@@ -3,43 +3,47 @@
 Implements Eskandary et al., Acta Astronautica 70 (2012) 6–22: a cantilever wing in flap,
 lag and torsion (Hodges–Dowell, quadratic nonlinearity), quasi-steady strip
 aerodynamics, Galerkin assumed modes. Importing aerojax enables JAX's float64 mode
-(see :mod:`aerojax._precision`).
+(see :mod:`aerojax.core.precision`).
 
 The public names are imported on first use (module ``__getattr__``), so that a program
 using only :func:`flutter` does not pay for the time-domain solvers (diffrax) or the
-optimisers (optax). Submodules resolve the same way: ``aerojax.stability``.
+optimisers (optax). The modules live in one package per floor, each importing only the
+floors below it (docs/architecture.md): ``core`` → ``model`` → ``aero`` → ``linear`` |
+``nonlinear`` → ``studies`` → ``plots``, ``cli``; ``import aerojax.linear.flutter`` gives
+the module, ``aerojax.flutter`` the function.
 """
 
 import importlib
 import importlib.util
-import sys
-import types
 
-from . import _precision  # noqa: F401  (enables float64 first)
-from ._compile import compiler_options, single_threaded_eigen_for_the_process
-from ._precision import PrecisionError
+from aerojax.core import precision as _precision  # noqa: F401  (enables float64 first)
+from aerojax.core.compile import compiler_options, single_threaded_eigen_for_the_process
+from aerojax.core.precision import PrecisionError
 
 single_threaded_eigen_for_the_process()
 
-#: Submodule of each public name that is imported on first use.
+#: Module of each public name, imported on first use.
 _LAZY = {
-    "_errors": ("AerojaxInputError",),
-    "assembly": ("ModalSystem", "Modes", "assemble", "nonlinear_force", "nonlinear_potential",
-                 "nonlinear_tensor", "state_matrix", "structural_system"),
-    "benchmark_wings": ("benchmark_wing", "goland_wing", "hale_wing", "hodges_pierce_section",
-                        "lee_price_wong_section"),
-    "flutter": ("divergence", "flutter"),
-    "lco": ("LCOResult", "LCOStatus", "lco"),
-    "response": ("ResponseStatus", "TimeResponse", "simulate"),
-    "results": ("DivergenceResult", "FlutterResult", "Status"),
-    "stability": ("EigenBranches", "eigenvalues"),
-    "sweep": ("SweepResult", "sweep"),
-    "theodorsen": ("theodorsen",),
-    "tuning": ("TuningResult", "tune"),
-    "typical_section": ("TypicalSection", "typical_section"),
-    "validation": ("validation_table",),
-    "wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing", "paper_wing_parameters"),
-    "wing_file": ("load_wing", "wing_from_dict"),
+    "core.errors": ("AerojaxInputError",),
+    "model.assembly": ("ModalSystem", "Modes", "nonlinear_force", "nonlinear_potential",
+                       "nonlinear_tensor", "state_matrix", "structural_system"),
+    "model.benchmark_wings": ("benchmark_wing", "goland_wing", "hale_wing",
+                              "hodges_pierce_section", "lee_price_wong_section"),
+    "model.typical_section": ("TypicalSection", "typical_section"),
+    "model.wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing",
+                   "paper_wing_parameters"),
+    "model.wing_file": ("load_wing", "wing_from_dict"),
+    "aero.quasi_steady": ("assemble",),
+    "aero.theodorsen": ("jones_approximation", "theodorsen"),
+    "linear.flutter": ("divergence", "flutter"),
+    "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
+    "linear.stability": ("EigenBranches", "eigenvalues"),
+    "nonlinear.lco": ("LCOResult", "LCOStatus", "flap_envelope_minimum", "lco", "nodal_line"),
+    "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate",
+                           "tip_flap_state"),
+    "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
+    "studies.tuning": ("TuningResult", "tune"),
+    "studies.validation": ("format_table", "validation_table"),
 }
 _MODULE_OF = {name: module for module, names in _LAZY.items() for name in names}
 
@@ -53,6 +57,8 @@ __all__ = [
     "TypicalSection", "benchmark_wing", "goland_wing", "hale_wing", "hodges_pierce_section",
     "lee_price_wong_section", "theodorsen", "typical_section", "validation_table",
     "SweepResult", "TuningResult", "sweep", "tune", "compiler_options",
+    "energy", "flap_envelope_minimum", "format_table", "initialize_distributed",
+    "jones_approximation", "nodal_line", "tip_flap_state",
 ]
 
 
@@ -77,17 +83,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted({*globals(), *__all__, "__version__"})
-
-
-class _Package(types.ModuleType):
-    """``import aerojax.flutter`` binds the submodule as an attribute of the package; where
-    a public function has the submodule's name (flutter, lco, sweep, theodorsen,
-    typical_section), the function is bound instead, as an eager ``__init__`` would."""
-
-    def __setattr__(self, name, value):
-        if isinstance(value, types.ModuleType) and _MODULE_OF.get(name) == name:
-            value = getattr(value, name)
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

@@ -73,7 +73,7 @@ def child_compile(program: str, n: int) -> None:
 
     import aerojax as aj
 
-    # the profile aerojax's own jit gives the program (aerojax/_compile.py): one wing's
+    # the profile aerojax's own jit gives the program (aerojax/core/compile.py): one wing's
     # search and its derivative run once (latency); the batched sweep and the time
     # integration run long (throughput). Asked before the clock starts (it compiles a
     # trivial program once).

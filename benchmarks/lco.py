@@ -13,7 +13,7 @@ same run:
   without aerojax), one speed at a time, with ``t_eval`` on the same sample grid.
 
 The tip flap / twist / lag amplitudes (half peak-to-peak over the last 0.1 s, peaks
-refined by parabolas: :func:`aerojax.lco.half_peak_to_peak`) are compared between the two.
+refined by parabolas: :func:`aerojax.nonlinear.lco.half_peak_to_peak`) are compared between the two.
 Physical tip deflections are compared (the baseline's bending modes are not normalized).
 
 Run: ``python benchmarks/lco.py [--repeats N] [--t-end S]``. Timings on a shared machine
@@ -37,8 +37,8 @@ import numpy as np  # noqa: E402
 import scipy.integrate  # noqa: E402
 
 import aerojax  # noqa: E402  (float64 before any JAX computation)
-from aerojax.lco import half_peak_to_peak  # noqa: E402
-from aerojax.response import simulate, tip_flap_state  # noqa: E402
+from aerojax.nonlinear.lco import half_peak_to_peak  # noqa: E402
+from aerojax.nonlinear.response import simulate, tip_flap_state  # noqa: E402
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import baseline_numpy as bl  # noqa: E402

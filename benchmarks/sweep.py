@@ -25,7 +25,7 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 import aerojax as aj  # noqa: E402  (float64 first)
-from aerojax.sweep import sweep  # noqa: E402
+from aerojax.studies.sweep import sweep  # noqa: E402
 
 
 def _seconds(fn):
@@ -54,7 +54,7 @@ def main():
         return aj.flutter(wing.replace(mu=p[0], a_h=p[1], x_alpha=p[2]), modes).speed
 
     P = jnp.stack([jnp.asarray(M), jnp.asarray(A), jnp.full(n, 0.22)], -1)
-    # aerojax's recommended compiler options for user-level jit (see aerojax/_compile.py)
+    # aerojax's recommended compiler options for user-level jit (see aerojax/core/compile.py)
     options = aj.compiler_options()
     value = jax.jit(jax.vmap(speed), compiler_options=options)
     value_grad = jax.jit(jax.vmap(jax.value_and_grad(speed)), compiler_options=options)

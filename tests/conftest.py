@@ -11,11 +11,11 @@ if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
     os.environ["JAX_COMPILATION_CACHE_DIR"] = tempfile.mkdtemp(prefix="aerojax-test-jit-")
 
 import aerojax  # noqa: E402,F401  (enables jax_enable_x64 before any test runs)
-from aerojax._compile import process_flag  # noqa: E402
+from aerojax.core.compile import process_flag  # noqa: E402
 
 # XLA's classic CPU emitters for every program of the session, including the eager
 # gradients and user-level jits that aerojax's per-program option does not reach
-# (aerojax/_compile.py: 20–40 % less compile time, same numerics to rounding), and the
+# (aerojax/core/compile.py: 20–40 % less compile time, same numerics to rounding), and the
 # latency profile (LLVM optimisations off): the tests' own programs run once, so they
 # wait on compilation, not on the run. aerojax's throughput programs (sweep chunks, time
 # integration) keep their full optimisation by their per-program options. Set before JAX

@@ -29,8 +29,8 @@ import scipy.optimize
 import scipy.special
 
 import aerojax
-from aerojax.state_space import linear_state_matrix
-from aerojax.unsteady import model_and_modes, split_system
+from aerojax.aero.unsteady import model_and_modes, split_system
+from aerojax.linear.state_space import linear_state_matrix
 
 FOUND, NOT_FOUND, UNSTABLE_AT_START, NOT_CONVERGED, INVALID_INPUT = 0, 1, 2, 3, 4
 STATUS_NAMES = {0: "found", 1: "not_found", 2: "unstable_at_start", 3: "not_converged",
@@ -434,16 +434,17 @@ def _matched_point(pk, u0, w0):
 
 def aerojax_start(model, aero, u_max):
     """The lowest speed aerojax's default search samples [m/s]:
-    ``aerojax.routh.search_range_start`` where the search module of ``aero`` uses it,
+    ``aerojax.linear.routh.search_range_start`` where the search module of ``aero`` uses it,
     else START·u_max (the fixed fraction of the original searches)."""
     import importlib
 
-    import aerojax.routh
+    import aerojax.linear.routh
 
-    module = importlib.import_module("aerojax.pk" if aero == "theodorsen" else "aerojax.boundary")
+    module = importlib.import_module(
+        "aerojax.linear.pk" if aero == "theodorsen" else "aerojax.linear.boundary")
     uses = any(hasattr(module, f) for f in ("search_range_start", "segment_speeds"))
-    if uses and hasattr(aerojax.routh, "search_range_start"):
-        return float(aerojax.routh.search_range_start(float(model.reference_speed()),
+    if uses and hasattr(aerojax.linear.routh, "search_range_start"):
+        return float(aerojax.linear.routh.search_range_start(float(model.reference_speed()),
                                                        float(u_max)))
     return START * float(u_max)
 

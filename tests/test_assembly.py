@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import aerojax as aj
-from aerojax.modes import beam_roots
+from aerojax.model.modes import beam_roots
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,7 @@ import pytest
 import scipy.integrate
 
 import aerojax
-from aerojax import modes as ajmodes
+from aerojax.model import modes as ajmodes
 
 _PATH = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "baseline_numpy.py"
 _spec = importlib.util.spec_from_file_location("baseline_numpy", _PATH)

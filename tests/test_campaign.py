@@ -43,7 +43,7 @@ def test_reference_reproduces_published_values():
     """Table 2 (paper, 4-2-2: 0.1 %), Lee–Price–Wong Wagner U* = 6.2851, Goland with
     Theodorsen 137.2 m/s at 70.7 rad/s (strip theory; 4-2-2 modes: 0.5 %, 1.5 %), and
     tabulated C(k)."""
-    from aerojax import paper_data
+    from aerojax.model import paper_data
 
     for case in (1, 2):
         ref = reference_flutter(aerojax.paper_wing_parameters(case), (4, 2, 2), n=N_REF)

@@ -11,7 +11,7 @@ import pytest
 
 import aerojax
 from aerojax.cli import COMMANDS, main
-from aerojax.paper_data import (
+from aerojax.model.paper_data import (
     CASE1_FLUTTER_FREQUENCY_HZ,
     PAPER_RTOL,
     TABLE2_DIVERGENCE,

@@ -1,4 +1,4 @@
-"""aerojax's jit wrapper (aerojax/_compile.py): compiler options at top level, the plain
+"""aerojax's jit wrapper (aerojax/core/compile.py): compiler options at top level, the plain
 jit wherever JAX refuses them (inside another jit, under eager transformations)."""
 
 import jax
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import aerojax as aj
-from aerojax._compile import jit
+from aerojax.core.compile import jit
 
 
 def _f(x, scale):

@@ -14,7 +14,7 @@ import pytest
 
 import aerojax as aj
 from aerojax.cli import main
-from aerojax.sweep import _merge, _share, distributed_settings, initialize_distributed
+from aerojax.studies.sweep import _merge, _share, distributed_settings, initialize_distributed
 
 GRID = ["--param", "mu=20:60:3", "--param", "a_h=-0.4:0.4:3"]
 SWEEP = ["sweep", "--case", "1", "--modes", "2", "1", "1", *GRID, "--sensitivities", "mu"]
@@ -186,7 +186,7 @@ def test_distributed_needs_jax_distributed_and_local_devices():
 
 def test_nothing_given_and_no_cluster_is_refused():
     """In a fresh process (JAX not started), with no settings anywhere."""
-    code = ("from aerojax.sweep import initialize_distributed\n"
+    code = ("from aerojax.studies.sweep import initialize_distributed\n"
             "try:\n    initialize_distributed()\n"
             "except Exception as e:\n    print(type(e).__name__, e)\n")
     out = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True,

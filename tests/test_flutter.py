@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 import aerojax as aj
-from aerojax import Status, paper_data
-from aerojax._root import first_crossing
+from aerojax import Status
+from aerojax.core.root import first_crossing
+from aerojax.model import paper_data
 
 MODES = (4, 2, 2)
 
@@ -117,7 +118,7 @@ def test_table2_flutter_and_divergence(modes):
 
 
 def test_wings_differing_only_by_name_share_compiled_code():
-    """Names are static metadata that never splits jit caches (aerojax._errors.Label)."""
+    """Names are static metadata that never splits jit caches (aerojax.core.errors.Label)."""
     a, b = aj.paper_wing(1), aj.paper_wing(2)
     assert jax.tree.structure(a) == jax.tree.structure(b.replace(name="renamed"))
     assert a.name == "case 1" and b.name == "case 2" and str(b.replace(name="x").name) == "x"

@@ -1,5 +1,5 @@
 """Exact derivatives of flutter speed/frequency and divergence speed (implicit function
-theorem, :mod:`aerojax._implicit`) against central finite differences of the solver."""
+theorem, :mod:`aerojax.core.implicit`) against central finite differences of the solver."""
 
 import jax
 import jax.numpy as jnp
@@ -169,7 +169,7 @@ def test_derivative_where_not_found_is_nan_not_zero():
 
 def test_eigenvalue_derivative_matches_fd():
     """The bordered eigen-system derivative of the critical eigenvalue at a fixed speed."""
-    from aerojax.boundary import critical_eigenpair
+    from aerojax.linear.boundary import critical_eigenpair
 
     wing = aj.paper_wing(1)
     modes = aj.Modes(*MODES)

@@ -1,12 +1,19 @@
-"""aerojax's modules import each other without a circle, counting imports inside
-functions too (an import moved into a function to dodge a circle is still a circle)."""
+"""aerojax's floors import strictly downward (the import-linter ``layers`` contract of
+``pyproject.toml``, docs/architecture.md), and its modules import each other without a
+circle — imports inside functions count (an import moved into a function to dodge a
+circle is still a circle)."""
 
 import ast
+import os
 import pathlib
+import shutil
+import subprocess
+import sys
 
 import pytest
 
-PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "aerojax"
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "aerojax"
 
 
 def _module_name(path: pathlib.Path) -> str:
@@ -79,13 +86,43 @@ def test_the_circle_check_fails_on_a_circle():
 
 
 @pytest.mark.parametrize("low, high", [
-    ("aerojax.assembly", "aerojax.stability"),
-    ("aerojax.wagner", "aerojax.stability"),
-    ("aerojax.pk", "aerojax.flutter"),
-    ("aerojax.routh", "aerojax.flutter"),
+    ("aerojax.model.assembly", "aerojax.linear.stability"),
+    ("aerojax.aero.wagner", "aerojax.linear.stability"),
+    ("aerojax.linear.pk", "aerojax.linear.flutter"),
+    ("aerojax.linear.routh", "aerojax.linear.flutter"),
 ])
 def test_helpers_live_below_the_searches(low, high):
     """The state matrix, the results and the grid helpers sit below the searches that
     use them (they lived in the searches' modules, which made the circle)."""
     graph = import_graph()
     assert high not in graph[low]
+
+
+def _lint_imports(root: pathlib.Path) -> subprocess.CompletedProcess:
+    """import-linter on the package under ``root``, with the repository's contract."""
+    code = ("import sys; from importlinter.cli import lint_imports; "
+            f"sys.exit(lint_imports(config_filename={str(ROOT / 'pyproject.toml')!r}, "
+            "no_cache=True, no_logo=True))")
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    return subprocess.run([sys.executable, "-c", code], cwd=root, env=env,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_floors_import_only_downward():
+    result = _lint_imports(ROOT)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "1 kept, 0 broken" in result.stdout
+
+
+@pytest.mark.parametrize("module, upward", [
+    ("model/wing.py", "aerojax.linear.results"),  # a floor importing one above it
+    ("linear/routh.py", "aerojax.nonlinear.response"),  # linear and nonlinear: siblings
+])
+def test_the_layers_contract_fails_on_an_upward_import(tmp_path, module, upward):
+    shutil.copytree(PACKAGE, tmp_path / "aerojax",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    with open(tmp_path / "aerojax" / module, "a") as f:
+        f.write(f"\n\ndef _upward():\n    import {upward}  # noqa: F401\n")
+    result = _lint_imports(tmp_path)
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert "is not allowed to import" in result.stdout

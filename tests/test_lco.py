@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import aerojax
-from aerojax.lco import (
+from aerojax.nonlinear.lco import (
     LCOStatus,
     cycle_statistics,
     flap_envelope_minimum,
@@ -15,7 +15,7 @@ from aerojax.lco import (
     lco,
     nodal_line,
 )
-from aerojax.response import tip_flap_state
+from aerojax.nonlinear.response import tip_flap_state
 
 MODES = aerojax.Modes(4, 2, 2)
 # one batch size for every sweep: jit compiles the vmapped solver once per process

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from aerojax.modes import MAX_MODES, beam_roots, bending_modes, mode_integrals, torsion_modes
+from aerojax.model.modes import MAX_MODES, beam_roots, bending_modes, mode_integrals, torsion_modes
 
 
 def test_beam_roots_solve_frequency_equation():

@@ -4,7 +4,7 @@ batched Wagner and Theodorsen searches run to completion in fresh processes.
 jaxlib 0.10's batched LAPACK kernels fan a large batch out to XLA's intra-op thread pool
 and block a pool thread until it is done; two such calls at once wedge the pool (every
 thread in a futex wait). aerojax solves its small systems in pure JAX and maps its
-eigenvalue calls one matrix at a time (``aerojax/_dense.py``); the first tests read the
+eigenvalue calls one matrix at a time (``aerojax/core/dense.py``); the first tests read the
 compiled programs for it, the others run the campaign's wings that used to hang (Wagner,
 3-3-1, seed 8) in new interpreters, so a wedge shows as a timeout.
 """
@@ -41,7 +41,7 @@ def test_the_detector_sees_a_batched_lapack_call():
     a = jnp.ones((3, 4, 4)) + jnp.eye(4)
     assert batched_lapack_calls(jax.vmap(jnp.linalg.eigvals), a)
     assert batched_lapack_calls(jax.vmap(lambda m: jnp.linalg.solve(m, m[0])), a)
-    assert not batched_lapack_calls(jax.vmap(aerojax._dense.eigvals), a)
+    assert not batched_lapack_calls(jax.vmap(aerojax.core.dense.eigvals), a)
 
 
 MODES = (2, 1, 1)

@@ -1,4 +1,5 @@
-"""Execute every ``notebooks/*.ipynb`` in a fast configuration (one test per notebook).
+"""Every ``notebooks/*.ipynb`` is committed executed (``python notebooks/execute.py``) and
+still runs, in a fast configuration (one test per notebook).
 
 Each notebook runs top to bottom in a fresh Jupyter kernel (nbclient, the ``python3``
 kernel, which jupyter_client starts with this interpreter, ``sys.executable``), with
@@ -29,12 +30,22 @@ def test_notebooks_found():
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_committed_without_outputs(path):
+def test_notebook_committed_executed(path):
+    """Committed with its outputs, as ``python notebooks/execute.py`` leaves it: every code
+    cell executed once, in order, none with an error; the figures are there to see."""
     nb = nbformat.read(path, as_version=4)
     nbformat.validate(nb)
-    dirty = [i for i, c in enumerate(nb.cells)
-             if c.cell_type == "code" and (c.get("outputs") or c.get("execution_count"))]
-    assert not dirty, f"{path.name}: clear the outputs of code cells {dirty} before committing"
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    counts = [c.get("execution_count") for c in code]
+    assert counts == list(range(1, len(code) + 1)), (
+        f"{path.name}: execution counts {counts}; run python notebooks/execute.py "
+        f"{path.stem} before committing")
+    errors = [i for i, c in enumerate(code)
+              if any(o.get("output_type") == "error" for o in c.get("outputs", []))]
+    assert not errors, f"{path.name}: code cells {errors} hold errors"
+    if any("plt." in c.source or "figure(" in c.source for c in code):
+        assert any("image/png" in o.get("data", {}) for c in code
+                   for o in c.get("outputs", [])), f"{path.name}: no figure in its outputs"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])

@@ -8,9 +8,9 @@ import pytest
 from matplotlib.figure import Figure
 
 import aerojax
-from aerojax.paper_data import TABLE2_DIVERGENCE, TABLE2_FLUTTER, TABLE2_MODES
+from aerojax.linear.results import DivergenceResult, FlutterResult, Status
+from aerojax.model.paper_data import TABLE2_DIVERGENCE, TABLE2_FLUTTER, TABLE2_MODES
 from aerojax.plots.linear import distinct_branches, stability_figure, table2_figure
-from aerojax.results import DivergenceResult, FlutterResult, Status
 
 MODES = (4, 2, 2)
 

@@ -8,7 +8,7 @@ import pytest
 from matplotlib.figure import Figure
 
 import aerojax
-from aerojax.lco import lco, nodal_line
+from aerojax.nonlinear.lco import lco, nodal_line
 from aerojax.plots import nonlinear as pn
 
 MODES = aerojax.Modes(4, 2, 2)

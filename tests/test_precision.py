@@ -1,4 +1,4 @@
-"""The float64 guarantee (aerojax/_precision.py)."""
+"""The float64 guarantee (aerojax/core/precision.py)."""
 
 import subprocess
 import sys

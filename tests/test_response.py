@@ -1,4 +1,4 @@
-"""Nonlinear time response (aerojax.response): energy conservation, the nonlinear forces
+"""Nonlinear time response (aerojax.nonlinear.response): energy conservation, the nonlinear forces
 against the field equations of MODEL.md §2, linear decay/growth rates against the
 eigenvalues, vmap/jit, input validation."""
 
@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import aerojax
-from aerojax.assembly import nonlinear_force, nonlinear_potential
-from aerojax.modes import bending_modes, quadrature, torsion_modes
-from aerojax.response import ResponseStatus, energy, simulate, tip_flap_state
+from aerojax.model.assembly import nonlinear_force, nonlinear_potential
+from aerojax.model.modes import bending_modes, quadrature, torsion_modes
+from aerojax.nonlinear.response import ResponseStatus, energy, simulate, tip_flap_state
 
 MODES = aerojax.Modes(4, 2, 2)
 

@@ -1,4 +1,4 @@
-"""The Routh–Hurwitz flutter search (aerojax/routh.py) against eigenvalues and against the
+"""The Routh–Hurwitz flutter search (aerojax/linear/routh.py) against eigenvalues and against the
 eigenvalue grid search it replaces."""
 
 import itertools
@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 import aerojax as aj
-from aerojax import routh
-from aerojax.assembly import check_modes
-from aerojax.boundary import divergence_margin, static_stiffness
-from aerojax.state_space import linear_state_matrix, linear_system
-from aerojax.unsteady import block_sizes, speed_degree
+from aerojax.aero.unsteady import block_sizes, speed_degree
+from aerojax.linear import routh
+from aerojax.linear.boundary import divergence_margin, static_stiffness
+from aerojax.linear.state_space import linear_state_matrix, linear_system
+from aerojax.model.assembly import check_modes
 
 MODES = check_modes((4, 2, 2))
 
@@ -96,7 +96,7 @@ def test_speed_polynomial_is_exact_between_nodes():
 @pytest.mark.parametrize("model, modes", [
     (_wing(mu=30.0, a_h=0.2), MODES),
     (_wing(mu=55.0, a_h=-0.4, x_alpha=0.4), check_modes((3, 3, 1))),
-    (aj.benchmark_wings.hodges_pierce_section(), MODES),
+    (aj.hodges_pierce_section(), MODES),
 ])
 def test_speed_degree_bounds_the_polynomial(model, modes):
     """U² enters K only in the pitch columns (MODEL.md §3): flap columns of K(U) − K(0)
@@ -138,7 +138,7 @@ def test_narrow_hump_is_found_where_the_grid_steps_over_it():
     dense = float(aj.flutter(wing, n_grid=1600, method="grid").speed)
     # the hump is real and hides between the 36 speeds: no sample below 1.05 U_F is
     # unstable, so a plain first sign change would return the later crossing
-    from aerojax.boundary import grid_speeds
+    from aerojax.linear.boundary import grid_speeds
     speeds = np.asarray(grid_speeds(aj.as_wing(wing), float(aj.flutter(wing).u_max), 36))
     for u in speeds[speeds < 1.05 * dense]:
         lam = np.linalg.eigvals(np.asarray(linear_state_matrix(aj.as_wing(wing), u, MODES)))
@@ -181,7 +181,7 @@ def test_answers_do_not_depend_on_u_max(u_max):
 
 
 def test_typical_section_routh_equals_grid():
-    section = aj.benchmark_wings.hodges_pierce_section()
+    section = aj.hodges_pierce_section()
     fast, grid = aj.flutter(section, method="routh"), aj.flutter(section, method="grid")
     np.testing.assert_allclose(float(fast.speed), float(grid.speed), rtol=1e-10)
 
@@ -213,7 +213,7 @@ def test_routh_search_vmaps_over_wings():
 
 
 def test_dense_solve_matches_numpy():
-    from aerojax._dense import solve, spd_inverse
+    from aerojax.core.dense import solve, spd_inverse
 
     rng = np.random.default_rng(3)
     for n in (1, 4, 13):
@@ -228,8 +228,8 @@ def test_dense_solve_matches_numpy():
 
 
 def test_eigenpair_near_equals_lapack_eigenpair_and_its_derivative():
-    from aerojax._implicit import eigenpair, eigenpair_near
-    from aerojax.boundary import critical_index
+    from aerojax.core.implicit import eigenpair, eigenpair_near
+    from aerojax.linear.boundary import critical_index
 
     a = linear_state_matrix(aj.as_wing(aj.paper_wing(1)), 102.3, MODES)
     lam, x = eigenpair(critical_index, a)

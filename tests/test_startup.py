@@ -76,16 +76,20 @@ def test_every_public_name_resolves():
     assert proc.returncode == 0 and proc.stdout.strip() == "OK", proc.stderr
 
 
-@pytest.mark.parametrize("name", ["flutter", "lco", "sweep", "theodorsen", "typical_section"])
-def test_submodule_import_keeps_the_function(name):
-    # ``import aerojax.<name>`` binds the submodule on the package; the public function of
-    # the same name must stay what ``aerojax.<name>`` is, as with an eager __init__.
+@pytest.mark.parametrize("name, module", [
+    ("flutter", "linear.flutter"), ("lco", "nonlinear.lco"), ("sweep", "studies.sweep"),
+    ("theodorsen", "aero.theodorsen"), ("typical_section", "model.typical_section")])
+def test_modules_and_functions_do_not_shadow_each_other(name, module):
+    # ``import aerojax.<floor>.<module>`` gives the module, ``aerojax.<name>`` the function,
+    # in either order of import
     code = (
-        f"import sys, aerojax.{name}\n"
+        f"import sys, types\n"
+        f"import aerojax.{module} as m\n"
+        f"assert isinstance(m, types.ModuleType) and m is sys.modules['aerojax.{module}']\n"
         f"import aerojax\n"
-        f"assert aerojax.{name} is sys.modules['aerojax.{name}'].{name}, aerojax.{name}\n"
+        f"assert callable(aerojax.{name}) and aerojax.{name} is m.{name}\n"
         f"from aerojax import {name} as f\n"
-        f"assert f is aerojax.{name} and callable(f)\n"
+        f"assert f is m.{name} and aerojax.{module.split('.')[0]}.{module.split('.')[1]} is m\n"
         "print('OK')\n"
     )
     proc = _python(code)
@@ -94,9 +98,9 @@ def test_submodule_import_keeps_the_function(name):
 
 def test_submodules_and_errors_in_process():
     import aerojax
-    import aerojax.stability
+    import aerojax.linear.stability
 
-    assert aerojax.stability is sys.modules["aerojax.stability"]
+    assert aerojax.linear.stability is sys.modules["aerojax.linear.stability"]
     assert callable(aerojax.flutter) and aerojax.Wing.__name__ == "Wing"
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         aerojax.not_a_name  # noqa: B018

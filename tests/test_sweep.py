@@ -11,7 +11,7 @@ import pytest
 
 import aerojax as aj
 from aerojax import Status
-from aerojax.sweep import sweep
+from aerojax.studies.sweep import sweep
 
 MODES = (4, 2, 2)
 
@@ -114,7 +114,7 @@ def test_sweep_with_unsteady_aerodynamics_matches_single_solves(base, aero):
 
 
 def test_sweep_over_a_typical_section():
-    section = aj.benchmark_wings.hodges_pierce_section()
+    section = aj.hodges_pierce_section()
     res = sweep(section, {"x_alpha": [0.1, 0.2]}, aero="theodorsen", progress=False)
     for i, x in enumerate([0.1, 0.2]):
         one = aj.flutter(section.replace(x_alpha=x), aero="theodorsen")
@@ -136,7 +136,7 @@ _MULTI = textwrap.dedent("""
     import json, sys
     import numpy as np
     import aerojax as aj, jax
-    from aerojax.sweep import sweep
+    from aerojax.studies.sweep import sweep
     base = aj.paper_wing_parameters(1).replace(name="sweep")
     grid = {"mu": np.linspace(20, 60, 3), "a_h": np.linspace(-0.4, 0.4, 3)}
     devices = jax.devices()[: int(sys.argv[1])]

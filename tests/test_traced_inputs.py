@@ -197,7 +197,7 @@ def test_lco_invalid_input_status_under_vmap():
         (48.0, omega, 60.0, 1e-3, NAN, True),
     ]
     cols = [jnp.array(c) for c in list(zip(*rows))[:5]]
-    y0 = aj.response.tip_flap_state((2, 1, 1))
+    y0 = aj.tip_flap_state((2, 1, 1))
 
     def run(mu, om, u, decay, scale):
         return aj.lco(case1.replace(mu=mu, omega_flap=om), u, y0=scale * y0,

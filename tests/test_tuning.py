@@ -5,8 +5,8 @@ import pytest
 
 import aerojax as aj
 from aerojax import Status
-from aerojax.sweep import sweep
-from aerojax.tuning import tune
+from aerojax.studies.sweep import sweep
+from aerojax.studies.tuning import tune
 
 MODES = (4, 2, 2)
 

@@ -20,10 +20,10 @@ import scipy.integrate
 import scipy.optimize
 
 import aerojax
-from aerojax.benchmark_wings import lee_price_wong_section
 from aerojax.cli import main
-from aerojax.lco import LCOStatus
-from aerojax.response import SECTION, ResponseStatus, energy, section_pitch_state
+from aerojax.model.benchmark_wings import lee_price_wong_section
+from aerojax.nonlinear.lco import LCOStatus
+from aerojax.nonlinear.response import SECTION, ResponseStatus, energy, section_pitch_state
 
 BETA = 3.0  #: Lee, Price & Wong's hardening cubic pitch coefficient
 LPW = lee_price_wong_section(cubic_pitch=BETA)
@@ -156,7 +156,7 @@ def test_still_air_energy_is_conserved_with_the_cubic_stiffness():
 def test_wagner_simulate_equals_the_direct_diffrax_integration():
     import diffrax
 
-    from aerojax.wagner import first_order_rhs
+    from aerojax.aero.wagner import first_order_rhs
 
     speed, y0 = 6.5, jnp.zeros(8).at[1].set(0.05)
     ts = jnp.linspace(0.0, 200.0, N_SAVE)

@@ -10,12 +10,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import aerojax
-from aerojax.assembly import Modes, assemble, state_matrix
-from aerojax.pk import pk_result
-from aerojax.theodorsen import bessel_j0_j1_y0_y1, jones_approximation, theodorsen
-from aerojax.typical_section import TypicalSection, typical_section
-from aerojax.unsteady import split_system
-from aerojax.wagner import wagner_state_matrix
+from aerojax.aero.quasi_steady import assemble
+from aerojax.aero.theodorsen import bessel_j0_j1_y0_y1, jones_approximation, theodorsen
+from aerojax.aero.unsteady import split_system
+from aerojax.aero.wagner import wagner_state_matrix
+from aerojax.linear.pk import pk_result
+from aerojax.model.assembly import Modes, state_matrix
+from aerojax.model.typical_section import TypicalSection, typical_section
 
 SECTION_MODES = Modes(1, 1, 1)
 
@@ -214,7 +215,7 @@ def test_eigenvalues_rejects_unknown_aero():
 
 # --- Wagner time-domain model with the structural nonlinearity ----------------------
 def test_wagner_rhs_linearization_is_the_full_state_matrix():
-    from aerojax.wagner import first_order_rhs, full_state_matrix
+    from aerojax.aero.wagner import first_order_rhs, full_state_matrix
 
     wing, modes = aerojax.paper_wing(1), Modes(3, 2, 2)
     rhs, n_all = first_order_rhs(wing, 90.0, modes)
@@ -234,8 +235,8 @@ def test_wagner_cubic_typical_section_has_a_bounded_lco_above_flutter():
     limit cycle above it whose amplitude grows like √(U − U*) (supercritical Hopf)."""
     import diffrax
 
-    from aerojax.benchmark_wings import lee_price_wong_section
-    from aerojax.wagner import first_order_rhs
+    from aerojax.aero.wagner import first_order_rhs
+    from aerojax.model.benchmark_wings import lee_price_wong_section
 
     sec = lee_price_wong_section(cubic_pitch=3.0)
 

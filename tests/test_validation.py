@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 import aerojax
 from aerojax import AerojaxInputError, NondimensionalWing, Wing
-from aerojax.assembly import check_modes
-from aerojax.modes import MAX_MODES
+from aerojax.model.assembly import check_modes
+from aerojax.model.modes import MAX_MODES
 
 DIM = dict(span=0.6299, chord=0.1018, a_h=-0.3, x_alpha=0.22, mass=0.43, inertia=3.5e-4,
            ei_flap=36.5, ei_lag=1609.0, gj=24.3, c_flap=1.4, c_lag=11.7, c_torsion=0.014,

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import aerojax
-from aerojax.benchmark_wings import (
+from aerojax.model.benchmark_wings import (
     BENCHMARK_WINGS,
     benchmark_wing,
     goland_wing,
@@ -15,9 +15,9 @@ from aerojax.benchmark_wings import (
     hodges_pierce_section,
     lee_price_wong_section,
 )
-from aerojax.typical_section import TypicalSection
-from aerojax.validation import format_table, validation_table
-from aerojax.wing_file import load_wing
+from aerojax.model.typical_section import TypicalSection
+from aerojax.model.wing_file import load_wing
+from aerojax.studies.validation import format_table, validation_table
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -101,18 +101,18 @@ def test_typical_section_presets_in_published_parameters():
 def test_cli_validate_prints_the_table(table, monkeypatch, capsys):
     import dataclasses
 
-    import aerojax.validation
+    import aerojax.studies.validation
     from aerojax.cli import main
 
     monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
-    monkeypatch.setattr(aerojax.validation, "validation_table", lambda: table)
+    monkeypatch.setattr(aerojax.studies.validation, "validation_table", lambda: table)
     assert main(["validate"]) == 0
     out = capsys.readouterr().out
     assert "Goland wing" in out and "137.2" in out and "FAIL" not in out
     assert main(["validate", "--json"]) == 0
     assert '"all_passed": true' in capsys.readouterr().out
     broken = [dataclasses.replace(table[0], value=7.0), *table[1:]]
-    monkeypatch.setattr(aerojax.validation, "validation_table", lambda: broken)
+    monkeypatch.setattr(aerojax.studies.validation, "validation_table", lambda: broken)
     assert main(["validate"]) == 1
     assert "FAIL" in capsys.readouterr().out
 

@@ -1,4 +1,4 @@
-"""TOML wing files (aerojax.wing_file): the examples reproduce paper case 1; bad files fail
+"""TOML wing files (aerojax.model.wing_file): the examples reproduce paper case 1; bad files fail
 with an AerojaxInputError naming the file and the key."""
 
 from pathlib import Path

@@ -12,7 +12,7 @@ from pathlib import Path
 DEFAULT_MODES = (4, 2, 2)
 
 
-#: ``--wing`` preset names (aerojax.benchmark_wings.BENCHMARK_WINGS; docs/theory.md §9.6).
+#: ``--wing`` preset names (aerojax.model.benchmark_wings.BENCHMARK_WINGS; docs/theory.md §9.6).
 WING_PRESETS = ("goland", "hale", "typical-section-lpw", "typical-section-hp")
 
 
@@ -74,7 +74,7 @@ def wing_label(args, wing) -> str:
 
 def modes_from_args(args):
     """:class:`~aerojax.Modes` from ``--modes`` (checked while parsing)."""
-    from aerojax.assembly import check_modes
+    from aerojax.model.assembly import check_modes
 
     return check_modes(tuple(args.modes))
 
@@ -335,7 +335,7 @@ def parse_range(option: str, text: str, *, field=False, count=True, above=None,
 
 def modes(option: str, values: list[str]):
     """``--modes NF NT NL``: three integers in 1..MAX_MODES (a :class:`~aerojax.Modes`)."""
-    from aerojax.assembly import MAX_MODES, Modes
+    from aerojax.model.assembly import MAX_MODES, Modes
 
     counts = []
     for name, text in zip(Modes._fields, values):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import _common
+from aerojax.cli import _common
 
 #: Speed ratios U/U_F of the sweeps (16 each: two vmapped batches of 8).
 CASE1_RATIOS = (0.9, 0.99, 1.01, 1.02, 1.04, 1.06, 1.08, 1.09, 1.1, 1.12, 1.14, 1.15, 1.16,
@@ -25,11 +25,10 @@ def nonlinear_step(out_dir: Path) -> list[str]:
     import numpy as np
 
     import aerojax
-    from aerojax.lco import nodal_line
+    from aerojax.cli.bifurcation import summary_lines, sweep
+    from aerojax.cli.lco import result_row
+    from aerojax.nonlinear.lco import nodal_line
     from aerojax.plots import nonlinear as pn
-
-    from .bifurcation import summary_lines, sweep
-    from .lco import result_row
 
     lines, report = [], {}
     for case, ratios in ((1, CASE1_RATIOS), (2, CASE2_RATIOS)):

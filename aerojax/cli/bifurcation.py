@@ -15,8 +15,8 @@ import csv
 import functools
 import sys
 
-from . import _common
-from .lco import add_lco_options, initial_state_from_args, result_row
+from aerojax.cli import _common
+from aerojax.cli.lco import add_lco_options, initial_state_from_args, result_row
 
 CSV_COLUMNS = ("speed_ratio", "speed", "status", "tip_flap_amplitude_m",
                "tip_twist_amplitude_deg", "tip_lag_amplitude_m", "tip_flap_mean_m",

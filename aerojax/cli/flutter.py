@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from . import _common
+from aerojax.cli import _common
 
 #: Keys :func:`format_text` lays out itself; any other key is printed as ``key: value``.
 _BASE_KEYS = ("wing", "modes", "u_max", "flutter_speed", "flutter_frequency_hz",
@@ -58,9 +58,9 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
     as one compiled program (:func:`_common.cached_program`); None: the library calls.
     """
-    from aerojax.flutter import Status, status_label
-    from aerojax.paper_data import table2
-    from aerojax.unsteady import as_model
+    from aerojax.aero.unsteady import as_model
+    from aerojax.linear.flutter import Status, status_label
+    from aerojax.model.paper_data import table2
 
     label = label if label is not None else as_model(wing).name
     values = flutter_values(as_model(wing), modes, u_max=u_max, aero=aero, cache=cache)
@@ -94,7 +94,7 @@ def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None) 
     commands that solve it); None: the library calls."""
     import jax
 
-    from aerojax.flutter import Status
+    from aerojax.linear.flutter import Status
 
     if cache is not None:
         leaves, tree = jax.tree_util.tree_flatten(wing)
@@ -177,7 +177,7 @@ def _speed_line(name, symbol, value, status, u_max, paper) -> str:
 
 def format_text(report: dict) -> str:
     """The readable summary of a :func:`flutter_report` dict."""
-    from aerojax.paper_data import CASE1_FLUTTER_FREQUENCY_HZ
+    from aerojax.model.paper_data import CASE1_FLUTTER_FREQUENCY_HZ
 
     paper = report.get("paper") or {}
     modes = "-".join(str(n) for n in report["modes"])

@@ -16,7 +16,7 @@ FILE`` draws the tip histories and phase portraits of the run.
 
 from __future__ import annotations
 
-from . import _common
+from aerojax.cli import _common
 
 
 def register(subparsers) -> None:
@@ -71,8 +71,7 @@ def add_lco_options(parser) -> None:
 def speed_from_args(args, wing, modes):
     """(speed [m/s], U_F [m/s] or None) from ``--speed`` / ``--speed-ratio``."""
     import aerojax
-
-    from .flutter import flutter_values
+    from aerojax.cli.flutter import flutter_values
 
     # the program of ``aerojax flutter`` (kept in the cache folder, shared with it)
     u_f = _common.finite_or_none(flutter_values(
@@ -89,11 +88,11 @@ def speed_from_args(args, wing, modes):
 
 def initial_state_from_args(args, modes):
     """The initial state: ``--tip-flap`` for a wing, ``--pitch`` for a typical section
-    (``modes`` = :data:`aerojax.response.SECTION`)."""
+    (``modes`` = :data:`aerojax.nonlinear.response.SECTION`)."""
     import math
 
-    from aerojax._errors import AerojaxInputError
-    from aerojax.response import is_section, section_pitch_state, tip_flap_state
+    from aerojax.core.errors import AerojaxInputError
+    from aerojax.nonlinear.response import is_section, section_pitch_state, tip_flap_state
 
     pitch = getattr(args, "pitch", None)
     if is_section(modes):
@@ -114,7 +113,7 @@ def initial_state_from_args(args, modes):
 def model_from_args(args):
     """The wing or typical section of ``--case`` / ``--wing``, with ``--cubic-pitch``."""
     from aerojax import AerojaxInputError, TypicalSection
-    from aerojax.unsteady import as_model
+    from aerojax.aero.unsteady import as_model
 
     model = as_model(_common.wing_from_args(args))
     beta = getattr(args, "cubic_pitch", None)
@@ -131,7 +130,7 @@ def result_row(result, u_f) -> dict:
     """JSON-ready scalars of one :class:`~aerojax.LCOResult` (None for inf/nan)."""
     import math
 
-    from aerojax.lco import status_label
+    from aerojax.nonlinear.lco import status_label
 
     f = _common.finite_or_none
     amp, mean = result.tip_amplitude, result.tip_mean
@@ -165,13 +164,13 @@ def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label,
     where the section rotates about a node and the node's distance aft of the leading
     edge), ``aero`` (the aerodynamic model). Amplitudes of a runaway are null.
 
-    For a typical section (``modes`` = :data:`aerojax.response.SECTION`) the "tip flap" is
+    For a typical section (``modes`` = :data:`aerojax.nonlinear.response.SECTION`) the "tip flap" is
     the plunge h [m], the "tip twist" the pitch α, the lag and the nodal line are null,
     and ``cubic_pitch`` (β_α [1/rad²]) is added.
     """
     import aerojax
-    from aerojax.lco import nodal_line
-    from aerojax.response import is_section
+    from aerojax.nonlinear.lco import nodal_line
+    from aerojax.nonlinear.response import is_section
 
     section = is_section(modes)
     result = aerojax.lco(wing, speed, modes, y0=y0, t_max=t_max, rtol=rtol, aero=aero)
@@ -227,7 +226,7 @@ def format_text(report: dict) -> str:
 
 def run(args) -> int:
     import aerojax
-    from aerojax.response import time_domain_model
+    from aerojax.nonlinear.response import time_domain_model
 
     model, requested = model_from_args(args), _common.modes_from_args(args)
     wing, modes = time_domain_model(model, requested)  # a section: modes = response.SECTION

@@ -10,14 +10,13 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from . import _common
+from aerojax.cli import _common
 
 
 def table2_step(out_dir: Path) -> list[str]:
     """Table 2 (both cases, six mode combinations): table2.txt, table2.json, table2.png."""
+    from aerojax.cli.table2 import format_table, table2_rows
     from aerojax.plots.linear import table2_figure
-
-    from .table2 import format_table, table2_rows
 
     rows = table2_rows()
     (out_dir / "table2.txt").write_text(format_table(rows) + "\n")
@@ -33,8 +32,7 @@ def table2_step(out_dir: Path) -> list[str]:
 def stability_step(out_dir: Path) -> list[str]:
     """Figs. 3–5 (case 1) and 6–8 (case 2), modes 4-2-2: stability_case{1,2}.png."""
     import aerojax
-
-    from .stability import write_stability_plot
+    from aerojax.cli.stability import write_stability_plot
 
     lines = []
     for case, figs in ((1, "Figs. 3-5"), (2, "Figs. 6-8")):
@@ -47,7 +45,7 @@ def stability_step(out_dir: Path) -> list[str]:
 #: The steps of ``aerojax paper``, run in order.
 PAPER_STEPS = [table2_step, stability_step]
 
-from ._nonlinear_paper import nonlinear_step  # noqa: E402  (Figs. 9-32)
+from aerojax.cli._nonlinear_paper import nonlinear_step  # noqa: E402  (Figs. 9-32)
 
 PAPER_STEPS.append(nonlinear_step)
 

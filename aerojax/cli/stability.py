@@ -6,7 +6,7 @@ frequency and root locus (the paper's Figs. 3–5 for case 1, 6–8 for case 2).
 
 from __future__ import annotations
 
-from . import _common
+from aerojax.cli import _common
 
 DEFAULT_POINTS = 400
 MAX_POINTS = 100_000
@@ -51,8 +51,8 @@ def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = Non
 
     import aerojax
     from aerojax import AerojaxInputError
-    from aerojax._errors import check_scalar
-    from aerojax.unsteady import as_model
+    from aerojax.aero.unsteady import as_model
+    from aerojax.core.errors import check_scalar
 
     wing = as_model(wing)  # a Wing or a TypicalSection
     check_scalar("u_min", u_min, nonnegative=True)
@@ -87,7 +87,7 @@ def write_stability_plot(path, wing, modes, *, title: str, **range_options) -> l
 
 
 def _boundaries(fl, dv) -> str:
-    from aerojax.flutter import status_label
+    from aerojax.linear.flutter import status_label
 
     parts = []
     if bool(fl.found):

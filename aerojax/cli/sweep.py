@@ -20,7 +20,7 @@ import csv
 import functools
 import math
 
-from . import _common
+from aerojax.cli import _common
 
 
 def register(subparsers) -> None:
@@ -63,7 +63,7 @@ _DISTRIBUTED = ("--coordinator", "--num-processes", "--process-id")
 
 
 def _address(option: str, text: str) -> str:
-    from aerojax.sweep import is_address
+    from aerojax.studies.sweep import is_address
 
     if not is_address(text):
         raise _common.refuse(option, text, "it must be HOST:PORT (process 0's address and a "
@@ -81,7 +81,7 @@ def start_distributed(args) -> int:
                 raise _common.refuse(option, given[option], "it applies only with "
                                      "--distributed")
         return 0
-    from aerojax.sweep import initialize_distributed
+    from aerojax.studies.sweep import initialize_distributed
 
     rank, _ = initialize_distributed(args.coordinator, args.num_processes, args.process_id,
                                      names=_DISTRIBUTED)
@@ -140,7 +140,7 @@ def _run(args, rank: int) -> int:
     cols = list(res.names) + ["flutter_speed", "flutter_frequency_hz", "status",
                               "divergence_speed", "divergence_first"] + [f"dU_F/d{s}"
                                                                          for s in sens]
-    from aerojax.flutter import status_label
+    from aerojax.linear.flutter import status_label
 
     def num(x):
         return "" if not math.isfinite(float(x)) else repr(float(x))

@@ -6,7 +6,7 @@ all six mode combinations — computed by aerojax beside the published values.
 
 from __future__ import annotations
 
-from . import _common
+from aerojax.cli import _common
 
 
 def register(subparsers) -> None:
@@ -23,11 +23,11 @@ def table2_rows(cases=(1, 2), modes_list=None) -> list[dict]:
 
     Keys: ``case``, ``modes`` (``"4-2-2"``), ``flutter``, ``flutter_frequency_hz``,
     ``divergence`` (aerojax, m/s / Hz; None if not found), ``paper_flutter``,
-    ``paper_divergence`` (:mod:`aerojax.paper_data`), ``flutter_rel_error``,
+    ``paper_divergence`` (:mod:`aerojax.model.paper_data`), ``flutter_rel_error``,
     ``divergence_rel_error`` ((aerojax − paper)/paper).
     """
     import aerojax
-    from aerojax.paper_data import TABLE2_MODES, table2
+    from aerojax.model.paper_data import TABLE2_MODES, table2
 
     rows = []
     for case in cases:
@@ -56,7 +56,7 @@ def _speed(x) -> str:
 
 def format_table(rows: list[dict]) -> str:
     """Table 2 as aligned text, with the largest relative errors underneath."""
-    from aerojax.paper_data import PAPER_RTOL
+    from aerojax.model.paper_data import PAPER_RTOL
 
     head = (f"{'case':>4}  {'modes':<6} {'U_F aerojax':>11} {'U_F paper':>10} {'rel. err':>9}"
             f"   {'U_D aerojax':>11} {'U_D paper':>10} {'rel. err':>9}")

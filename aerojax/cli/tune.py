@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import functools
 
-from . import _common
+from aerojax.cli import _common
 
 _DEFAULT_BOUNDS = {"x_alpha": (-0.5, 0.5), "a_h": (-0.9, 0.9)}
 
@@ -71,7 +71,7 @@ def tuning_bounds(args, nd) -> dict:
 
 def run(args) -> int:
     import aerojax
-    from aerojax.flutter import status_label
+    from aerojax.linear.flutter import status_label
 
     wing = _common.wing_from_args(args)
     nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing

@@ -4,13 +4,13 @@
     aerojax validate --json
 
 Prints one row per published number (case, quantity, published value, aerojax value,
-relative error, tolerance, pass/fail; :mod:`aerojax.validation`). Exit code 0 when every
+relative error, tolerance, pass/fail; :mod:`aerojax.studies.validation`). Exit code 0 when every
 row passes, 1 otherwise.
 """
 
 from __future__ import annotations
 
-from . import _common
+from aerojax.cli import _common
 
 
 def register(subparsers) -> None:
@@ -24,7 +24,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from aerojax.validation import all_passed, format_table, validation_table
+    from aerojax.studies.validation import all_passed, format_table, validation_table
 
     rows = validation_table()
     if args.json:

@@ -13,14 +13,14 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..flutter import DivergenceResult, FlutterResult, Status
-from ..stability import EigenBranches
+from aerojax.linear.flutter import DivergenceResult, FlutterResult, Status
+from aerojax.linear.stability import EigenBranches
 
-_FLUTTER_STYLE = dict(color="crimson", linestyle="--", linewidth=1.2)
+FLUTTER_STYLE = dict(color="crimson", linestyle="--", linewidth=1.2)
 _DIVERGENCE_STYLE = dict(color="darkorange", linestyle=":", linewidth=1.5)
 
 
-def _found_speed(result) -> float | None:
+def found_speed(result) -> float | None:
     """The boundary speed of a Flutter/DivergenceResult, or None when not found."""
     if result is None:
         return None
@@ -72,9 +72,9 @@ def stability_figure(branches: EigenBranches, *, flutter: FlutterResult | None =
     cols = distinct_branches(branches)
     u_lo, u_hi = float(speeds.min()), float(speeds.max())
     # boundaries outside the plotted speed range are not marked
-    u_f = _found_speed(flutter)
+    u_f = found_speed(flutter)
     u_f = u_f if u_f is not None and u_lo <= u_f <= u_hi else None
-    u_d = _found_speed(divergence)
+    u_d = found_speed(divergence)
     u_d = u_d if u_d is not None and u_lo <= u_d <= u_hi else None
 
     fig = Figure(figsize=(15, 4.6), layout="constrained")
@@ -95,7 +95,7 @@ def stability_figure(branches: EigenBranches, *, flutter: FlutterResult | None =
         f_hz = lam.imag / (2 * np.pi)
         label = f"flutter $U_F$ = {u_f:.3f} m/s, {f_hz:.2f} Hz"
         for ax in (ax_re, ax_im):
-            ax.axvline(u_f, **_FLUTTER_STYLE, label=label)
+            ax.axvline(u_f, **FLUTTER_STYLE, label=label)
         ax_re.plot([u_f], [0.0], "*", color="crimson", markersize=12)
         ax_im.plot([u_f], [f_hz], "*", color="crimson", markersize=12)
         ax_rl.plot([0.0], [f_hz], "*", color="crimson", markersize=14, label=label)

@@ -19,8 +19,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..lco import FIELDS, LCOResult, LCOStatus
-from ..response import TimeResponse
+from aerojax.nonlinear.lco import FIELDS, LCOResult, LCOStatus
+from aerojax.nonlinear.response import TimeResponse
 
 _SCALE = (1e3, 180 / np.pi, 1e3)  # m → mm, rad → deg, m → mm
 _UNITS = ("flap [mm]", "twist [deg]", "lag [mm]")
@@ -227,7 +227,7 @@ def cross_section_figure(result: LCOResult, wing, stations, *, n_instants: int =
 def nodal_line_figure(ratios, line, wing, *, title: str | None = None) -> Figure:
     """The flap nodal line versus U/U_F (Fig. 30): the span station where the section
     rotates about a fixed node and the node's chordwise position there
-    (:func:`aerojax.lco.nodal_line` of a vmapped result), with the section's leading and
+    (:func:`aerojax.nonlinear.lco.nodal_line` of a vmapped result), with the section's leading and
     trailing edges."""
     ratios = _np(ratios)
     station, chord_pos = _np(line.station), _np(line.chord_position)

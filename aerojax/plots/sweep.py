@@ -1,4 +1,4 @@
-"""Parameter-study figures (the paper's §3.4, Fig. 33) from :func:`aerojax.sweep.sweep`.
+"""Parameter-study figures (the paper's §3.4, Fig. 33) from :func:`aerojax.studies.sweep.sweep`.
 
 :func:`sweep_figure` draws a 1-D sweep as a line (Fig. 33(b): U_F over x_α) and a 2-D
 sweep as filled contours (Fig. 33(a): μ × a_h; Fig. 33(c): x_α × a_h). Points where
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..sweep import SweepResult
+from aerojax.studies.sweep import SweepResult
 
 _LABELS = {"mu": "μ", "a_h": "a_h", "x_alpha": "x_α (aft of EA)", "r_alpha": "r_α",
            "omega_flap": "ω_ζ [rad/s]", "omega_torsion": "ω_α [rad/s]"}

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..stability import EigenBranches
-from .linear import _FLUTTER_STYLE, _found_speed
+from aerojax.linear.stability import EigenBranches
+from aerojax.plots.linear import FLUTTER_STYLE, found_speed
 
 _TITLES = {"quasi_steady": "quasi-steady", "theodorsen": "Theodorsen C(k) (p-k)",
            "wagner": "Wagner / Jones (state space)"}
@@ -45,10 +45,10 @@ def vg_comparison_figure(branches: dict[str, EigenBranches], *, flutter: dict | 
             axes[0, col].plot(u, values[:, j].real * mask, lw=1.4)
             axes[1, col].plot(u, values[:, j].imag / (2 * np.pi) * mask, lw=1.4)
         axes[0, col].axhline(0.0, color="k", lw=0.6)
-        u_f = _found_speed(flutter.get(name))
+        u_f = found_speed(flutter.get(name))
         for ax in axes[:, col]:
             if u_f is not None:
-                ax.axvline(u_f, **_FLUTTER_STYLE, label=f"flutter {u_f:.4g} {speed_unit}")
+                ax.axvline(u_f, **FLUTTER_STYLE, label=f"flutter {u_f:.4g} {speed_unit}")
             ax.grid(alpha=0.3)
         axes[0, col].set_title(_TITLES.get(name, name))
         axes[0, col].set_ylabel("damping Re p [1/s]")

@@ -1,0 +1,70 @@
+"""Quasi-steady strip aerodynamics (docs/theory.md §5.1; the paper's Eqs. (7)–(9)).
+
+Per unit span, with ``w`` (down) playing Theodorsen's ``h`` and ``θ`` his ``α``,
+
+    L_a = πρb²(ẅ + Uθ̇ − b a_h θ̈) + 2πρUb (ẇ + Uθ + b(½−a_h)θ̇)            (lift, up)
+    M_a = πρb²(b a_h ẅ − Ub(½−a_h)θ̇ − b²(⅛+a_h²)θ̈)
+          + 2πρUb²(a_h+½)(ẇ + Uθ + b(½−a_h)θ̇) − (1/16)πρUc³θ̇             (nose up)
+
+The last term is the paper's extra pitch-rate moment (``Wing.pitch_rate_moment``).
+Moved to the left-hand side of the equations of motion (flap gets +L_a, torsion −M_a),
+they are a section mass, damping and stiffness acting on (w, θ):
+``M_a ẍ + C_a(U) ẋ + K_a(U) x`` with ``x = (w, θ)``.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from aerojax.model.assembly import ModalSystem, Modes, project, structural_system, with_lag
+from aerojax.model.modes import mode_integrals
+from aerojax.model.wing import Wing
+
+
+class SectionAero(eqx.Module):
+    """Section aerodynamic matrices on (w, θ), all 2×2: the generalized loads are
+    ``−(mass ẍ + damping ẋ + stiffness x)``."""
+
+    mass: Float[Array, "2 2"]
+    damping: Float[Array, "2 2"]
+    stiffness: Float[Array, "2 2"]
+
+
+def quasi_steady_section(wing: Wing, speed) -> SectionAero:
+    """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1)."""
+    b, a, rho, u = wing.semichord, wing.a_h, wing.rho, speed
+    q = jnp.pi * rho
+    pitch = 0.5 if wing.pitch_rate_moment else 0.0
+    mass = q * b**2 * jnp.array([[1.0, -b * a], [-b * a, b**2 * (1 / 8 + a**2)]])
+    damping = q * b * u * jnp.array(
+        [
+            [2.0, 2 * b * (1 - a)],
+            [-2 * b * (a + 0.5), b**2 * (-2 * a * (0.5 - a) + pitch)],
+        ]
+    )
+    stiffness = q * b * u**2 * jnp.array([[0.0, 2.0], [0.0, -2 * b * (a + 0.5)]])
+    return SectionAero(mass, damping, stiffness)
+
+
+def aerodynamic_system(section: SectionAero, wing: Wing, modes, *,
+                       include_lag: bool = True) -> ModalSystem:
+    """Generalized aerodynamic mass, damping and stiffness of section matrices."""
+    modes = Modes(*modes)
+    ints = mode_integrals(*modes)
+    mats = [project(x, wing.span, modes, ints)
+            for x in (section.mass, section.damping, section.stiffness)]
+    if include_lag:
+        zero_lag = jnp.zeros((modes.lag, modes.lag))
+        mats = [with_lag(x, zero_lag) for x in mats]
+    return ModalSystem(*mats)
+
+
+def assemble(wing: Wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> ModalSystem:
+    """Aeroelastic ``M, C(U), K(U)`` at ``speed`` [m/s], quasi-steady aerodynamics.
+
+    With ``include_lag=False`` only the flap–torsion block (lag decouples linearly).
+    """
+    s = structural_system(wing, modes, include_lag=include_lag)
+    a = aerodynamic_system(quasi_steady_section(wing, speed), wing, modes,
+                           include_lag=include_lag)
+    return ModalSystem(s.mass + a.mass, s.damping + a.damping, s.stiffness + a.stiffness)

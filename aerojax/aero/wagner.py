@@ -1,0 +1,132 @@
+"""Wagner's indicial lift in R.T. Jones' two-lag approximation, as augmented aerodynamic
+states per Galerkin mode: a time-domain state-space model.
+
+For a step change of 3/4-chord downwash the circulatory lift grows as Wagner's function,
+approximated by R.T. Jones (NACA Report 681) as
+
+    φ(s) = 1 − ψ₁ e^{−ε₁ s} − ψ₂ e^{−ε₂ s},   s = Ut/b,
+    ψ₁ = 0.165, ψ₂ = 0.335, ε₁ = 0.0455, ε₂ = 0.3.
+
+Duhamel's integral of φ gives the circulatory lift per unit span
+
+    L_c = 2πρUb [ φ(0) w₃/₄ + Σ_j ψ_j ε_j (U/b) z_j ],   ż_j = w₃/₄ − ε_j (U/b) z_j,
+
+one pair of lag states per strip. With strip theory the downwash field is a combination
+of the flap and torsion modes, so each lag-state field is too: ``z_j = Σ_r z_{j,r}·mode_r``
+with one augmented state per lag and per Galerkin mode (per plunge/pitch coordinate for
+the typical section). On ``x = (q, q̇, z₁, z₂)`` (notation of :mod:`aerojax.aero.unsteady`):
+
+    M q̈ = −(C₀ + φ₀ F D₁) q̇ − (K₀ + φ₀ F D₀) q − Σ_j ψ_j ε_j (U/b) F z_j
+    ż_j = D₀ q + D₁ q̇ − ε_j (U/b) z_j,            φ₀ = 1 − ψ₁ − ψ₂.
+
+In the frequency domain this is strip theory with C(k) = 1 − Σ ψ_j ik/(ik + ε_j)
+(:func:`aerojax.aero.theodorsen.jones_approximation`), which the tests check.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from aerojax.aero.theodorsen import JONES_EPS, JONES_PSI
+from aerojax.aero.unsteady import split_system, structural_nonlinear_force
+from aerojax.core.dense import solve_matrix, spd_inverse
+from aerojax.model.assembly import ModalSystem, state_matrix, structural_system
+from aerojax.model.typical_section import TypicalSection
+
+__all__ = ["JONES_EPS", "JONES_PSI", "first_order_rhs", "full_state_matrix", "lag_rates",
+           "wagner_state_matrix"]
+
+
+def lag_rates(split) -> Float[Array, " 2"]:
+    """The lag-state decay rates ε_j U/b [1/s]."""
+    return jnp.asarray(JONES_EPS) * split.speed / split.semichord
+
+
+def wagner_state_matrix(split) -> Float[Array, "4n 4n"]:
+    """First-order matrix A on ``x = (q, q̇, z₁, z₂)`` of a :class:`SplitSystem`."""
+
+    n = split.mass.shape[0]
+    phi0 = 1.0 - sum(JONES_PSI)
+    structural = state_matrix(ModalSystem(
+        split.mass, split.damping + phi0 * split.load @ split.rate,
+        split.stiffness + phi0 * split.load @ split.displacement))
+    rates = lag_rates(split)
+    coupling = jnp.concatenate(
+        [-solve_matrix(split.mass, psi * rate * split.load)
+         for psi, rate in zip(JONES_PSI, rates)], axis=1)  # n × 2n
+    top = jnp.concatenate(
+        [structural, jnp.concatenate([jnp.zeros((n, 2 * n)), coupling], axis=0)], axis=1)
+    drive = jnp.concatenate([split.displacement, split.rate], axis=1)  # ż ← (q, q̇)
+    lag_rows = jnp.concatenate(
+        [jnp.concatenate([drive, -rates[j] * _unit(n, 2, j)], axis=1) for j in range(2)],
+        axis=0)
+    return jnp.concatenate([top, lag_rows], axis=0)
+
+
+def _unit(n: int, blocks: int, j: int) -> Array:
+    """The n × (blocks·n) row of identity blocks with only block j = I."""
+    return jnp.concatenate([jnp.eye(n) if i == j else jnp.zeros((n, n))
+                            for i in range(blocks)], axis=1)
+
+
+def _full_structure(model, modes):
+    """(lag-block ModalSystem or None, number of all coordinates N)."""
+
+    if isinstance(model, TypicalSection):
+        return None, 2
+    full = structural_system(model, modes, include_lag=True)
+    n = modes.linear
+    lag = ModalSystem(full.mass[n:, n:], full.damping[n:, n:], full.stiffness[n:, n:])
+    return lag, modes.total
+
+
+def full_state_matrix(model, speed, modes) -> Float[Array, "m m"]:
+    """Linear Wagner model on ALL coordinates, ``y = (q, q̇, z₁, z₂)``.
+
+    ``q`` holds every generalized coordinate (flap, torsion and lag for a wing, N of
+    them; lag is structural only), ``z`` the 2n lag states of the flap–torsion modes:
+    ``m = 2N + 2n`` states. The typical section has ``q = (h, α)``.
+    """
+
+    split = split_system(model, speed, modes)
+    a_ft = wagner_state_matrix(split)
+    lag, n_all = _full_structure(model, modes)
+    n = split.mass.shape[0]
+    if lag is None:
+        return a_ft
+    ft = np.concatenate([np.arange(n), n_all + np.arange(n), 2 * n_all + np.arange(2 * n)])
+    lg = np.concatenate([np.arange(n, n_all), n_all + np.arange(n, n_all)])
+    size = 2 * n_all + 2 * n
+    a = jnp.zeros((size, size))
+    a = a.at[np.ix_(ft, ft)].set(a_ft)
+    return a.at[np.ix_(lg, lg)].set(state_matrix(lag))
+
+
+def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
+    """``f(t, y)`` of the Wagner time-domain model, ``y = (q, q̇, z₁, z₂)``.
+
+    Linear part :func:`full_state_matrix`; the structural nonlinearity enters the
+    accelerations as ``−M⁻¹ f_nl(q)``: the Hodges–Dowell terms for a wing
+    (:func:`aerojax.nonlinear_force`) or the cubic pitch stiffness of a
+    :class:`~aerojax.model.typical_section.TypicalSection`. Returns ``(rhs, N)``.
+    """
+
+    a = full_state_matrix(model, speed, modes)
+    lag, n_all = _full_structure(model, modes)
+    mass = split_system(model, speed, modes).mass
+    if lag is not None:
+        n = mass.shape[0]
+        mass = jnp.block([[mass, jnp.zeros((n, n_all - n))],
+                          [jnp.zeros((n_all - n, n)), lag.mass]])
+    inv_mass = spd_inverse(mass)
+
+    def rhs(t, y, args=None):
+        dy = a @ y
+        if nonlinear:
+            acc = inv_mass @ structural_nonlinear_force(model, y[:n_all], modes)
+            dy = dy.at[n_all:2 * n_all].add(-acc)
+        return dy
+
+    return rhs, n_all

@@ -1,0 +1,157 @@
+"""What every stability-boundary search shares (docs/theory.md §6.2, §6.5, §6.7): the
+margins whose first zero is the boundary (flutter: the largest real part of an
+oscillatory eigenvalue; divergence: det K(U)), the eigenvalue grid and its search, the
+screening of traced inputs, and the boundary as a differentiable function of the wing
+(implicit function theorem, :mod:`aerojax.core.implicit`).
+
+The layers are kept apart so that another state matrix can be plugged in: ``state``
+(wing, speed, modes → first-order matrix A), the margins built on it
+(:func:`flutter_margin`, :func:`divergence_margin`), and the generic search
+(:func:`grid_search`, or :mod:`aerojax.linear.routh` for quasi-steady flutter).
+"""
+
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Complex, Float, Int
+
+from aerojax.aero.quasi_steady import assemble
+from aerojax.aero.unsteady import static_stiffness as model_static_stiffness
+from aerojax.core import dense
+from aerojax.core.implicit import eigenpair, implicit_root
+from aerojax.core.root import first_root, local_peaks
+from aerojax.linear.results import Status
+from aerojax.linear.routh import segment_speeds
+from aerojax.linear.state_space import linear_state_matrix
+from aerojax.model.assembly import Modes
+from aerojax.model.wing import Wing
+
+#: Default search limit, in multiples of :meth:`Wing.reference_speed`.
+DEFAULT_U_MAX_FACTOR = 2.0
+#: Eigenvalues with Im λ below this fraction of |λ| count as real (non-oscillatory).
+OSCILLATORY = 1e-9
+#: Speeds of the eigenvalue grid (or p-k march) that re-checks an uncertified answer.
+FALLBACK_N_GRID = 400
+
+
+def critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:
+    """Index of the oscillatory (Im λ > 0) eigenvalue of largest real part."""
+    oscillatory = values.imag > OSCILLATORY * jnp.abs(values)
+    return jnp.argmax(jnp.where(oscillatory, values.real, -jnp.inf))
+
+
+def flutter_margin(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
+    """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
+    lam = dense.eigvals(state(wing, speed, modes))
+    oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
+    return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
+
+
+def critical_eigenpair(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
+    """The oscillatory eigenvalue of largest real part at ``speed`` and its eigenvector
+    (state-space, entry of largest modulus = 1). Differentiable to any order in the wing
+    and the speed (:func:`aerojax.core.implicit.eigenpair`)."""
+    return eigenpair(critical_index, state(wing, speed, modes))
+
+
+def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
+    """``−det(K_s⁻¹ K(U))``: negative below the first divergence speed, 0 at it."""
+    k_u = static_stiffness(wing, speed, modes)
+    k_0 = static_stiffness(wing, 0.0, modes)
+    return -dense.det(dense.solve_matrix(k_0, k_u))
+
+
+def static_stiffness(wing, speed, modes):
+    """K(U) of a :class:`Wing` (quasi-steady assembly) or any model of
+    :mod:`aerojax.aero.unsteady` (steady loads: the same for every aerodynamic model)."""
+    if isinstance(wing, Wing):
+        return assemble(wing, speed, modes, include_lag=False).stiffness
+    return model_static_stiffness(wing, speed, modes)
+
+
+def grid_speeds(wing, u_max, n_grid):
+    """The eigenvalue grid: geometric from the search's lowest speed
+    (:func:`aerojax.linear.routh.search_range_start`) to u_max/n_grid, then ``n_grid`` evenly
+    spaced speeds to u_max."""
+    return segment_speeds(wing.reference_speed(), u_max, 0, 0.0, u_max, n_grid)
+
+
+def grid_search(margin, wing, modes, u_max, n_grid, rtol):
+    """First sign change of ``margin(wing, U, modes)`` on :func:`grid_speeds`, refined
+    by Illinois.
+
+    Returns ``(root, status)``: ``root`` is the refined crossing (finite, the last
+    iterate even when ``status != FOUND``). Not differentiable; see :func:`implicit_boundary`.
+    """
+    grid = grid_speeds(wing, u_max, n_grid)
+    return first_root(lambda u: margin(wing, u, modes), grid, rtol=rtol)
+
+
+def flutter_grid_search(state, wing, modes, u_max, n_grid, rtol):
+    """The eigenvalue grid's first flutter crossing (:func:`grid_search` on
+    :func:`flutter_margin`), also between grid speeds: the oscillatory eigenvalues
+    ordered by frequency at each speed (a cheap branch tracking), the speeds where a
+    branch's real part peaks below zero are resampled (:data:`GRID_HUMPS` of them)."""
+    grid = grid_speeds(wing, u_max, n_grid)
+    lam = jax.vmap(lambda u: dense.eigvals(state(wing, u, modes)))(grid)
+    oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
+    values = jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf), axis=1)
+    order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)
+    branches = jnp.take_along_axis(jnp.where(oscillatory, lam.real, -jnp.inf), order, 1)
+    return first_root(lambda u: flutter_margin(wing, u, modes, state=state), grid,
+                      rtol=rtol, humps=GRID_HUMPS, values=values,
+                      peaks=local_peaks(branches))
+
+
+#: Local maxima of the margin below the first grid crossing that the grid search
+#: resamples (a hump crossing can hide between grid speeds; it peaks near a maximum).
+GRID_HUMPS = 2
+
+
+def implicit_boundary(search, condition, wing, modes, u_max, n_grid, rtol):
+    """The stability boundary as a differentiable function of ``wing``.
+
+    ``search(wing, modes, u_max, n_grid, rtol) -> (root, status, *aux)`` is never
+    differentiated; ``condition(wing, U, modes, *aux)`` is the smooth equation the
+    implicit function theorem differentiates. Returns ``(root, status, nan_unless_found,
+    *aux)``; ``root`` carries the exact tangent where found and NaN elsewhere.
+    """
+
+    def search_params(params):  # traced values enter through params, never by closure
+        return search(params[0], modes, params[1], n_grid, params[2])
+
+    def cond(u, params, *aux):
+        return condition(params[0], u, modes, *aux)
+
+    root, status, *aux = implicit_root(search_params, cond, (wing, u_max, rtol))
+    found = status == Status.FOUND
+    return root, status, jnp.where(found, 0.0, jnp.nan), *aux
+
+
+def default_u_max(wing, u_max):
+    u_max = wing.reference_speed() * DEFAULT_U_MAX_FACTOR if u_max is None else u_max
+    return jnp.asarray(u_max, dtype=jnp.float64)
+
+
+def screen(wing, u_max, rtol):
+    """``(wing, u_max, rtol, invalid)`` with invalid traced inputs (non-finite or out of
+    range: ``wing.invalid_input()``, u_max ≤ 0, rtol outside (0, 1)) replaced by allowed
+    stand-ins, so that the search runs on finite numbers; the caller marks the result
+    :attr:`Status.INVALID_INPUT`."""
+    u_max = default_u_max(wing, u_max)
+    rtol = jnp.asarray(rtol, dtype=jnp.float64)
+    bad_wing = wing.invalid_input()
+    wing = wing.neutralized(bad_wing)
+    bad_search = ~(jnp.isfinite(u_max) & (u_max > 0) & (rtol > 0) & (rtol < 1))
+    u_max = jnp.where(bad_wing | bad_search, default_u_max(wing, None), u_max)
+    rtol = jnp.where(bad_search, 1e-12, rtol)
+    return wing, u_max, rtol, bad_wing | bad_search
+
+
+def mark_invalid(status, invalid):
+    return jnp.where(invalid, Status.INVALID_INPUT, status).astype(jnp.int32)
+
+
+def not_found_speed(status):
+    """0 where found, inf where not (stable to u_max, ...), NaN for invalid input."""
+    return jnp.where(status == Status.FOUND, 0.0,
+                     jnp.where(status == Status.INVALID_INPUT, jnp.nan, jnp.inf))

@@ -1,0 +1,246 @@
+"""Flutter and divergence speeds by jit-compiled search, with exact derivatives
+(docs/theory.md §6; the paper's Table 2).
+
+Flutter: the lowest speed where an oscillatory eigenvalue's real part crosses zero,
+``g(U) = max{Re λ : Im λ > 0} = 0``. Divergence: the lowest speed where a real eigenvalue
+crosses zero, ``det K(U) = 0``. Both bracket the first sign change on a grid of
+``n_grid`` speeds in ``(0, u_max]`` and refine it by the Illinois method to ``rtol``.
+For quasi-steady aerodynamics the flutter search runs on the Routh–Hurwitz form of the
+characteristic polynomial instead of eigenvalues (:mod:`aerojax.linear.routh`, ``method="routh"``,
+the default there): exact in U, with detection of narrow crossings between grid speeds;
+divergence is the first zero of ``det K₀⁻¹K(U)`` as a polynomial in U².
+Failure to find one is a :class:`Status`, never an exception inside JAX or a silent NaN.
+
+Derivatives (``grad``, ``jacfwd``, ``jacrev``, ``hessian``; under ``jit`` and ``vmap``)
+of the speed, frequency, eigenvalue and eigenvector with respect to every field of a
+:class:`Wing` or :class:`NondimensionalWing` come from the implicit function theorem on
+the flutter condition ``Re λ_c(U_F, p) = 0`` (divergence: ``det K(U_D, p) = 0``), with
+the eigenvalue derivative from the bordered eigen-system (:mod:`aerojax.core.implicit`) —
+never from differentiating the search loop. Where ``status != FOUND`` the derivatives
+are NaN (the speed is inf there and has none).
+"""
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+
+from aerojax.aero.unsteady import block_sizes, check_aero, model_and_modes, speed_degree
+from aerojax.core.compile import jit
+from aerojax.core.errors import AerojaxInputError, check_scalar, is_concrete
+from aerojax.core.implicit import nan_tangent_unless
+from aerojax.core.precision import require_x64
+from aerojax.core.root import first_root
+from aerojax.linear.boundary import (
+    FALLBACK_N_GRID,
+    critical_eigenpair,
+    divergence_margin,
+    flutter_grid_search,
+    implicit_boundary,
+    mark_invalid,
+    not_found_speed,
+    screen,
+    static_stiffness,
+)
+from aerojax.linear.pk import pk_result
+from aerojax.linear.results import DivergenceResult, FlutterResult, Status, status_label
+from aerojax.linear.routh import (
+    all_segment_speeds,
+    crossing_eigenpair,
+    divergence_polynomial,
+    routh_search,
+)
+from aerojax.linear.state_space import linear_state_matrix, linear_system
+from aerojax.model.wing import AnyWing
+
+__all__ = ["DEFAULT_N_GRID", "FALLBACK_N_GRID", "METHODS", "DivergenceResult",
+           "FlutterResult", "Status", "divergence", "flutter", "status_label"]
+
+DEFAULT_N_GRID = 48
+#: Search intervals sampled by the divergence search (the last ends at 2^(n+1)·U_ref).
+_DIVERGENCE_SEGMENTS = 24
+
+
+def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
+    """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.linear.routh`:
+    ``(root, status, ω)``."""
+    return routh_search(linear_system, wing, modes, wing.reference_speed(), u_max, n_grid,
+                        rtol, degree=speed_degree(wing, modes))
+
+
+def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
+    """Divergence as the first zero of the polynomial ``det(K₀⁻¹K(U))`` in U²
+    (:func:`aerojax.linear.routh.divergence_polynomial`), sampled on the flutter search's
+    intervals up to u_max (:func:`aerojax.linear.routh.all_segment_speeds`): the same speed
+    whatever u_max above it."""
+    u_ref = wing.reference_speed()
+    margin = divergence_polynomial(static_stiffness, wing, modes, u_ref)
+    speeds = all_segment_speeds(u_ref, u_max, n_grid, _DIVERGENCE_SEGMENTS)
+    return first_root(margin, speeds, rtol=rtol)
+
+
+#: Flutter search methods: "routh" (quasi-steady only) and "grid" (any state matrix).
+METHODS = ("auto", "routh", "grid")
+#: Largest state dimension 2·(flap + torsion modes) of the Routh search (its polynomial
+#: degree; beyond it the Routh table loses accuracy), and of its automatic choice.
+ROUTH_MAX_STATES = 24
+ROUTH_AUTO_STATES = 16
+#: A Routh-found crossing must leave the critical eigenvalue (by inverse iteration) within
+#: this fraction of |λ| of the imaginary axis, or the result is NOT_CONVERGED.
+_ROUTH_CHECK = 1e-7
+
+
+@partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
+def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
+    wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
+    state = partial(linear_state_matrix, aero=aero)
+    if method == "routh":  # pure JAX from the search to the eigenpair
+        search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
+    else:
+        search = partial(flutter_grid_search, state)
+        pair = partial(critical_eigenpair, state=state)
+    # the Routh search knows the crossing frequency ω: the eigenpair's shift iω
+    def critical(w, u, m, *omega):
+        return pair(w, u, m, *(1j * jax.lax.stop_gradient(o) for o in omega))
+
+    root, status, nan, *omega = implicit_boundary(search, lambda *a: critical(*a)[0].real,
+                                          wing, modes, u_max, n_grid, rtol)
+    lam, vec = critical(wing, root, modes, *omega)
+    if method == "routh":
+        off_axis = jnp.abs(lam.real) > _ROUTH_CHECK * jnp.abs(lam)
+        status = jnp.where((status == Status.FOUND) & off_axis, Status.NOT_CONVERGED,
+                           status).astype(jnp.int32)
+        nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
+        root = nan_tangent_unless(status == Status.FOUND, root)
+    status = mark_invalid(status, invalid)
+    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
+    shape = vec[: modes.linear]
+    shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
+    # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
+    return FlutterResult(
+        speed=root + not_found_speed(status),
+        frequency=lam.imag + nan,
+        reduced_frequency=lam.imag * wing.semichord / root + nan,
+        eigenvalue=lam + nan,
+        eigenvector=shape + nan,
+        status=status,
+        u_max=u_max,
+    )
+
+
+@partial(jit, static_argnames=("modes", "n_grid"))
+def _divergence(wing, modes, u_max, n_grid, rtol):
+    wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
+    root, status, _ = implicit_boundary(_polynomial_divergence_search, divergence_margin,
+                                wing, modes, u_max, n_grid, rtol)
+    status = mark_invalid(status, invalid)
+    return DivergenceResult(speed=root + not_found_speed(status), status=status,
+                            u_max=u_max)
+
+
+def _resolve_method(method, aero: str, model, modes) -> str:
+    """Validate a flutter search method and resolve ``"auto"``: ``"routh"`` needs the
+    quasi-steady model and at most :data:`ROUTH_MAX_STATES` states (its polynomial
+    degree); ``"auto"`` takes it up to :data:`ROUTH_AUTO_STATES`, else the grid."""
+    if method not in METHODS:
+        raise AerojaxInputError(
+            f"method = {method!r} is not allowed: it must be one of {', '.join(METHODS)}")
+    if method == "routh" and aero != "quasi_steady":
+        raise AerojaxInputError(
+            f"method = 'routh' is not allowed with aero = {aero!r}: the Routh search needs "
+            "the quasi-steady polynomial structure; use 'grid' or 'auto'")
+    states = 2 * sum(block_sizes(model, modes))
+    if method == "routh" and states > ROUTH_MAX_STATES:
+        raise AerojaxInputError(
+            f"method = 'routh' is not allowed with {states} states (modes {modes}): the "
+            f"Routh search supports at most {ROUTH_MAX_STATES}; use 'grid' or 'auto'")
+    if method == "auto":
+        return "routh" if aero == "quasi_steady" and states <= ROUTH_AUTO_STATES else "grid"
+    return method
+
+
+def check_search(u_max, n_grid, rtol):
+    if u_max is not None:
+        check_scalar("u_max", u_max, positive=True)
+    if not isinstance(n_grid, int) or n_grid < 2:
+        raise AerojaxInputError(f"n_grid = {n_grid!r} is not allowed: it must be an integer >= 2")
+    check_scalar("rtol", rtol, positive=True)
+
+
+def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
+            rtol: float = 1e-12, aero: str = "quasi_steady",
+            method: str = "auto") -> FlutterResult:
+    """Flutter speed and frequency of ``wing``.
+
+    Args:
+        wing: a :class:`Wing`, :class:`NondimensionalWing` or
+            :class:`~aerojax.TypicalSection` (whose ``modes`` are ignored).
+        modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2).
+        u_max: upper end of the search [m/s]; default 2 × ``wing.reference_speed()``.
+        n_grid: speeds of the bracketing grid in (0, u_max].
+        rtol: relative tolerance on the flutter speed.
+        aero: ``"quasi_steady"`` (MODEL.md §3, the paper's), ``"wagner"`` (Wagner/Jones
+            augmented state space, :mod:`aerojax.aero.wagner`; same eigenvalue search) or
+            ``"theodorsen"`` (exact C(k), p-k search refined to the matched point,
+            :mod:`aerojax.linear.pk`). Derivatives by the implicit function theorem for all three.
+        method: the speed search. ``"routh"`` (quasi-steady only; the ``"auto"`` choice
+            there up to 16 states): Routh–Hurwitz test of the characteristic polynomial,
+            exact in U (:mod:`aerojax.linear.routh`): no eigenvalue decomposition (the eigenpair
+            by inverse iteration at the crossing frequency), ``n_grid`` samples with
+            cubic-Hermite detection of narrow humps between them, ~20× faster than
+            ``"grid"``. ``"grid"``: ``max Re λ`` from LAPACK on ``n_grid`` speeds, first
+            sign change (the ``"auto"`` choice for Wagner, and for more than 16 states).
+            Theodorsen: ``"auto"`` continues the Wagner model's first crossing to
+            Theodorsen's matched point (:func:`aerojax.linear.pk.homotopy_matched_point`);
+            ``"grid"`` is the classic p-k march over ``n_grid`` speeds.
+            A ``"routh"`` or continued answer that cannot be certified (the eigenvalue
+            at the crossing off the axis, Newton not converged) is ``NOT_CONVERGED``;
+            with ``"auto"`` in a concrete call (outside ``jit``/``vmap``) the eigenvalue
+            grid or the p-k march on :data:`FALLBACK_N_GRID` speeds then answers instead.
+
+    Returns:
+        :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
+    """
+    require_x64()
+    aero = check_aero(aero)
+    model, modes = model_and_modes(wing, modes)
+    check_search(u_max, n_grid, rtol)
+    resolved = _resolve_method(method, aero, model, modes)
+    if aero == "theodorsen":
+        return pk_result(model, modes, aero, u_max, n_grid, rtol, march=method == "grid")
+    result = _flutter(model, modes, u_max, n_grid, rtol, aero, resolved)
+    if method == "auto" and resolved == "routh":
+        result = fall_back_to_grid(result, model, modes, u_max, n_grid, rtol)
+    return result
+
+
+def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):
+    """Where the Routh search could not certify its answer (``NOT_CONVERGED``), the
+    eigenvalue-grid search's result instead (:data:`FALLBACK_N_GRID` speeds at least).
+
+    Only for concrete results (a call outside ``jit``/``vmap``, or the host-side loop of
+    :func:`aerojax.sweep`): inside a transformation nothing can branch on the status, and
+    ``NOT_CONVERGED`` tells the caller to re-run with ``method="grid"``."""
+    status = result.status
+    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
+        return result
+    grid = _flutter(model, modes, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
+                    "quasi_steady", "grid")
+    redo = status == Status.NOT_CONVERGED
+    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, grid)
+
+
+def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
+               rtol: float = 1e-12, aero: str = "quasi_steady") -> DivergenceResult:
+    """Divergence speed of ``wing``: the lowest U with det K(U) = 0 (MODEL.md §7).
+
+    Arguments as for :func:`flutter`. For strip theory it equals the closed form
+    ``Wing.divergence_speed_closed_form`` whatever the mode counts. Divergence is static
+    (k = 0, where C(0) = 1 and Wagner's φ(∞) = 1), so ``aero`` is checked but all three
+    models give the same speed.
+    """
+    require_x64()
+    check_aero(aero)
+    model, modes = model_and_modes(wing, modes)
+    check_search(u_max, n_grid, rtol)
+    return _divergence(model, modes, u_max, n_grid, rtol)

@@ -1,0 +1,315 @@
+"""Frequency-domain flutter: the p-k method with Theodorsen's C(k), refined to the matched
+point, with derivatives by the implicit function theorem.
+
+At speed U the loads of harmonic motion at reduced frequency ``k = ωb/U`` are those of
+:mod:`aerojax.aero.unsteady` with the circulatory factor 𝒞 = C(k). The p-k method (Hassig
+1971) finds, for each aeroelastic branch, the eigenvalue ``p = g + iω`` of the first-order
+matrix built with C(k) evaluated at its own frequency, ``k = ω b/U``, by fixed-point
+iteration; branches are continued along a grid of speeds. Flutter is the lowest U where
+an oscillatory branch has ``Re p = 0``: there p-k is exact, i.e. the matched point
+
+    det Z(U, ω) = det(−ω²M + iω C(C(k)) + K(C(k))) = 0,    k = ωb/U,
+
+two real equations for (U_F, ω_F). The search brackets the first sign change of
+``max_j Re p_j(U)`` and refines it with the Illinois method (:mod:`aerojax.core.root`).
+
+Derivatives: the returned ``(speed, frequency)`` carry the tangent of the matched-point
+equations, ``d(U_F, ω_F)/dθ = −J⁻¹ ∂F/∂θ`` with ``F = (Re, Im) det Z̃`` and J its
+Jacobian in (U, ω) (see :func:`matched_point_tangent`) — never the derivative of the
+iteration. The same equations with 𝒞 = 1 or R.T. Jones' C(k) are the exact flutter
+conditions of the quasi-steady and Wagner state-space models, so the tangent applies to
+all three aerodynamic models.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from aerojax.aero.theodorsen import JONES_EPS, JONES_PSI, jones_approximation, theodorsen
+from aerojax.aero.unsteady import block_sizes, frequency_matrix, split_system
+from aerojax.core.compile import jit
+from aerojax.core.dense import det as dense_det
+from aerojax.core.dense import eigvals as dense_eigvals
+from aerojax.core.dense import solve as dense_solve
+from aerojax.core.dense import solve_matrix as dense_solve_matrix
+from aerojax.core.errors import is_concrete
+from aerojax.core.implicit import implicit_root
+from aerojax.core.root import Bracket, illinois, search_status
+from aerojax.linear.boundary import (
+    FALLBACK_N_GRID,
+    OSCILLATORY,
+    critical_eigenpair,
+    flutter_grid_search,
+    grid_speeds,
+    mark_invalid,
+    not_found_speed,
+    screen,
+)
+from aerojax.linear.results import FlutterResult, Status
+from aerojax.linear.state_space import linear_state_matrix
+from aerojax.model.assembly import ModalSystem, Modes, state_matrix
+
+#: Fixed-point iterations of the p-k method per speed (converges in ~5–15).
+PK_ITERATIONS = 40
+#: |Δk|/max(k, 1e-3) at which a p-k branch counts as converged.
+PK_TOL = 1e-12
+
+
+def lift_deficiency(aero: str, k):
+    """The circulatory factor 𝒞(k) of an aerodynamic model at reduced frequency k."""
+    if aero == "quasi_steady":
+        return jnp.ones_like(k) + 0j
+    if aero == "theodorsen":
+        return theodorsen(k)
+    if aero == "wagner":
+        return jones_approximation(k, JONES_PSI, JONES_EPS)
+    raise ValueError(aero)
+
+
+def _matrix_at(split, aero, k):
+    return state_matrix(ModalSystem(*split.with_factor(lift_deficiency(aero, k))))
+
+
+def _pk_branch(split, aero, p, iterations):
+    """Fixed-point p-k iteration of one branch from the guess ``p`` (complex).
+
+    Stops when the relative change of k is below :data:`PK_TOL` or after ``iterations``;
+    returns the eigenvalue and that last change.
+    """
+    b, u = split.semichord, jnp.maximum(split.speed, 1e-300)
+
+    def cond(carry):
+        _, change, it = carry
+        return (change > PK_TOL) & (it < iterations)
+
+    def body(carry):
+        p, _, it = carry
+        k = jnp.abs(p.imag) * b / u
+        lam = dense_eigvals(_matrix_at(split, aero, k))
+        new = lam[jnp.argmin(jnp.abs(lam - p))]
+        change = jnp.abs(jnp.abs(new.imag) - jnp.abs(p.imag)) * b / u
+        return new, change / jnp.maximum(k, 1e-3), it + 1
+
+    p, change, _ = jax.lax.while_loop(cond, body, (p, jnp.inf, 0))
+    return p, change
+
+
+def pk_eigenvalues(model, speed, modes: Modes, aero: str, guess, iterations=PK_ITERATIONS):
+    """p-k eigenvalues of every branch at ``speed`` from ``guess`` (n complex values).
+
+    Returns ``(p, residual)``: the converged eigenvalues and each branch's last relative
+    change of k.
+    """
+    split = split_system(model, speed, modes)
+    return jax.vmap(lambda p: _pk_branch(split, aero, p, iterations))(guess)
+
+
+def _initial_branches(model, speed, modes, n):
+    """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0)."""
+    split = split_system(model, speed, modes)
+    lam = dense_eigvals(_matrix_at(split, "quasi_steady", 0.0))
+    return lam[jnp.argsort(-lam.imag)[:n]]
+
+
+def pk_branches(model, speeds, modes: Modes, aero: str = "theodorsen"):
+    """p-k roots (s × n, Im p > 0) continued along ``speeds`` from the quasi-steady roots
+    at ``speeds[0]``: the V-g / V-ω data of the frequency-domain model."""
+    n = sum(block_sizes(model, modes))
+    guess = _initial_branches(model, speeds[0], modes, n)
+
+    def step(p, u):
+        p_new, _ = pk_eigenvalues(model, u, modes, aero, p)
+        return p_new, p_new
+
+    return jax.lax.scan(step, guess, speeds)[1]
+
+
+def _margin(p):
+    oscillatory = p.imag > OSCILLATORY * jnp.abs(p)
+    return jnp.max(jnp.where(oscillatory, p.real, -jnp.inf))
+
+
+def matched_point_residual(model, modes, aero, y):
+    """``F(y) = (Re, Im) det(K_s⁻¹ Z(U, ω))`` at ``y = (U, ω)`` — zero at flutter.
+
+    ``K_s`` (the still-air stiffness, structural only) just scales the determinant.
+    """
+    speed, omega = y[0], y[1]
+    split = split_system(model, speed, modes)
+    k = omega * split.semichord / speed
+    z = frequency_matrix(split, omega, lift_deficiency(aero, k))
+    scale = split_system(model, 0.0, modes).stiffness
+    d = dense_det(dense_solve_matrix(scale + 0j, z))
+    return jnp.stack([d.real, d.imag])
+
+
+def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
+    """Bracket and refine the first p-k flutter crossing (internal, traceable).
+
+    Returns ``(bracket, refined, p_at_root, residual_at_root)``.
+    """
+    grid = grid_speeds(model, u_max, n_grid)
+    n = sum(block_sizes(model, modes))
+    guess = _initial_branches(model, grid[0], modes, n)
+    p_first, _ = pk_eigenvalues(model, grid[0], modes, aero, guess)
+    g_first = _margin(p_first)
+
+    # March up the grid, continuing the branches, and stop at the first sign change (the
+    # grid beyond it is never needed).
+    def cond(carry):
+        i, _, g_prev, _, g_cur = carry
+        return (i < n_grid - 1) & ~((g_prev <= 0) & (g_cur > 0)) & (g_first <= 0)
+
+    def body(carry):
+        i, _, _, p_cur, g_cur = carry
+        p_next, _ = pk_eigenvalues(model, grid[i + 1], modes, aero, p_cur)
+        return i + 1, p_cur, g_cur, p_next, _margin(p_next)
+
+    i, p_lo, g_lo, _, g_hi = jax.lax.while_loop(
+        cond, body, (jnp.array(0), p_first, g_first, p_first, g_first))
+    found = (i > 0) & (g_lo <= 0) & (g_hi > 0)
+    bracket = Bracket(grid[jnp.maximum(i - 1, 0)], grid[i], g_lo, g_hi, found, g_first > 0)
+
+    def g(u):
+        p, _ = pk_eigenvalues(model, u, modes, aero, p_lo)
+        return _margin(p)
+
+    refined = illinois(g, bracket, rtol=rtol)
+    p_root, residual = pk_eigenvalues(model, refined.root, modes, aero, p_lo,
+                                      iterations=2 * PK_ITERATIONS)
+    return bracket, refined, p_root, residual
+
+
+def _factor_path(aero, t):
+    """𝒞_t(k) = (1 − t)·Jones(k) + t·𝒞(k): from R.T. Jones' approximation (t = 0, the
+    Wagner model's exact frequency-domain factor) to the model's factor (t = 1;
+    Theodorsen's C(k))."""
+    return lambda k: ((1 - t) * jones_approximation(k, JONES_PSI, JONES_EPS)
+                      + t * lift_deficiency(aero, k))
+
+
+def _path_residual(model, modes, aero, t, y):
+    """:func:`matched_point_residual` with the factor 𝒞_t of :func:`_factor_path`
+    (pure JAX: no LAPACK)."""
+    speed, omega = y[0], y[1]
+    split = split_system(model, speed, modes)
+    z = frequency_matrix(split, omega, _factor_path(aero, t)(omega * split.semichord / speed))
+    scale = split_system(model, 0.0, modes).stiffness
+    d = dense_det(dense_solve_matrix(scale + 0j, z))
+    return jnp.stack([d.real, d.imag])
+
+
+#: Steps of the homotopy from Jones' to Theodorsen's factor, Newton steps per step, and
+#: Newton steps at Theodorsen's factor at the end.
+HOMOTOPY_STEPS = 4
+NEWTON_PER_STEP = 4
+NEWTON_FINAL = 6
+#: Relative size of the last Newton step below which the matched point is certified.
+MATCHED_TOL = 1e-10
+
+
+def _newton(model, modes, aero, t, y):
+    """One Newton step on the matched-point equations at 𝒞_t → (y, relative step)."""
+    f = _path_residual(model, modes, aero, t, y)
+    jac = jax.jacfwd(lambda v: _path_residual(model, modes, aero, t, v))(y)
+    step = dense_solve(jac, f)
+    return y - step, jnp.max(jnp.abs(step) / jnp.abs(y))
+
+
+def homotopy_matched_point(model, modes, aero, y0):
+    """Theodorsen's matched point ``(U, ω)`` followed by continuation from ``y0``, the
+    Wagner model's flutter point (a matched point of Jones' factor): Newton on the two
+    real equations ``det Z = 0`` along 𝒞_t, t = 0 → 1 (:func:`_factor_path`). Returns
+    ``(y, last relative step)``; pure JAX (no eigenvalues), so it batches under vmap."""
+    ts = np.repeat(np.arange(1, HOMOTOPY_STEPS + 1) / HOMOTOPY_STEPS, NEWTON_PER_STEP)
+    return _newton_steps(model, modes, aero, y0, np.r_[ts, np.ones(NEWTON_FINAL)])
+
+
+def _newton_steps(model, modes, aero, y, ts):
+    """Newton steps at the factors 𝒞_t, t in ``ts`` (a scan: one compiled step)."""
+    def step(carry, t):
+        return _newton(model, modes, aero, t, carry[0]), None
+
+    return jax.lax.scan(step, (y, jnp.asarray(jnp.inf)), jnp.asarray(ts))[0]
+
+
+def _null_shape(model, modes, aero, y):
+    """The flutter shape on q: the null vector of Z(U_F, ω_F) by one inverse iteration
+    (entry of largest modulus = 1)."""
+    split = split_system(model, y[0], modes)
+    z = frequency_matrix(split, y[1], lift_deficiency(aero, y[1] * split.semichord / y[0]))
+    n = z.shape[0]
+    shift = 1e-12 * jnp.max(jnp.abs(z)) * jnp.eye(n)
+    x = dense_solve(z + shift, jnp.ones(n, dtype=z.dtype))
+    x = dense_solve(z + shift, x / x[jnp.argmax(jnp.abs(x))])
+    return x / x[jnp.argmax(jnp.abs(x))]
+
+
+def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
+    """Theodorsen flutter (see :func:`aerojax.flutter`): the Wagner search's first
+    crossing continued to Theodorsen's matched point (:func:`homotopy_matched_point`),
+    or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
+    certifies a matched point in the search range."""
+    model, u_max, rtol, invalid = screen(model, u_max, rtol)
+    wagner = partial(linear_state_matrix, aero="wagner")
+
+    def search(params):  # traced values enter through params, never by closure
+        m, um, rt = params
+        if march:
+            bracket, refined, p_root, _ = pk_search(m, modes, aero, um, n_grid, rt)
+            lam = p_root[jnp.argmax(jnp.where(p_root.imag > OSCILLATORY * jnp.abs(p_root),
+                                              p_root.real, -jnp.inf))]
+            status = search_status(bracket.starts_positive, bracket.found)
+            y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
+            y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
+        else:
+            root, status = flutter_grid_search(wagner, m, modes, um, n_grid, rt)
+            lam, _ = critical_eigenpair(m, root, modes, state=wagner)
+            y, change = homotopy_matched_point(m, modes, aero,
+                                               jnp.stack([root, jnp.abs(lam.imag)]))
+        certified = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
+                     & (y[0] <= um) & (y[1] > 0))
+        status = jnp.where((status == Status.FOUND) & ~certified, Status.NOT_CONVERGED,
+                           status).astype(jnp.int32)
+        y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
+        return y, status, _null_shape(m, modes, aero, y)
+
+    def residual(y, params, shape):
+        return matched_point_residual(params[0], modes, aero, y)
+
+    y, status, shape = implicit_root(search, residual, (model, u_max, rtol))
+    status = mark_invalid(status, invalid)
+    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
+    return FlutterResult(
+        speed=y[0] + not_found_speed(status),
+        frequency=y[1] + nan,
+        reduced_frequency=y[1] * model.semichord / y[0] + nan,
+        eigenvalue=1j * y[1] + nan,  # Re λ = 0 at flutter; differentiable through ω_F
+        eigenvector=shape + nan,  # (no derivative: the null vector is not tracked)
+        status=status,
+        u_max=u_max,
+    )
+
+
+_pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)
+
+
+def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
+    """Theodorsen flutter; where the continuation from the Wagner point is not certified
+    (``NOT_CONVERGED``) and the call is concrete, the p-k march on
+    :data:`FALLBACK_N_GRID` speeds instead (certified the same way). ``march``: the p-k
+    march on ``n_grid`` speeds only."""
+    result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
+    if march:
+        return result
+    status = result.status
+    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
+        return result
+    march = _pk_jit(model, modes, aero, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
+                    march=True)
+    redo = status == Status.NOT_CONVERGED
+    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, march)

@@ -1,0 +1,62 @@
+"""Results and statuses of the flutter and divergence searches (docs/theory.md §6.2)."""
+
+import math
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Complex, Float, Int
+
+from aerojax.core.status import Status
+
+__all__ = ["DivergenceResult", "FlutterResult", "Status", "status_label"]
+
+
+def status_label(status) -> str:
+    """Readable name of an integer status code."""
+    return Status(int(status)).label
+
+
+class FlutterResult(eqx.Module):
+    """Flutter boundary of a wing (the paper's §3.1).
+
+    Attributes:
+        speed: flutter speed U_F [m/s]; inf unless ``status == FOUND``.
+        frequency: flutter frequency ω_F = Im λ [rad/s] (nan unless found).
+        reduced_frequency: k_F = ω_F b / U_F [-] (nan unless found).
+        eigenvalue: the critical eigenvalue λ at U_F [1/s].
+        eigenvector: its modal shape (W, Θ) normalized to unit largest entry, real there.
+        status: a :class:`Status` code (int array; vmapped results carry one each).
+        u_max: the upper end of the search [m/s].
+    """
+
+    speed: Float[Array, "..."]
+    frequency: Float[Array, "..."]
+    eigenvalue: Complex[Array, "..."]
+    eigenvector: Complex[Array, "... n"]
+    status: Int[Array, "..."]
+    u_max: Float[Array, "..."]
+    reduced_frequency: Float[Array, "..."] = math.nan
+
+    @property
+    def frequency_hz(self) -> Float[Array, "..."]:
+        """Flutter frequency [Hz]."""
+        return self.frequency / (2 * jnp.pi)
+
+    @property
+    def found(self) -> Array:
+        return self.status == Status.FOUND
+
+
+class DivergenceResult(eqx.Module):
+    """Static divergence boundary: the lowest U with det K(U) = 0.
+
+    Attributes: ``speed`` [m/s] (inf unless found), ``status`` (:class:`Status`), ``u_max``.
+    """
+
+    speed: Float[Array, "..."]
+    status: Int[Array, "..."]
+    u_max: Float[Array, "..."]
+
+    @property
+    def found(self) -> Array:
+        return self.status == Status.FOUND

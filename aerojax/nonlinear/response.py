@@ -1,0 +1,459 @@
+"""Nonlinear time response of the wing or the typical section (MODEL.md §2, §6; the
+paper's §3.3, Figs. 12–13).
+
+The Galerkin equations ``M q̈ + C(U) q̇ + K(U) q + f_nl(q) = 0`` (flap, torsion and lag
+modes, :func:`aerojax.assemble` and :func:`aerojax.nonlinear_force`) are written in first
+order, ``y = (q, q̇)``,
+
+    ẏ = [q̇,  −M⁻¹ (C q̇ + K q + f_nl(q))],
+
+and integrated with diffrax: by default the explicit 8th-order Dormand–Prince method
+(``Dopri8``) with an adaptive PI(D) step-size controller at ``rtol = 1e-8`` and
+``atol = 1e-12`` (the state mixes metres, radians and their rates, whose LCO values lie
+between 1e-4 and 10, so the relative tolerance governs). Everything is pure JAX and jitted;
+:func:`simulate` can be ``jax.vmap``-ed over the speed and the initial condition.
+
+Fields are ``w(x,t) = Σ W_i ψ_i(x/L)`` (flap, m, down), ``θ(x,t) = Σ Θ_k φ_k(x/L)`` (twist,
+rad, nose up), ``v(x,t) = Σ V_j ψ_j(x/L)`` (lag, m, aft), with the mode shapes of
+:mod:`aerojax.model.modes` (normalized to ψ_n(1) = ±2). A response whose tip deflection passes
+``runaway_limit`` (default: tip flap or lag of one span, or one radian of twist — far
+outside the second-order model's validity) stops there with status ``RUNAWAY``; it never
+overflows.
+
+A :class:`~aerojax.TypicalSection` runs through the same code on ``q = (h, α)`` (plunge
+[m], down; pitch [rad], nose up; its ``modes`` argument is ignored): ``M, C, K`` are the
+one-strip quasi-steady (or Wagner) operators of :mod:`aerojax.aero.unsteady`, ``f_nl`` its cubic
+pitch stiffness ``(0, K_α β_α α³)``. Its results carry :data:`SECTION` as ``modes``: the
+"tip" flap is the plunge h, the "tip" twist the pitch α, the lag is absent (zeros), there
+are no spanwise stations, and the runaway test reads ``|h|/b`` and ``|α|``. The default
+disturbance is α₀ = 1° at rest (:func:`section_pitch_state`, as Lee, Price & Wong start
+their cubic-stiffness runs).
+"""
+
+from functools import partial
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float, Int
+
+from aerojax.aero.unsteady import (
+    as_model,
+    check_aero,
+    quasi_steady_system,
+    structural_nonlinear_force,
+    structural_nonlinear_potential,
+)
+from aerojax.aero.wagner import first_order_rhs as wagner_rhs
+from aerojax.core.compile import THROUGHPUT, jit
+from aerojax.core.dense import spd_inverse
+from aerojax.core.errors import (
+    FINITE,
+    NONNEGATIVE,
+    POSITIVE,
+    AerojaxInputError,
+    any_invalid,
+    check_scalar,
+    check_static_number,
+    is_concrete,
+    real_array,
+)
+from aerojax.core.precision import require_x64
+from aerojax.core.status import StatusCode
+from aerojax.model.assembly import Modes, check_modes
+from aerojax.model.modes import bending_modes, torsion_modes
+from aerojax.model.typical_section import TypicalSection
+from aerojax.model.wing import AnyWing, Wing
+
+#: Default tolerances of the adaptive step-size controller.
+DEFAULT_RTOL = 1e-8
+DEFAULT_ATOL = 1e-12
+#: Default step budget per :func:`simulate` call (ample for seconds of simulated time).
+DEFAULT_MAX_STEPS = 1_000_000
+#: Default runaway threshold: tip |w|/L, |θ| [rad], |v|/L beyond which integration stops.
+DEFAULT_RUNAWAY_LIMIT = 1.0
+#: Default runaway threshold of a typical section: |h|/b, |α| [rad]. Higher than the
+#: wing's: the section's structure is linear in h and (for β_α ≥ 0) hardening in α, so
+#: its bounded LCOs can exceed a semi-chord of plunge (Lee–Price–Wong, β_α = 3, at
+#: 1.2 U*: |h|/b ≈ 1.1); only a softening β_α < 0 or a linear model above U* runs away.
+DEFAULT_SECTION_RUNAWAY_LIMIT = 10.0
+
+_SOLVERS = {
+    "dopri8": diffrax.Dopri8,
+    "dopri5": diffrax.Dopri5,
+    "tsit5": diffrax.Tsit5,
+}
+
+
+class ResponseStatus(StatusCode):
+    """Outcome of a time integration."""
+
+    COMPLETED = 0  #: integrated to t_end
+    RUNAWAY = 1  #: the tip deflection passed ``runaway_limit``; later samples are inf
+    MAX_STEPS = 2  #: the step budget ran out before t_end; later samples are inf
+    FAILED = 3  #: the solver failed otherwise (step size collapse, non-finite state)
+    #: a traced model field, speed, ``t_end``, ``y0`` or option is non-finite or out of
+    #: range (``invalid_input()``); nothing was integrated and the samples are nan
+    INVALID_INPUT = 4
+
+
+class SectionCoordinates(Modes):
+    """The typical section's coordinates ``q = (h, α)`` in the layout of :class:`Modes`:
+    one "flap" coordinate (plunge h [m]), one "torsion" coordinate (pitch α [rad]) and no
+    lag, so ``total = linear = 2``. Time-domain results of a section carry it as ``modes``
+    (:func:`check_modes` never returns a zero lag count, so it names no wing)."""
+
+    __slots__ = ()
+
+    def __str__(self) -> str:
+        return "section (h, alpha)"
+
+
+#: The coordinate layout of every typical section.
+SECTION = SectionCoordinates(1, 1, 0)
+
+
+def is_section(modes) -> bool:
+    """Whether ``modes`` is the typical section's layout :data:`SECTION`."""
+    return isinstance(modes, SectionCoordinates)
+
+
+def runaway_limit_for(modes: Modes, runaway_limit):
+    """``runaway_limit``, or its default (None): :data:`DEFAULT_RUNAWAY_LIMIT` for a wing,
+    :data:`DEFAULT_SECTION_RUNAWAY_LIMIT` for a typical section."""
+    if runaway_limit is not None:
+        return runaway_limit
+    return DEFAULT_SECTION_RUNAWAY_LIMIT if is_section(modes) else DEFAULT_RUNAWAY_LIMIT
+
+
+def time_domain_model(wing, modes) -> tuple[Wing | TypicalSection, Modes]:
+    """The dimensional model (a :class:`Wing` or :class:`TypicalSection`) and its
+    validated coordinate layout: ``modes`` for a wing, :data:`SECTION` for a section."""
+    model = as_model(wing)
+    if isinstance(model, TypicalSection):
+        return model, SECTION
+    return model, check_modes(modes)
+
+
+def reference_length(model) -> Float[Array, ""]:
+    """The length that scales deflections in the runaway and decay tests: the span L of
+    a wing, the semi-chord b of a typical section [m]."""
+    return model.semichord if isinstance(model, TypicalSection) else model.span
+
+
+def tip_shapes(modes: Modes) -> Float[Array, "3 n"]:
+    """Rows map ``q`` to the tip flap [m], tip twist [rad] and tip lag [m] (for
+    :data:`SECTION`: plunge h, pitch α and zero)."""
+    return field_shapes(modes, np.ones(1))[:, 0, :]
+
+
+def field_shapes(modes: Modes, xi) -> Float[Array, "3 k n"]:
+    """``S[f, s, :] @ q`` is field f (flap, twist, lag) at the span fractions ``xi``
+    (for :data:`SECTION`, h and α whatever ``xi``)."""
+    xi = np.asarray(xi, dtype=np.float64)
+    if is_section(modes):
+        out = np.zeros((3, xi.size, 2))
+        out[0, :, 0] = out[1, :, 1] = 1.0
+        return jnp.asarray(out)
+    nf, nt, nl = modes
+    out = np.zeros((3, xi.size, modes.total))
+    out[0, :, :nf] = bending_modes(xi, nf)
+    out[1, :, nf:nf + nt] = torsion_modes(xi, nt)
+    out[2, :, nf + nt:] = bending_modes(xi, nl)
+    return jnp.asarray(out)
+
+
+def tip_flap_state(modes, amplitude=1e-3) -> Float[Array, " 2n"]:
+    """The default initial state: at rest, ``amplitude`` [m] of tip flap in flap mode 1.
+
+    With aerojax's normalization ψ₁(1) = ±2 this is ``W₁ = amplitude / ψ₁(1)``.
+    """
+    modes = check_modes(modes)
+    w1 = amplitude / float(bending_modes(np.ones(1), 1)[0, 0])
+    return jnp.zeros(2 * modes.total).at[0].set(w1)
+
+
+#: Default initial pitch of a typical section [rad] (1°, as Lee, Price & Wong).
+DEFAULT_SECTION_PITCH = float(np.radians(1.0))
+
+
+def section_pitch_state(pitch=DEFAULT_SECTION_PITCH) -> Float[Array, " 4"]:
+    """The default initial state of a typical section: at rest, pitched by ``pitch`` [rad]
+    (default 1°), no plunge: ``y0 = (h, α, ḣ, α̇) = (0, pitch, 0, 0)``."""
+    return jnp.zeros(4).at[1].set(jnp.asarray(pitch, dtype=jnp.float64))
+
+
+def first_order_rhs(wing: Wing | TypicalSection, speed, modes: Modes, *,
+                    nonlinear: bool = True, aero: str = "quasi_steady"):
+    """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion.
+
+    ``wing`` is a :class:`Wing` (``modes`` its mode counts) or a :class:`TypicalSection`
+    (``modes`` = :data:`SECTION`, ``q = (h, α)``). ``aero="wagner"``: Wagner/Jones
+    aerodynamics with ``y = (q, q̇, z₁, z₂)``, two lag states per flap/torsion mode (per
+    plunge/pitch coordinate) (:func:`aerojax.aero.wagner.first_order_rhs`).
+    """
+    if aero == "wagner":
+        return wagner_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
+    system = quasi_steady_system(wing, speed, modes)
+    n = modes.total
+    inv_mass = spd_inverse(system.mass)
+    k_over_m = inv_mass @ system.stiffness
+    c_over_m = inv_mass @ system.damping
+
+    def rhs(t, y, args=None):
+        q, qd = y[:n], y[n:]
+        acc = -(k_over_m @ q + c_over_m @ qd)
+        if nonlinear:
+            acc = acc - inv_mass @ structural_nonlinear_force(wing, q, modes)
+        return jnp.concatenate([qd, acc])
+
+    return rhs
+
+
+def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[Array, "..."]:
+    """Total mechanical energy ``½q̇ᵀMq̇ + ½qᵀKq + V_nl(q)`` [J] (MODEL.md §2).
+
+    ``M`` includes the apparent (added) air mass, ``K`` the aerodynamic stiffness at
+    ``speed``; at ``speed = 0`` without structural damping this is a constant of motion.
+    A :class:`TypicalSection` (``y = (h, α, ḣ, α̇)``, ``modes`` ignored) gives J/m with
+    ``V_nl = ¼K_αβ_αα⁴``.
+    """
+    model, modes = time_domain_model(wing, modes)
+    system = quasi_steady_system(model, speed, modes)
+    n = modes.total
+
+    def one(y):
+        q, qd = y[:n], y[n:]
+        return (0.5 * qd @ system.mass @ qd + 0.5 * q @ system.stiffness @ q
+                + structural_nonlinear_potential(model, q, modes))
+
+    flat = jnp.reshape(y, (-1, 2 * n))
+    return jnp.reshape(jax.vmap(one)(flat), jnp.shape(y)[:-1])
+
+
+class TimeResponse(eqx.Module):
+    """Time history of the wing (Figs. 12–13) or of a typical section.
+
+    Attributes:
+        ts: save times [s], shape (s,).
+        y: state ``(q, q̇)`` at ``ts``, shape (s, 2n) (Wagner: then the lag states);
+            samples after an early stop are inf. A section: ``(h, α, ḣ, α̇)`` (+ 4).
+        tip: tip flap [m], twist [rad], lag [m] at ``ts``, shape (3, s); a section: plunge
+            h [m], pitch α [rad], zeros.
+        tip_rate: their time derivatives [m/s, rad/s, m/s], shape (3, s) (phase portraits).
+        stations: span positions x [m] of ``fields``, shape (k,) (k = 0 unless requested;
+            always 0 for a section).
+        fields: flap [m], twist [rad], lag [m] at ``stations``, shape (3, s, k).
+        status: :class:`ResponseStatus` code.
+        n_steps: accepted steps taken (0 with ``INVALID_INPUT``).
+        t_stop: t_end, or the last save time before an early stop [s] (nan with
+            ``INVALID_INPUT``, as are ``y``, ``tip``, ``tip_rate`` and ``fields``).
+        modes: the mode counts, or :data:`SECTION` for a typical section (static).
+    """
+
+    ts: Float[Array, " s"]
+    y: Float[Array, "s m"]
+    tip: Float[Array, "3 s"]
+    tip_rate: Float[Array, "3 s"]
+    stations: Float[Array, " k"]
+    fields: Float[Array, "3 s k"]
+    status: Int[Array, ""]
+    n_steps: Int[Array, ""]
+    t_stop: Float[Array, ""]
+    modes: Modes = eqx.field(static=True)
+
+    @property
+    def tip_flap(self) -> Float[Array, "... s"]:
+        return self.tip[..., 0, :]
+
+    @property
+    def tip_twist(self) -> Float[Array, "... s"]:
+        return self.tip[..., 1, :]
+
+    @property
+    def tip_lag(self) -> Float[Array, "... s"]:
+        return self.tip[..., 2, :]
+
+
+def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection, solver: str,
+              rtol, atol, max_steps: int, runaway_limit):
+    """One diffrax solve of ``rhs`` from (t0, y0), saving at ``ts``; returns the solution
+    and a :class:`ResponseStatus` code. Internal building block of :func:`simulate` and
+    :func:`aerojax.nonlinear.lco.lco`."""
+    tips = tip_shapes(modes)
+    length = reference_length(wing)
+    scale = jnp.array([1.0 / length, 1.0, 1.0 / length])
+    n = modes.total
+
+    def runaway(t, y, args, **kwargs):
+        return jnp.max(jnp.abs(tips @ y[:n]) * scale) > runaway_limit
+
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(rhs), _SOLVERS[solver](), t0, t1, dt0=None, y0=y0,
+        saveat=diffrax.SaveAt(ts=ts, t1=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=0.4,
+                                                  icoeff=1.0),
+        max_steps=max_steps, event=diffrax.Event(runaway), throw=False,
+    )
+    res = sol.result
+    status = jnp.where(
+        res == diffrax.RESULTS.successful, ResponseStatus.COMPLETED,
+        jnp.where(res == diffrax.RESULTS.event_occurred, ResponseStatus.RUNAWAY,
+                  jnp.where(res == diffrax.RESULTS.max_steps_reached,
+                            ResponseStatus.MAX_STEPS, ResponseStatus.FAILED)))
+    y_end = sol.ys[-1]
+    status = jnp.where((status == ResponseStatus.COMPLETED) & ~jnp.all(jnp.isfinite(y_end)),
+                       ResponseStatus.FAILED, status)
+    return sol, status.astype(jnp.int32)
+
+
+@partial(jit, profile=THROUGHPUT,
+         static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps", "nonlinear",
+                          "aero"))
+def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
+              max_steps, runaway_limit, nonlinear, aero="quasi_steady", invalid=False):
+    ts_given, length = jnp.linspace(0.0, t_end, n_save), reference_length(wing)
+    # an invalid member runs at rest on allowed stand-in values, then is marked
+    wing = wing.neutralized(invalid)
+    speed, y0, t_end = (jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0),
+                        jnp.where(invalid, 1.0, t_end))
+    rtol, atol, runaway_limit = (jnp.where(invalid, safe, v) for v, safe in (
+        (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, DEFAULT_RUNAWAY_LIMIT)))
+    rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear, aero=aero)
+    ts = jnp.linspace(0.0, t_end, n_save)
+    sol, status = integrate(rhs, y0, 0.0, t_end, ts, modes=modes, wing=wing, solver=solver,
+                            rtol=rtol, atol=atol, max_steps=max_steps,
+                            runaway_limit=runaway_limit)
+    ys = jnp.where(invalid, jnp.nan, sol.ys[:-1])
+    q = ys[:, : modes.total]
+    tip = tip_shapes(modes) @ q.T
+    tip_rate = tip_shapes(modes) @ ys[:, modes.total:2 * modes.total].T
+    xi = np.linspace(0.0, 1.0, n_stations)
+    fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
+    t_stop = jnp.where(status == ResponseStatus.COMPLETED, t_end,
+                       jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0)))
+    return TimeResponse(
+        ts=ts_given, y=ys, tip=tip, tip_rate=tip_rate,
+        stations=length * jnp.asarray(xi),
+        fields=fields,
+        status=jnp.where(invalid, ResponseStatus.INVALID_INPUT, status).astype(jnp.int32),
+        n_steps=jnp.where(invalid, 0, sol.stats["num_accepted_steps"]),
+        t_stop=jnp.where(invalid, jnp.nan, t_stop),
+        modes=modes,
+    )
+
+
+def option_checks(rtol, atol, runaway_limit):
+    """``(value, bound)`` of the integration tolerances and the runaway threshold."""
+    return ((rtol, POSITIVE), (atol, POSITIVE), (runaway_limit, POSITIVE))
+
+
+def check_options(*, solver, rtol, atol, max_steps, runaway_limit):
+    """Validate the integration options shared by :func:`simulate` and the LCO solver."""
+    if not isinstance(solver, str) or solver not in _SOLVERS:
+        raise AerojaxInputError(
+            f"solver = {solver!r} is not allowed: it must be one of {sorted(_SOLVERS)}")
+    for (value, bound), name in zip(option_checks(rtol, atol, runaway_limit),
+                                    ("rtol", "atol", "runaway_limit")):
+        bound.check(name, value, scalar=True)
+    check_static_number("max_steps", max_steps, integer=True, minimum=1)
+
+
+def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
+    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state` (for
+    :data:`SECTION`: :func:`section_pitch_state`, ``(h, α, ḣ, α̇) = (0, 1°, 0, 0)``).
+
+    With ``aero="wagner"`` the 2·(flap+torsion) aerodynamic lag states follow, zero (wake
+    at rest) unless ``y0`` already holds them.
+    """
+    n_lag = 2 * modes.linear if aero == "wagner" else 0
+    if y0 is None:
+        y0 = section_pitch_state() if is_section(modes) else tip_flap_state(modes)
+    elif is_concrete(y0):
+        FINITE.check("y0", real_array("y0", y0))
+    y0 = jnp.asarray(y0, dtype=jnp.float64)
+    if n_lag and y0.shape == (2 * modes.total + n_lag,):
+        return y0
+    if y0.shape != (2 * modes.total,):
+        what = ("(h, α, ḣ, α̇) of the typical section" if is_section(modes) else
+                f"the modal displacements then velocities for modes {modes}")
+        lags = (f", or ({2 * modes.total + n_lag},) with the {n_lag} Wagner lag states "
+                "appended" if n_lag else "")
+        raise AerojaxInputError(
+            f"y0 has shape {y0.shape}, which is not allowed: it must be (2n,) = "
+            f"({2 * modes.total},), {what}{lags}")
+    return jnp.concatenate([y0, jnp.zeros(n_lag)])
+
+
+def check_time_domain_aero(aero: str) -> str:
+    """Validate an aerodynamic model for time integration: quasi-steady or Wagner."""
+    if check_aero(aero) == "theodorsen":
+        raise AerojaxInputError(
+            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
+            "frequency-domain model): use 'wagner', its time-domain counterpart")
+    return aero
+
+
+def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: int = 2001,
+             n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
+             atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
+             runaway_limit=None, nonlinear: bool = True,
+             aero: str = "quasi_steady") -> TimeResponse:
+    """Integrate the nonlinear aeroelastic equations from rest-plus-disturbance.
+
+    Args:
+        wing: a :class:`Wing`, :class:`NondimensionalWing` or
+            :class:`~aerojax.TypicalSection` (``q = (h, α)``; see the module docstring for
+            what its result holds).
+        speed: freestream speed U [m/s] (traced: vmap over it).
+        modes: (flap, torsion, lag) mode counts, e.g. the paper's (4, 2, 2); ignored for a
+            typical section.
+        t_end: simulated time [s]; saves at ``n_save`` equally spaced times in [0, t_end].
+        y0: initial state ``(q, q̇)`` of shape (2n,) (traced: vmap over it); default
+            :func:`tip_flap_state` — the wing at rest with 1 mm of tip flap in flap mode 1;
+            for a section (4,) = ``(h, α, ḣ, α̇)``, default :func:`section_pitch_state`
+            (α₀ = 1° at rest). With Wagner aerodynamics the lag states may follow
+            (default zero: the wake at rest).
+        n_stations: also save the spanwise fields at this many equally spaced stations
+            (root and tip included); 0 = tip only (the only value for a section).
+        solver: "dopri8" (default), "dopri5" or "tsit5" — explicit adaptive Runge–Kutta.
+        rtol, atol: tolerances of the PI step-size controller.
+        max_steps: step budget; exhausting it gives status ``MAX_STEPS``.
+        runaway_limit: stop when tip |w|/L, |θ| [rad] or |v|/L exceeds it (``RUNAWAY``),
+            default 1; for a section |h|/b or |α| [rad], default 10
+            (:data:`DEFAULT_SECTION_RUNAWAY_LIMIT`).
+        nonlinear: include the Hodges–Dowell quadratic terms, or the section's cubic pitch
+            stiffness (False: the linear model).
+        aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag
+            Wagner model, :mod:`aerojax.aero.wagner`; ``y`` then also holds the lag states).
+
+    Returns:
+        :class:`TimeResponse`.
+    """
+    require_x64()
+    check_time_domain_aero(aero)
+    model, modes = time_domain_model(wing, modes)
+    runaway_limit = runaway_limit_for(modes, runaway_limit)
+    check_scalar("speed", speed, nonnegative=True, scalar=True)
+    check_scalar("t_end", t_end, positive=True, scalar=True)
+    check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
+                  runaway_limit=runaway_limit)
+    check_static_number("n_save", n_save, integer=True, minimum=2)
+    check_static_number("n_stations", n_stations, integer=True, minimum=0)
+    if n_stations == 1:
+        raise AerojaxInputError("n_stations = 1 is not allowed: it must be 0 or >= 2")
+    if is_section(modes) and n_stations != 0:
+        raise AerojaxInputError(
+            f"n_stations = {n_stations!r} is not allowed for a typical section: it has no "
+            "span, so it must be 0 (h and α are in TimeResponse.tip)")
+    if not isinstance(nonlinear, bool | np.bool_):
+        raise AerojaxInputError(
+            f"nonlinear = {nonlinear!r} is not allowed: it must be a bool (True or False)")
+    y0 = initial_state(y0, modes, aero)
+    invalid = any_invalid(wing, (speed, NONNEGATIVE), (t_end, POSITIVE), (y0, FINITE),
+                          *option_checks(rtol, atol, runaway_limit))
+    return _simulate(model, jnp.asarray(speed, dtype=jnp.float64), y0,
+                     jnp.asarray(t_end, dtype=jnp.float64), modes, n_save, n_stations, solver,
+                     rtol, atol, max_steps, runaway_limit, bool(nonlinear), aero, invalid)

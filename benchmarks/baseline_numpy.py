@@ -1,9 +1,9 @@
 """A plain numpy/scipy implementation of aerojax's model, for benchmarks and cross-checks.
 
-Written from ``MODEL.md`` alone, without importing aerojax, so that it checks aerojax's
+Written from docs/theory.md alone, without importing aerojax, so that it checks aerojax's
 assembly independently:
 
-* clamped–free beam modes ψ_n (MODEL.md §6) in their *unnormalized* textbook form
+* clamped–free beam modes ψ_n (docs/theory.md §3) in their *unnormalized* textbook form
   ``sin βξ − sinh βξ + α(cos βξ − cosh βξ)``, but evaluated without cancellation
   (through ``e^{−βξ}`` and ``e^{β(ξ−1)}``), and bar modes ``φ_n = sin((2n−1)πξ/2)``;
 * Gauss–Legendre integrals of the mode products on ξ ∈ [0, 1];
@@ -40,7 +40,7 @@ import scipy.optimize
 QUADRATURE_POINTS = 120
 
 _PAPER = {
-    # MODEL.md §5, Table 1; x_alpha positive aft of the elastic axis.
+    # docs/theory.md §2.2, Table 1; x_alpha positive aft of the elastic axis.
     1: dict(a_h=-0.3, x_alpha=0.22, mu=48.0, omega_flap=26 * math.pi,
             omega_lag=172.6 * math.pi, omega_torsion=210 * math.pi),
     2: dict(a_h=-0.19, x_alpha=0.02, mu=36.8, omega_flap=18 * math.pi,
@@ -54,8 +54,8 @@ def paper_case(case: int) -> dict:
     Keys: ``span`` L [m], ``chord`` c [m], ``a_h``, ``x_alpha`` [semi-chords, CG aft of the
     EA], ``mu`` = m/(πρb²), ``r_alpha`` [semi-chords], ``omega_flap``, ``omega_lag``,
     ``omega_torsion`` (first uncoupled frequencies ω_ζ, ω_η, ω_α [rad/s]), ``zeta_flap``,
-    ``zeta_lag``, ``zeta_torsion`` (damping ratios, MODEL.md §4), ``rho`` [kg/m³],
-    ``pitch_rate_moment`` (the paper's extra moment −(1/16)πρUc³θ̇, MODEL.md §3).
+    ``zeta_lag``, ``zeta_torsion`` (damping ratios, docs/theory.md §4), ``rho`` [kg/m³],
+    ``pitch_rate_moment`` (the paper's extra moment −(1/16)πρUc³θ̇, docs/theory.md §5.1).
     """
     if case not in _PAPER:
         raise ValueError(f"case = {case!r} is not allowed: it must be 1 or 2")
@@ -81,7 +81,7 @@ def beam_roots(n: int) -> np.ndarray:
     return np.array(_beam_roots(n))
 
 
-#: β_1, the first clamped–free beam root (MODEL.md §5).
+#: β_1, the first clamped–free beam root (docs/theory.md §2.2).
 BETA_1 = float(beam_roots(1)[0])
 
 
@@ -145,7 +145,7 @@ def mode_integrals(nf: int, nt: int, nl: int) -> dict:
 
 # --------------------------------------------------------------------------- wing
 def wing_properties(params: dict) -> dict:
-    """Dimensional section properties from the nondimensional ``params`` (MODEL.md §4–§5).
+    """Dimensional section properties from the nondimensional ``params`` (docs/theory.md §2.2, §4).
 
     Returns ``L, b, a, rho, m, S, I, EI1, EI2, GJ, cw, cv, ct`` (SI) and ``pitch`` (bool).
     """
@@ -166,7 +166,7 @@ def wing_properties(params: dict) -> dict:
 
 def _section(p: dict, U: float):
     """Section matrices on (w, θ) (w down, θ nose up) of the structural inertia and damping
-    plus the aerodynamic loads of MODEL.md §3 moved to the left-hand side (flap row +L_a,
+    plus the aerodynamic loads of docs/theory.md §5.1 moved to the left-hand side (flap row +L_a,
     torsion row −M_a): mass, damping, aerodynamic stiffness (2×2 each)."""
     b, a, rho, pi = p["b"], p["a"], p["rho"], math.pi
     # Lift  L_a = πρb²(ẅ + Uθ̇ − b a θ̈) + 2πρUb(ẇ + Uθ + b(½−a)θ̇)
@@ -199,7 +199,7 @@ def linear_matrices(params: dict, U: float, modes=(4, 2, 2), *, include_lag: boo
     """``(M, C, K)`` of ``M q̈ + C(U) q̇ + K(U) q = 0`` at speed ``U`` [m/s].
 
     Flap–torsion only (n = nf + nt) unless ``include_lag`` (then n = nf + nt + nl, the lag
-    block structural only and uncoupled: MODEL.md §7).
+    block structural only and uncoupled: docs/theory.md §6.2).
     """
     nf, nt, nl = modes
     p = wing_properties(params)
@@ -279,7 +279,7 @@ def divergence_speed(params: dict, modes=(4, 2, 2), *, u_max: float | None = Non
 
 
 def divergence_closed_form(params: dict) -> float:
-    """``U_D = ω_α b r_α √(μ / (2(a_h + ½)))`` [m/s] (MODEL.md §8)."""
+    """``U_D = ω_α b r_α √(μ / (2(a_h + ½)))`` [m/s] (docs/theory.md §9)."""
     b = params["chord"] / 2
     return params["omega_torsion"] * b * params["r_alpha"] * math.sqrt(
         params["mu"] / (2 * (params["a_h"] + 0.5)))
@@ -292,7 +292,7 @@ def nonlinear_tensor(modes=(4, 2, 2)) -> np.ndarray:
 
 
 def nonlinear_potential(params: dict, q: np.ndarray, modes=(4, 2, 2)) -> float:
-    """``V_nl = (EI₂−EI₁)/L³ Σ T_ikj W_i Θ_k V_j`` [J] (MODEL.md §2, §6)."""
+    """``V_nl = (EI₂−EI₁)/L³ Σ T_ikj W_i Θ_k V_j`` [J] (docs/theory.md §1.3, §3)."""
     nf, nt, _ = modes
     p = wing_properties(params)
     W, Th, V = q[:nf], q[nf:nf + nt], q[nf + nt:]
@@ -304,7 +304,7 @@ def energy(params: dict, y: np.ndarray, modes=(4, 2, 2)) -> float:
     """``½q̇ᵀMq̇ + ½qᵀK(0)q + V_nl(q)`` [J] at U = 0, apparent air mass included.
 
     Constant in time along :func:`nonlinear_rhs` at ``U = 0`` when the damping ratios are
-    zero (MODEL.md §2: the undamped, unloaded system is conservative).
+    zero (docs/theory.md §1.3: the undamped, unloaded system is conservative).
     """
     n = sum(modes)
     q, qd = y[:n], y[n:]
@@ -313,7 +313,7 @@ def energy(params: dict, y: np.ndarray, modes=(4, 2, 2)) -> float:
 
 
 def nonlinear_force(params: dict, q: np.ndarray, modes=(4, 2, 2)) -> np.ndarray:
-    """``f_nl(q) = ∂V_nl/∂q``, ``V_nl = (EI₂−EI₁)/L³ Σ T_ikj W_i Θ_k V_j`` (MODEL.md §6).
+    """``f_nl(q) = ∂V_nl/∂q``, ``V_nl = (EI₂−EI₁)/L³ Σ T_ikj W_i Θ_k V_j`` (docs/theory.md §3).
 
     ``q = (W, Θ, V)`` of length nf + nt + nl; returns the same shape [N or N·m].
     """

@@ -1,6 +1,6 @@
 """Benchmark: Theodorsen (p-k) and Wagner flutter of 16 wings (case 1, μ 20–60) in one
 ``jax.vmap`` against a loop of single aerojax calls, in the same run: batched must be no
-slower per wing than the loop (issue 10), and equal to it.
+slower per wing than the loop, and equal to it.
 
     python benchmarks/batched_unsteady.py [--wings 16] [--repeats 3]
 """

@@ -1,6 +1,6 @@
 """Benchmark: flutter speed of the paper's case-1 wing (4-2-2), aerojax vs numpy/scipy.
 
-Both solve the same model (MODEL.md) in the same run:
+Both solve the same model (docs/theory.md) in the same run:
 
 * aerojax: ``aerojax.flutter`` (jit-compiled: eigenvalues on a 48-speed grid, vmapped,
   then Illinois refinement to 1e-12 relative). The first call is timed separately (it
@@ -85,7 +85,7 @@ def main(argv=None) -> int:
 
     @partial(jax.jit, compiler_options=aerojax.compiler_options())
     def batch(mu):
-        # vmapped over μ (±5 %), the other nondimensional parameters fixed (MODEL.md §5)
+        # vmapped over μ (±5 %), the other nondimensional parameters fixed (docs/theory.md §2.2)
         return jax.vmap(lambda m: aerojax.flutter(nd.replace(mu=m), modes=MODES).speed)(mu)
 
     # First calls: trace + compile + run.

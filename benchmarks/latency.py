@@ -34,7 +34,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 MODES = (4, 2, 2)
 SPEED_RATIO = 1.05
-#: Goals of issue 11 (seconds, or speed-up factors).
+#: The project's latency goals (seconds, or speed-up factors).
 GOALS = {"cli cold": 1.5, "cli warm": 0.4, "sweep cold": 2.0, "sweep warm": 8.0,
          "flutter": 1.0, "flutter+grad": 2.0, "vmap": 2.0, "lco": 1.5}
 COMPILED = {"flutter": "one wing's flutter speed", "flutter+grad": "flutter value and gradient",

@@ -2,14 +2,14 @@
 
 Case 1 wing, 4-2-2 modes, 16 speeds from 1.0 to 1.15 U_F, 2 s of simulated time each from
 the default disturbance (1 mm tip flap in flap mode 1, at rest), rtol = 1e-8,
-atol = 1e-12, samples every 1e-4 s. Both solve the same model (MODEL.md §2–§6) in the
+atol = 1e-12, samples every 1e-4 s. Both solve the same model (docs/theory.md §1–§5) in the
 same run:
 
 * aerojax: ONE ``jax.vmap`` of :func:`aerojax.simulate` over the 16 speeds (diffrax
   Dopri8, PI step-size controller), jit-compiled. The first call (tracing + XLA
   compilation + run) is reported separately from steady state (median of repeats).
 * baseline: a Python loop of ``scipy.integrate.solve_ivp(method="DOP853")`` on
-  ``benchmarks/baseline_numpy.py``'s ``nonlinear_rhs`` (numpy, written from MODEL.md
+  ``benchmarks/baseline_numpy.py``'s ``nonlinear_rhs`` (numpy, written from docs/theory.md
   without aerojax), one speed at a time, with ``t_eval`` on the same sample grid.
 
 The tip flap / twist / lag amplitudes (half peak-to-peak over the last 0.1 s, peaks

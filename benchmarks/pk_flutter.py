@@ -1,6 +1,6 @@
 """Benchmark: Theodorsen p-k flutter of the Goland wing (4-2 modes), aerojax vs numpy/scipy.
 
-Both solve the same model (strip theory, exact Theodorsen C(k), BENCHMARKS.md) in the same
+Both solve the same model (strip theory, exact Theodorsen C(k), docs/theory.md §9.6) in the same
 run:
 
 * aerojax: ``aerojax.flutter(goland, (4, 2, 1), aero="theodorsen")`` — jit-compiled p-k:

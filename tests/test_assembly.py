@@ -1,4 +1,4 @@
-"""Assembly (MODEL.md §6): symmetry, in-vacuo uncoupled frequencies, jit/vmap."""
+"""Assembly (docs/theory.md §3): symmetry, in-vacuo uncoupled frequencies, jit/vmap."""
 
 import jax
 import jax.numpy as jnp

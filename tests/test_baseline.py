@@ -1,6 +1,6 @@
 """aerojax against the independent numpy/scipy implementation in benchmarks/baseline_numpy.py.
 
-The baseline is written from MODEL.md alone (unnormalized beam modes, its own quadrature,
+The baseline is written from docs/theory.md alone (unnormalized beam modes, its own quadrature,
 its own section matrices and its own brentq search), so agreement checks aerojax's
 assembly and flutter search independently. The two use different bending-mode
 normalizations; the test relates them through the tip values of the mode shapes, so
@@ -118,7 +118,7 @@ def test_flutter_and_divergence_agree(case):
 
 
 def test_baseline_reproduces_paper_table2_422():
-    # MODEL.md §8: 4-2-2 flutter 102.271 / 100.924 m/s, case-1 frequency ≈ 83.75 Hz
+    # docs/theory.md §9: 4-2-2 flutter 102.271 / 100.924 m/s, case-1 frequency ≈ 83.75 Hz
     u1, f1 = bl.flutter_speed(bl.paper_case(1))
     u2, _ = bl.flutter_speed(bl.paper_case(2))
     assert u1 == pytest.approx(102.271, rel=1e-3)
@@ -127,7 +127,7 @@ def test_baseline_reproduces_paper_table2_422():
 
 
 def test_baseline_nonlinear_rhs_conserves_energy():
-    # MODEL.md §2: undamped, U = 0 ⇒ E = ½q̇ᵀMq̇ + ½qᵀKq + V_nl is constant. Amplitudes
+    # docs/theory.md §1.3: undamped, U = 0 ⇒ E = ½q̇ᵀMq̇ + ½qᵀKq + V_nl is constant. Amplitudes
     # large enough for V_nl to be ~2 % of E (tip flap ~1 cm, twist ~0.04 rad) but below
     # the run-away of the quadratic model.
     params = {**bl.paper_case(1), "zeta_flap": 0.0, "zeta_lag": 0.0, "zeta_torsion": 0.0}

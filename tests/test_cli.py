@@ -60,7 +60,7 @@ def test_flutter_json(capsys, case1):
     assert report["flutter_speed"] == pytest.approx(float(fl.speed), rel=1e-12)
     assert report["flutter_frequency_hz"] == pytest.approx(float(fl.frequency_hz), rel=1e-12)
     assert report["divergence_speed"] == pytest.approx(float(dv.speed), rel=1e-12)
-    # the paper (MODEL.md §8): Table 2 4-2-2 and the §3.1 frequency, to 0.1 %
+    # the paper (docs/theory.md §9): Table 2 4-2-2 and the §3.1 frequency, to 0.1 %
     assert report["flutter_speed"] == pytest.approx(TABLE2_FLUTTER[1][MODES], rel=PAPER_RTOL)
     assert report["divergence_speed"] == pytest.approx(TABLE2_DIVERGENCE[1][MODES],
                                                        rel=PAPER_RTOL)
@@ -107,7 +107,7 @@ def test_table2(capsys):
     rows = json.loads(out)
     assert [(r["case"], r["modes"]) for r in rows] == [
         (c, "-".join(map(str, m))) for c in (1, 2) for m in TABLE2_MODES]
-    for r in rows:  # MODEL.md §8: every entry within 0.1 % of the paper
+    for r in rows:  # docs/theory.md §9: every entry within 0.1 % of the paper
         assert abs(r["flutter_rel_error"]) < PAPER_RTOL, r
         assert abs(r["divergence_rel_error"]) < PAPER_RTOL, r
     code, out, _ = run_main(capsys, "table2")

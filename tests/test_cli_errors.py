@@ -55,7 +55,7 @@ NAMES = "span, chord, a_h, x_alpha, mu, r_alpha, omega_flap"  # NondimensionalWi
 
 
 @pytest.mark.parametrize("argv, words", [
-    # the tester's cases (issue 10, item 5)
+    # the bad inputs a tester reported
     (TUNE + ["--steps", "-1"], ["--steps = -1 is not allowed: it must be an integer >= 1"]),
     (STAB + ["--plot", "{tmp}/out.txt"], ["--plot = {tmp}/out.txt", ".png", ".pdf", ".svg"]),
     (BIF + ["--ratios", "1:inf:3"], ["--ratios = 1:inf:3", "finite"]),

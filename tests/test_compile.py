@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import aerojax as aj
-from aerojax.core.compile import jit
+from aerojax.core.compile import jit, process_flag
 
 
 def _f(x, scale):
@@ -23,15 +23,13 @@ def test_compiler_options_are_accepted_or_empty():
         # whatever was chosen compiles and runs at top level
         assert float(jax.jit(lambda x: x * 2, compiler_options=options)(1.5)) == 3.0
     assert aj.compiler_options() == aj.compiler_options("throughput")
-    with pytest.raises(ValueError, match="profile = 'fast' is not allowed"):
-        aj.compiler_options("fast")
 
 
 def test_each_profile_reaches_the_top_level_jit(monkeypatch):
     """aerojax's jit asks XLA for its profile's optimisation level at top level: latency
-    (level 0) by default, throughput (level 3) where asked; results equal to rounding."""
-    if not aj.compiler_options():
-        pytest.skip("this XLA does not accept aerojax's compiler options")
+    (level 0) by default, throughput (level 3) where asked; results equal to rounding. On
+    an XLA without the options, it asks for none."""
+    supported = bool(aj.compiler_options())
     seen, real_jit = [], jax.jit
 
     def spy(fun, **kwargs):
@@ -41,16 +39,24 @@ def test_each_profile_reaches_the_top_level_jit(monkeypatch):
     monkeypatch.setattr(jax, "jit", spy)
     x = jnp.linspace(0.1, 1.0, 5)
     values = {}
-    for profile in ("latency", "throughput"):
+    for profile, level in (("latency", 0), ("throughput", 3), (None, 0)):
         seen.clear()
-        values[profile] = np.asarray(jit(_f, profile=profile, static_argnames=("scale",))(
+        kwargs = {} if profile is None else {"profile": profile}
+        values[profile] = np.asarray(jit(_f, static_argnames=("scale",), **kwargs)(
             x, scale=2.0))
-        assert {"xla_backend_optimization_level": {"latency": 0, "throughput": 3}[profile],
-                "xla_cpu_use_fusion_emitters": False}.items() <= seen[-1].items()
-    seen.clear()
-    jit(_f, static_argnames=("scale",))(x, scale=2.0)
-    assert seen[-1]["xla_backend_optimization_level"] == 0
+        if supported:
+            assert {"xla_backend_optimization_level": level,
+                    "xla_cpu_use_fusion_emitters": False}.items() <= seen[-1].items()
+        else:
+            assert all(options is None for options in seen)
     np.testing.assert_allclose(values["latency"], values["throughput"], rtol=1e-14)
+
+
+def test_an_unknown_profile_is_refused_where_it_is_named():
+    for make in (lambda: aj.compiler_options("fast"), lambda: jit(_f, profile="fast"),
+                 lambda: process_flag("fast")):
+        with pytest.raises(ValueError, match="profile = 'fast' is not allowed"):
+            make()
 
 
 def test_jit_wrapper_top_level_nested_and_transformed():

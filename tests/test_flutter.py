@@ -1,4 +1,4 @@
-"""Flutter and divergence (MODEL.md §7–§8): Table 2, frequency, closed form, statuses."""
+"""Flutter and divergence (docs/theory.md §6.2, §9): Table 2, frequency, closed form, statuses."""
 
 import jax
 import jax.numpy as jnp

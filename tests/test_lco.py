@@ -1,4 +1,4 @@
-"""Limit cycles (aerojax.lco) and the paper's qualitative LCO findings (MODEL.md §8,
+"""Limit cycles (aerojax.lco) and the paper's qualitative LCO findings (docs/theory.md §9,
 Figs. 9–32), with margins set by what this model gives (see the figures in each test)."""
 
 import jax
@@ -78,7 +78,7 @@ def test_bounded_lco_above_flutter_case1(case1):
 
 
 def test_case1_flap_nearly_constant_torsion_falls(case1):
-    """MODEL.md §8 / Figs. 14–15: tip flap amplitude nearly constant (here within ±6 %)
+    """docs/theory.md §9 / Figs. 14–15: tip flap amplitude nearly constant (here within ±6 %)
     while the torsion amplitude falls as U rises past U_F (here by ≥ 35 % from 1.01 to
     1.12 U_F)."""
     amp = np.asarray(case1.tip_amplitude[1:5])
@@ -88,7 +88,7 @@ def test_case1_flap_nearly_constant_torsion_falls(case1):
 
 
 def test_case2_amplitude_rises_with_speed(case2):
-    """MODEL.md §8 / Figs. 17–19: case 2 LCO amplitude rises with U (flap 2.3→4.3 mm,
+    """docs/theory.md §9 / Figs. 17–19: case 2 LCO amplitude rises with U (flap 2.3→4.3 mm,
     twist 0.019→0.023 rad from 1.01 to 1.05 U_F)."""
     status = np.asarray(case2.status)
     assert np.all(status[1:4] == LCOStatus.LCO)
@@ -98,7 +98,7 @@ def test_case2_amplitude_rises_with_speed(case2):
 
 
 def test_runaway_beyond_the_bounded_range(case1, case2):
-    """MODEL.md §8: from the 1 mm disturbance, runaway beyond ~1.16 U_F (case 1) and
+    """docs/theory.md §9: from the 1 mm disturbance, runaway beyond ~1.16 U_F (case 1) and
     ~1.06 U_F (case 2). Here case 1 is bounded at 1.12 and runs away at 1.18; case 2 is
     bounded at 1.05 and runs away at 1.07 and 1.1 (thresholds in the slow test)."""
     assert int(case1.status[-1]) == LCOStatus.RUNAWAY
@@ -184,7 +184,7 @@ def test_bad_input(kwargs, name):
 @pytest.mark.slow
 @pytest.mark.parametrize("case,bounded,runaway", [(1, 1.163, 1.164), (2, 1.051, 1.052)])
 def test_runaway_threshold(case, bounded, runaway):
-    """The small-disturbance runaway threshold lies in (bounded, runaway) U_F; MODEL.md §8
+    """The small-disturbance runaway threshold lies in (bounded, runaway) U_F; docs/theory.md §9
     quotes ~1.16 (case 1) and ~1.06 (case 2). Bisection with this model (4-2-2, 1 mm
     tip flap, rtol 1e-8) puts it in (1.16327, 1.16347) and (1.05112, 1.05122)."""
     wing = aerojax.paper_wing(case)

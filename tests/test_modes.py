@@ -1,4 +1,4 @@
-"""Mode shapes (MODEL.md §6): roots, boundary conditions, orthogonality to 12+ modes."""
+"""Mode shapes (docs/theory.md §3): roots, boundary conditions, orthogonality to 12+ modes."""
 
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
 """Nonlinear time response (aerojax.nonlinear.response): energy conservation, the nonlinear forces
-against the field equations of MODEL.md §2, linear decay/growth rates against the
+against the field equations of docs/theory.md §1.3, linear decay/growth rates against the
 eigenvalues, vmap/jit, input validation."""
 
 import jax
@@ -35,7 +35,7 @@ def test_default_initial_state_is_1mm_tip_flap():
 
 
 def test_nonlinear_force_matches_field_equations(wing):
-    """f_nl against the weak form of the quadratic terms of MODEL.md §2, by quadrature:
+    """f_nl against the weak form of the quadratic terms of docs/theory.md §1.3, by quadrature:
     flap (EI2−EI1)(θv'')'' → ∫θv''ψ_i'', torsion (EI2−EI1)w''v'' → ∫w''v''φ_k,
     lag (EI2−EI1)(θw'')'' → ∫θw''ψ_j'' (each divided by L³)."""
     rng = np.random.default_rng(0)

@@ -99,7 +99,7 @@ def test_speed_polynomial_is_exact_between_nodes():
     (aj.hodges_pierce_section(), MODES),
 ])
 def test_speed_degree_bounds_the_polynomial(model, modes):
-    """U² enters K only in the pitch columns (MODEL.md §3): flap columns of K(U) − K(0)
+    """U² enters K only in the pitch columns (docs/theory.md §5.1): flap columns of K(U) − K(0)
     are exactly zero, and the degree-n fit's Chebyshev coefficients above
     ``speed_degree`` vanish, so the shorter fit is the same polynomial."""
     n_w = block_sizes(model, modes)[0]

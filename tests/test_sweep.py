@@ -97,7 +97,8 @@ def test_no_flutter_and_divergence_first_are_marked(base, fig33a):
 
 @pytest.mark.parametrize("aero", ["wagner", "theodorsen"])
 def test_sweep_with_unsteady_aerodynamics_matches_single_solves(base, aero):
-    """``aero`` selects the model of issue 5 for every point (2-1-1 modes: small)."""
+    """``aero`` selects the aerodynamic model (docs/theory.md §5) for every point (2-1-1
+    modes: small)."""
     res = sweep(base, {"mu": [30.0, 50.0]}, (2, 1, 1), sensitivities=("mu",), aero=aero,
                 progress=False)
     for i, mu in enumerate([30.0, 50.0]):

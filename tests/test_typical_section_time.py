@@ -1,9 +1,9 @@
-"""The typical section in the time domain (issue 5): ``aerojax.simulate`` and
+"""The typical section in the time domain (docs/theory.md §8): ``aerojax.simulate`` and
 ``aerojax.lco`` on a :class:`~aerojax.TypicalSection`, quasi-steady and Wagner, linear and
 with Lee, Price & Wong's cubic pitch stiffness; the ``aerojax lco`` CLI on the presets.
 
 References that are not the code under test: the eigenvalues of the linear state matrix
-(``aerojax.eigenvalues``), the section's equations written out below from MODEL.md §3
+(``aerojax.eigenvalues``), the section's equations written out below from docs/theory.md §5.1
 (integrated with scipy), energy conservation in still air, a direct diffrax integration of
 the Wagner right-hand side, and the single-harmonic balance of the cubic stiffness
 (asymptotically exact at a Hopf point with a purely cubic nonlinearity) solved with the
@@ -29,7 +29,7 @@ BETA = 3.0  #: Lee, Price & Wong's hardening cubic pitch coefficient
 LPW = lee_price_wong_section(cubic_pitch=BETA)
 AEROS = ("quasi_steady", "wagner")
 N_SAVE = 401  #: one save count everywhere: simulate compiles once per (aero, nonlinear)
-U_STAR = {"wagner": 6.2851}  # BENCHMARKS.md (flutter is tested there to 0.1 %)
+U_STAR = {"wagner": 6.2851}  # docs/theory.md §9.6 (flutter is tested there to 0.1 %)
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +42,7 @@ def test_wagner_flutter_speed_is_the_published_hopf_point(flutter_speed):
 
 
 def _section_matrices(sec, speed):
-    """M, C, K on (h, α) written out from MODEL.md §3 (quasi-steady, no pitch-rate term):
+    """M, C, K on (h, α) written out from docs/theory.md §5.1 (quasi-steady, no pitch-rate term):
     m ḧ + S α̈ + K_h h = −L,  S ḧ + I_α α̈ + K_α(α + β α³) = M."""
     b, a, rho = float(sec.semichord), float(sec.a_h), float(sec.rho)
     m, s, i = float(sec.mass), float(sec.static_moment), float(sec.inertia)

@@ -1,5 +1,5 @@
 """Unsteady aerodynamics: exact Theodorsen C(k), the Wagner/Jones state-space model, the
-p-k search and its derivatives, the typical section (issue 5)."""
+p-k search and its derivatives, the typical section (docs/theory.md §5, §8)."""
 
 import jax
 import jax.numpy as jnp
@@ -80,7 +80,7 @@ def test_split_with_unit_factor_is_the_quasi_steady_assembly():
 
 def test_typical_section_is_a_one_strip_wing():
     """A wing with one flap and one torsion mode and mode integrals 1 would give the same
-    aerodynamic matrices: check the quasi-steady section loads directly (MODEL.md §3)."""
+    aerodynamic matrices: check the quasi-steady section loads directly (docs/theory.md §5.1)."""
     sec = hodges_pierce()
     u = 1.3
     m, c, k = split_system(sec, u, SECTION_MODES).with_factor(1.0)

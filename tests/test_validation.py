@@ -174,7 +174,7 @@ def test_any_elastic_axis_outside_chord_is_refused(a_h):
 @given(r_alpha=st.floats(min_value=0.05, max_value=2.0),
        x_alpha=st.floats(min_value=-0.95, max_value=0.95))
 def test_inertia_about_cg_rule(r_alpha, x_alpha):
-    """Accepted exactly when r_α² > x_α², in both descriptions (MODEL.md §5)."""
+    """Accepted exactly when r_α² > x_α², in both descriptions (docs/theory.md §2.2)."""
     params = {**ND, "r_alpha": r_alpha, "x_alpha": x_alpha}
     if r_alpha**2 > x_alpha**2 * (1 + 1e-9):
         wing = NondimensionalWing(**params).to_wing()

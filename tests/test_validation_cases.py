@@ -1,4 +1,4 @@
-"""Validation on published benchmarks (BENCHMARKS.md, issue 5): every row of
+"""Validation on published benchmarks (docs/theory.md §9.6): every row of
 ``aerojax validate`` within its stated tolerance, plus the presets and TOML examples."""
 
 from pathlib import Path
@@ -47,7 +47,7 @@ def test_every_published_value_is_reproduced(table):
     ("flutter frequency [rad/s] (Theodorsen)", 22.61, 0.03),
 ])
 def test_published_value_and_tolerance(table, quantity, published, tolerance):
-    """The table compares against the published numbers of BENCHMARKS.md, not others."""
+    """The table compares against the published numbers of docs/theory.md §9.6, not others."""
     rows = [r for r in table if r.quantity == quantity and abs(r.published - published) < 1e-9]
     assert len(rows) == 1
     assert rows[0].tolerance == tolerance

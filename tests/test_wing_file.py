@@ -25,7 +25,7 @@ def test_example_reproduces_case1(name, cls, case1_flutter):
     assert wing.pitch_rate_moment is True
     speed = float(aerojax.flutter(wing, MODES).speed)
     assert speed == pytest.approx(case1_flutter, rel=1e-10)
-    # and the paper's Table 2 value, 4-2-2 (MODEL.md §8), within the 0.1 % agreement
+    # and the paper's Table 2 value, 4-2-2 (docs/theory.md §9), within the 0.1 % agreement
     assert speed == pytest.approx(102.271, rel=1e-3)
 
 

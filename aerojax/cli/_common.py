@@ -9,6 +9,8 @@ import json
 import math
 from pathlib import Path
 
+from aerojax.core.compile import LATENCY
+
 DEFAULT_MODES = (4, 2, 2)
 
 
@@ -111,7 +113,7 @@ def output_path(path) -> Path:
 
 # Compiled programs kept between runs ------------------------------------------------
 
-def cached_program(folder, key, fun, *args, profile: str = "latency"):
+def cached_program(folder, key, fun, *args, profile: str = LATENCY):
     """``fun`` (arrays in, arrays out) compiled for ``args`` and kept in ``folder/aot``: a
     later run loads the executable instead of tracing, lowering and compiling ``fun`` again
     (JAX's persistent cache skips only the compilation). ``key``: what else the program

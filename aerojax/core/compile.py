@@ -42,12 +42,20 @@ _LEVELS = {LATENCY: 0, THROUGHPUT: 3}
 _FLAG_VERSIONS = ("0.10.",)
 
 
+def _profile_options(profile: str) -> dict:
+    """The options of ``profile`` (what :func:`compiler_options` and :func:`process_flag`
+    ask for); a clear error for an unknown profile."""
+    if profile not in _LEVELS:
+        raise ValueError(f"profile = {profile!r} is not allowed: it must be one of "
+                         f"{sorted(_LEVELS)}")
+    return {**_WANTED, "xla_backend_optimization_level": _LEVELS[profile]}
+
+
 @functools.cache
 def _accepted() -> bool:
     """Whether this XLA accepts the options (checked once by compiling a trivial program)."""
     try:
-        options = {**_WANTED, "xla_backend_optimization_level": 0}
-        jax.jit(lambda x: x + 1, compiler_options=options).lower(1.0).compile()
+        jax.jit(lambda x: x + 1, compiler_options=_profile_options(LATENCY)).lower(1.0).compile()
     except Exception:  # an XLA without the option: compile with its defaults
         return False
     return True
@@ -60,12 +68,8 @@ def compiler_options(profile: str = THROUGHPUT) -> dict:
     ``jit(vmap(...))`` of a parameter sweep) or the same with level 0
     (``profile="latency"``, for programs that run once), where this XLA accepts them,
     else ``{}``; the numerics are the same to rounding."""
-    if profile not in _LEVELS:
-        raise ValueError(f"profile = {profile!r} is not allowed: it must be one of "
-                         f"{sorted(_LEVELS)}")
-    if not _accepted():
-        return {}
-    return {**_WANTED, "xla_backend_optimization_level": _LEVELS[profile]}
+    options = _profile_options(profile)
+    return options if _accepted() else {}
 
 
 def process_flag(profile: str = THROUGHPUT) -> str | None:
@@ -75,9 +79,9 @@ def process_flag(profile: str = THROUGHPUT) -> str | None:
     programs still get their profile by their per-program options."""
     import jaxlib
 
+    options = _profile_options(profile)
     if not jaxlib.__version__.startswith(_FLAG_VERSIONS):
         return None
-    options = {**_WANTED, "xla_backend_optimization_level": _LEVELS[profile]}
     return " ".join(f"--{name}={str(value).lower()}" for name, value in options.items())
 
 
@@ -88,6 +92,7 @@ def jit(fun, *, profile: str = LATENCY, **jit_kwargs):
     outermost ``jit``: called with traced arguments (under another transformation) or from
     inside another ``jit``, the plain version runs, and the enclosing program's options
     apply."""
+    _profile_options(profile)  # an unknown profile fails here, where it is named
     plain = jax.jit(fun, **jit_kwargs)
     optioned = None
 

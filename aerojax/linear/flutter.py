@@ -179,7 +179,7 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
         u_max: upper end of the search [m/s]; default 2 × ``wing.reference_speed()``.
         n_grid: speeds of the bracketing grid in (0, u_max].
         rtol: relative tolerance on the flutter speed.
-        aero: ``"quasi_steady"`` (MODEL.md §3, the paper's), ``"wagner"`` (Wagner/Jones
+        aero: ``"quasi_steady"`` (docs/theory.md §5.1, the paper's), ``"wagner"`` (Wagner/Jones
             augmented state space, :mod:`aerojax.aero.wagner`; same eigenvalue search) or
             ``"theodorsen"`` (exact C(k), p-k search refined to the matched point,
             :mod:`aerojax.linear.pk`). Derivatives by the implicit function theorem for all three.
@@ -232,7 +232,7 @@ def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):
 
 def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
                rtol: float = 1e-12, aero: str = "quasi_steady") -> DivergenceResult:
-    """Divergence speed of ``wing``: the lowest U with det K(U) = 0 (MODEL.md §7).
+    """Divergence speed of ``wing``: the lowest U with det K(U) = 0 (docs/theory.md §6.2).
 
     Arguments as for :func:`flutter`. For strip theory it equals the closed form
     ``Wing.divergence_speed_closed_form`` whatever the mode counts. Divergence is static

@@ -1,7 +1,7 @@
-"""Limit-cycle oscillations: integrate until periodic (MODEL.md §8; the paper's §3.3,
+"""Limit-cycle oscillations: integrate until periodic (docs/theory.md §9; the paper's §3.3,
 Figs. 14–32).
 
-Above the linear flutter speed the quadratic Hodges–Dowell terms (MODEL.md §2) bound the
+Above the linear flutter speed the quadratic Hodges–Dowell terms (docs/theory.md §1.3) bound the
 growing flutter oscillation in a limit cycle; far above it the response runs away (the
 quadratic model has no bounded LCO there). :func:`lco` integrates the nonlinear
 equations (:mod:`aerojax.nonlinear.response`) in segments of ``segment`` seconds, sampled every
@@ -28,7 +28,7 @@ Default initial condition: the wing at rest with 1 mm of tip flap in the first f
 (:func:`aerojax.nonlinear.response.tip_flap_state`). Near the upper end of the bounded-LCO range the
 outcome depends on the disturbance: a large initial deflection can run away at a speed
 where the 1 mm disturbance settles on a limit cycle. The runaway thresholds quoted in
-MODEL.md §8 (~1.16 U_F case 1, ~1.06 U_F case 2) are for small disturbances.
+docs/theory.md §9 (~1.16 U_F case 1, ~1.06 U_F case 2) are for small disturbances.
 
 A :class:`~aerojax.TypicalSection` (e.g. Lee, Price & Wong's with cubic pitch stiffness
 β_α, a supercritical Hopf bifurcation at the linear flutter speed U*) goes through the

@@ -1,4 +1,4 @@
-"""Nonlinear time response of the wing or the typical section (MODEL.md §2, §6; the
+"""Nonlinear time response of the wing or the typical section (docs/theory.md §1.3, §3; the
 paper's §3.3, Figs. 12–13).
 
 The Galerkin equations ``M q̈ + C(U) q̇ + K(U) q + f_nl(q) = 0`` (flap, torsion and lag
@@ -213,7 +213,7 @@ def first_order_rhs(wing: Wing | TypicalSection, speed, modes: Modes, *,
 
 
 def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[Array, "..."]:
-    """Total mechanical energy ``½q̇ᵀMq̇ + ½qᵀKq + V_nl(q)`` [J] (MODEL.md §2).
+    """Total mechanical energy ``½q̇ᵀMq̇ + ½qᵀKq + V_nl(q)`` [J] (docs/theory.md §1.3).
 
     ``M`` includes the apparent (added) air mass, ``K`` the aerodynamic stiffness at
     ``speed``; at ``speed = 0`` without structural damping this is a constant of motion.

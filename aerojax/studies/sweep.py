@@ -357,7 +357,7 @@ def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, S
     Args:
         base: the wing whose other fields stay fixed. With a
             :class:`~aerojax.NondimensionalWing` (the paper's Fig. 33 convention,
-            MODEL.md §5) the stiffnesses follow the mass as μ varies. A
+            docs/theory.md §2.2) the stiffnesses follow the mass as μ varies. A
             :class:`~aerojax.TypicalSection` sweeps its own fields (modes ignored).
         grid: ``{field: 1-D values}``, e.g. ``{"mu": np.linspace(20, 60, 41),
             "a_h": np.linspace(-0.5, 0.5, 41)}``; the sweep covers their tensor product.

@@ -25,22 +25,24 @@ single_threaded_eigen_for_the_process()
 #: Module of each public name, imported on first use.
 _LAZY = {
     "core.errors": ("AerojaxInputError",),
-    "model.assembly": ("ModalSystem", "Modes", "nonlinear_force", "nonlinear_potential",
-                       "nonlinear_tensor", "state_matrix", "structural_system"),
+    "model.assembly": ("ModalSystem", "Modes", "state_matrix"),
+    "model.beam": ("nonlinear_tensor",),
+    "model.structure": ("ModelDescription", "StructuralModel", "as_model", "nonlinear_force",
+                        "nonlinear_potential", "structural_system"),
     "model.benchmark_wings": ("benchmark_wing", "goland_wing", "hale_wing",
                               "hodges_pierce_section", "lee_price_wong_section"),
     "model.typical_section": ("TypicalSection", "typical_section"),
     "model.wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing",
-                   "paper_wing_parameters"),
+                   "paper_wing_parameters", "tip_flap_state"),
     "model.wing_file": ("load_wing", "wing_from_dict"),
+    "aero.models": ("AerodynamicModel", "QuasiSteady", "Theodorsen", "Wagner", "as_aero"),
     "aero.quasi_steady": ("assemble",),
     "aero.theodorsen": ("jones_approximation", "theodorsen"),
     "linear.flutter": ("divergence", "flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
     "nonlinear.lco": ("LCOResult", "LCOStatus", "flap_envelope_minimum", "lco", "nodal_line"),
-    "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate",
-                           "tip_flap_state"),
+    "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate"),
     "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
     "studies.tuning": ("TuningResult", "tune"),
     "studies.validation": ("format_table", "validation_table"),
@@ -59,6 +61,8 @@ __all__ = [
     "SweepResult", "TuningResult", "sweep", "tune", "compiler_options",
     "energy", "flap_envelope_minimum", "format_table", "initialize_distributed",
     "jones_approximation", "nodal_line", "tip_flap_state",
+    "AerodynamicModel", "ModelDescription", "QuasiSteady", "StructuralModel", "Theodorsen",
+    "Wagner", "as_aero", "as_model",
 ]
 
 

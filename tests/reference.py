@@ -29,8 +29,9 @@ import scipy.optimize
 import scipy.special
 
 import aerojax
-from aerojax.aero.unsteady import model_and_modes, split_system
+from aerojax.aero.unsteady import split_system
 from aerojax.linear.state_space import linear_state_matrix
+from aerojax.model.structure import model_and_layout
 
 FOUND, NOT_FOUND, UNSTABLE_AT_START, NOT_CONVERGED, INVALID_INPUT = 0, 1, 2, 3, 4
 STATUS_NAMES = {0: "found", 1: "not_found", 2: "unstable_at_start", 3: "not_converged",
@@ -454,7 +455,7 @@ def reference_flutter(wing, modes=(4, 2, 2), aero="quasi_steady", u_max=None, st
     """Reference flutter of ``wing`` on [start·u_max, u_max] (default u_max: aerojax's,
     2 × reference speed; default start: :func:`aerojax_start`); ``n`` grid speeds
     (p-k: n/6, at least 400)."""
-    model, modes = model_and_modes(wing, modes)
+    model, modes = model_and_layout(wing, modes)
     if u_max is None:
         u_max = 2.0 * float(model.reference_speed())
     u_max = float(u_max)
@@ -467,7 +468,7 @@ def reference_flutter(wing, modes=(4, 2, 2), aero="quasi_steady", u_max=None, st
 
 def matched_residual(wing, modes, speed, frequency):
     """σ_min/σ_max of K_s⁻¹Z(U, ω) with Theodorsen's C(k): ~0 at a p-k flutter point."""
-    model, modes = model_and_modes(wing, modes)
+    model, modes = model_and_layout(wing, modes)
     return float(_PK(model, modes).residual(float(speed), float(frequency))[0])
 
 
@@ -571,7 +572,7 @@ def adjudicate(wing, modes, aero, result, *, start=None, n=3000, n_fine=50000,
     the reference on ``n_fine`` speeds (p-k: n_fine/10) and check aerojax's claim
     directly. Uses the result's ``u_max``; ``start`` as in :func:`reference_flutter`."""
     u_max = float(result.u_max)
-    model, mm = model_and_modes(wing, modes)
+    model, mm = model_and_layout(wing, modes)
     if start is None:
         start = coarse.start if coarse is not None else aerojax_start(model, aero, u_max) / u_max
     if coarse is None:
@@ -636,7 +637,7 @@ def describe(result, ref: Reference) -> str:
 
 def linear_state_matrices(wing, modes, aero, speeds):
     """The state matrices the reference uses, (len(speeds), k, k) (for tests)."""
-    model, modes = model_and_modes(wing, modes)
+    model, modes = model_and_layout(wing, modes)
     return _chunked(_state_fn(modes, aero), model, speeds)[0]
 
 

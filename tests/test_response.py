@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import aerojax
-from aerojax.model.assembly import nonlinear_force, nonlinear_potential
 from aerojax.model.modes import bending_modes, quadrature, torsion_modes
+from aerojax.model.structure import nonlinear_force, nonlinear_potential
 from aerojax.nonlinear.response import ResponseStatus, energy, simulate, tip_flap_state
 
 MODES = aerojax.Modes(4, 2, 2)

@@ -16,9 +16,9 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from aerojax.model.assembly import ModalSystem, Modes, project, structural_system, with_lag
-from aerojax.model.modes import mode_integrals
-from aerojax.model.wing import Wing
+from aerojax.core.dense import spd_inverse
+from aerojax.model.assembly import ModalSystem, with_lag
+from aerojax.model.structure import StructuralModel, as_model
 
 
 class SectionAero(eqx.Module):
@@ -30,7 +30,7 @@ class SectionAero(eqx.Module):
     stiffness: Float[Array, "2 2"]
 
 
-def quasi_steady_section(wing: Wing, speed) -> SectionAero:
+def quasi_steady_section(wing: StructuralModel, speed) -> SectionAero:
     """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1)."""
     b, a, rho, u = wing.semichord, wing.a_h, wing.rho, speed
     q = jnp.pi * rho
@@ -46,25 +46,49 @@ def quasi_steady_section(wing: Wing, speed) -> SectionAero:
     return SectionAero(mass, damping, stiffness)
 
 
-def aerodynamic_system(section: SectionAero, wing: Wing, modes, *,
+def aerodynamic_system(section: SectionAero, model: StructuralModel, modes, *,
                        include_lag: bool = True) -> ModalSystem:
-    """Generalized aerodynamic mass, damping and stiffness of section matrices."""
-    modes = Modes(*modes)
-    ints = mode_integrals(*modes)
-    mats = [project(x, wing.span, modes, ints)
-            for x in (section.mass, section.damping, section.stiffness)]
-    if include_lag:
+    """Generalized aerodynamic mass, damping and stiffness of section matrices: their
+    Galerkin projection (docs/theory.md §3.3) on the model's coordinates ``modes``
+    (a layout), with zero rows and columns for lag (no lag aerodynamics)."""
+    strip = model.strip_projection(modes)
+    mats = [strip(x) for x in (section.mass, section.damping, section.stiffness)]
+    if include_lag and modes.lag:
         zero_lag = jnp.zeros((modes.lag, modes.lag))
         mats = [with_lag(x, zero_lag) for x in mats]
     return ModalSystem(*mats)
 
 
-def assemble(wing: Wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> ModalSystem:
-    """Aeroelastic ``M, C(U), K(U)`` at ``speed`` [m/s], quasi-steady aerodynamics.
+def assemble(wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> ModalSystem:
+    """Aeroelastic ``M, C(U), K(U)`` at ``speed`` [m/s], quasi-steady aerodynamics, of any
+    structural model (a typical section: on q = (h, α), ``modes`` ignored).
 
     With ``include_lag=False`` only the flap–torsion block (lag decouples linearly).
     """
-    s = structural_system(wing, modes, include_lag=include_lag)
-    a = aerodynamic_system(quasi_steady_section(wing, speed), wing, modes,
+    model = as_model(wing)
+    modes = model.layout(modes)
+    s = model.structural_system(modes, include_lag=include_lag)
+    a = aerodynamic_system(quasi_steady_section(model, speed), model, modes,
                            include_lag=include_lag)
     return ModalSystem(s.mass + a.mass, s.damping + a.damping, s.stiffness + a.stiffness)
+
+
+def first_order_rhs(model: StructuralModel, speed, modes, *, nonlinear: bool = True):
+    """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)`` on all coordinates (docs/theory.md §1.3,
+    §7): ``q̈ = −M⁻¹(C q̇ + K q + f_nl(q))`` with the quasi-steady ``M, C(U), K(U)``.
+    Returns ``(rhs, N)``, N the number of coordinates."""
+    modes = model.layout(modes)
+    system = assemble(model, speed, modes)
+    n = modes.total
+    inv_mass = spd_inverse(system.mass)
+    k_over_m = inv_mass @ system.stiffness
+    c_over_m = inv_mass @ system.damping
+
+    def rhs(t, y, args=None):
+        q, qd = y[:n], y[n:]
+        acc = -(k_over_m @ q + c_over_m @ qd)
+        if nonlinear:
+            acc = acc - inv_mass @ model.nonlinear_force(q, modes)
+        return jnp.concatenate([qd, acc])
+
+    return rhs, n

@@ -30,32 +30,32 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.aero.theodorsen import JONES_EPS, JONES_PSI
-from aerojax.aero.unsteady import split_system, structural_nonlinear_force
+from aerojax.aero.unsteady import split_system
 from aerojax.core.dense import solve_matrix, spd_inverse
-from aerojax.model.assembly import ModalSystem, state_matrix, structural_system
-from aerojax.model.typical_section import TypicalSection
+from aerojax.model.assembly import ModalSystem, state_matrix
 
 __all__ = ["JONES_EPS", "JONES_PSI", "first_order_rhs", "full_state_matrix", "lag_rates",
            "wagner_state_matrix"]
 
 
-def lag_rates(split) -> Float[Array, " 2"]:
+def lag_rates(split, eps=JONES_EPS) -> Float[Array, " 2"]:
     """The lag-state decay rates ε_j U/b [1/s]."""
-    return jnp.asarray(JONES_EPS) * split.speed / split.semichord
+    return jnp.asarray(eps) * split.speed / split.semichord
 
 
-def wagner_state_matrix(split) -> Float[Array, "4n 4n"]:
-    """First-order matrix A on ``x = (q, q̇, z₁, z₂)`` of a :class:`SplitSystem`."""
+def wagner_state_matrix(split, psi=JONES_PSI, eps=JONES_EPS) -> Float[Array, "4n 4n"]:
+    """First-order matrix A on ``x = (q, q̇, z₁, z₂)`` of a :class:`SplitSystem`, with the
+    indicial coefficients ``psi`` = (ψ₁, ψ₂) and ``eps`` = (ε₁, ε₂) (default R.T. Jones')."""
 
     n = split.mass.shape[0]
-    phi0 = 1.0 - sum(JONES_PSI)
+    phi0 = 1.0 - sum(psi)
     structural = state_matrix(ModalSystem(
         split.mass, split.damping + phi0 * split.load @ split.rate,
         split.stiffness + phi0 * split.load @ split.displacement))
-    rates = lag_rates(split)
+    rates = lag_rates(split, eps)
     coupling = jnp.concatenate(
-        [-solve_matrix(split.mass, psi * rate * split.load)
-         for psi, rate in zip(JONES_PSI, rates)], axis=1)  # n × 2n
+        [-solve_matrix(split.mass, psi_j * rate * split.load)
+         for psi_j, rate in zip(psi, rates)], axis=1)  # n × 2n
     top = jnp.concatenate(
         [structural, jnp.concatenate([jnp.zeros((n, 2 * n)), coupling], axis=0)], axis=1)
     drive = jnp.concatenate([split.displacement, split.rate], axis=1)  # ż ← (q, q̇)
@@ -73,16 +73,17 @@ def _unit(n: int, blocks: int, j: int) -> Array:
 
 def _full_structure(model, modes):
     """(lag-block ModalSystem or None, number of all coordinates N)."""
-
-    if isinstance(model, TypicalSection):
-        return None, 2
-    full = structural_system(model, modes, include_lag=True)
+    modes = model.layout(modes)
+    if modes.total == modes.linear:
+        return None, modes.total
+    full = model.structural_system(modes, include_lag=True)
     n = modes.linear
     lag = ModalSystem(full.mass[n:, n:], full.damping[n:, n:], full.stiffness[n:, n:])
     return lag, modes.total
 
 
-def full_state_matrix(model, speed, modes) -> Float[Array, "m m"]:
+def full_state_matrix(model, speed, modes, psi=JONES_PSI,
+                      eps=JONES_EPS) -> Float[Array, "m m"]:
     """Linear Wagner model on ALL coordinates, ``y = (q, q̇, z₁, z₂)``.
 
     ``q`` holds every generalized coordinate (flap, torsion and lag for a wing, N of
@@ -91,7 +92,7 @@ def full_state_matrix(model, speed, modes) -> Float[Array, "m m"]:
     """
 
     split = split_system(model, speed, modes)
-    a_ft = wagner_state_matrix(split)
+    a_ft = wagner_state_matrix(split, psi, eps)
     lag, n_all = _full_structure(model, modes)
     n = split.mass.shape[0]
     if lag is None:
@@ -104,7 +105,8 @@ def full_state_matrix(model, speed, modes) -> Float[Array, "m m"]:
     return a.at[np.ix_(lg, lg)].set(state_matrix(lag))
 
 
-def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
+def first_order_rhs(model, speed, modes, *, nonlinear: bool = True, psi=JONES_PSI,
+                    eps=JONES_EPS):
     """``f(t, y)`` of the Wagner time-domain model, ``y = (q, q̇, z₁, z₂)``.
 
     Linear part :func:`full_state_matrix`; the structural nonlinearity enters the
@@ -113,7 +115,7 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
     :class:`~aerojax.model.typical_section.TypicalSection`. Returns ``(rhs, N)``.
     """
 
-    a = full_state_matrix(model, speed, modes)
+    a = full_state_matrix(model, speed, modes, psi, eps)
     lag, n_all = _full_structure(model, modes)
     mass = split_system(model, speed, modes).mass
     if lag is not None:
@@ -125,7 +127,7 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True):
     def rhs(t, y, args=None):
         dy = a @ y
         if nonlinear:
-            acc = inv_mass @ structural_nonlinear_force(model, y[:n_all], modes)
+            acc = inv_mass @ model.nonlinear_force(y[:n_all], modes)
             dy = dy.at[n_all:2 * n_all].add(-acc)
         return dy
 

@@ -65,6 +65,14 @@ def wing_from_args(args):
         raise refuse("--wing", args.wing, str(err)) from None
 
 
+def parameters_of(wing):
+    """A :class:`~aerojax.Wing` in the paper's parameters (the sweeps, tuning and gradients
+    vary μ, a_h, x_α … with the frequencies held); other models as they are."""
+    import aerojax
+
+    return wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
+
+
 def wing_label(args, wing) -> str:
     """How reports name the wing: ``case 1`` or the file path and its name."""
     if args.wing is not None:

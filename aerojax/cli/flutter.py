@@ -58,9 +58,9 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
     as one compiled program (:func:`_common.cached_program`); None: the library calls.
     """
-    from aerojax.aero.unsteady import as_model
     from aerojax.linear.flutter import Status, status_label
     from aerojax.model.paper_data import table2
+    from aerojax.model.structure import as_model
 
     label = label if label is not None else as_model(wing).name
     values = flutter_values(as_model(wing), modes, u_max=u_max, aero=aero, cache=cache)
@@ -143,7 +143,7 @@ def gradient_wing(wing, names):
     """The NondimensionalWing that ``--grad`` differentiates, its ``names`` checked."""
     import aerojax
 
-    nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
+    nd = _common.parameters_of(wing)
     if not isinstance(nd, aerojax.NondimensionalWing):
         raise _common.refuse("--grad", ",".join(names), "it needs a wing with nondimensional "
                              "parameters (a paper case or a wing file), not a typical section")

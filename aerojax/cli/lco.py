@@ -88,14 +88,15 @@ def speed_from_args(args, wing, modes):
 
 def initial_state_from_args(args, modes):
     """The initial state: ``--tip-flap`` for a wing, ``--pitch`` for a typical section
-    (``modes`` = :data:`aerojax.nonlinear.response.SECTION`)."""
+    (``modes`` = :data:`aerojax.model.typical_section.SECTION`, no span)."""
     import math
 
     from aerojax.core.errors import AerojaxInputError
-    from aerojax.nonlinear.response import is_section, section_pitch_state, tip_flap_state
+    from aerojax.model.typical_section import section_pitch_state
+    from aerojax.model.wing import tip_flap_state
 
     pitch = getattr(args, "pitch", None)
-    if is_section(modes):
+    if not modes.spanwise:
         if args.tip_flap is not None:
             raise AerojaxInputError(
                 f"--tip-flap = {args.tip_flap!r} is not allowed for a typical section: give "
@@ -113,7 +114,7 @@ def initial_state_from_args(args, modes):
 def model_from_args(args):
     """The wing or typical section of ``--case`` / ``--wing``, with ``--cubic-pitch``."""
     from aerojax import AerojaxInputError, TypicalSection
-    from aerojax.aero.unsteady import as_model
+    from aerojax.model.structure import as_model
 
     model = as_model(_common.wing_from_args(args))
     beta = getattr(args, "cubic_pitch", None)
@@ -164,15 +165,15 @@ def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label,
     where the section rotates about a node and the node's distance aft of the leading
     edge), ``aero`` (the aerodynamic model). Amplitudes of a runaway are null.
 
-    For a typical section (``modes`` = :data:`aerojax.nonlinear.response.SECTION`) the "tip flap" is
+    For a typical section (``modes`` = :data:`aerojax.model.typical_section.SECTION`) the
+    "tip flap" is
     the plunge h [m], the "tip twist" the pitch α, the lag and the nodal line are null,
     and ``cubic_pitch`` (β_α [1/rad²]) is added.
     """
     import aerojax
     from aerojax.nonlinear.lco import nodal_line
-    from aerojax.nonlinear.response import is_section
 
-    section = is_section(modes)
+    section = not modes.spanwise
     result = aerojax.lco(wing, speed, modes, y0=y0, t_max=t_max, rtol=rtol, aero=aero)
     report = {"wing": label, "modes": None if section else list(modes), "flutter_speed": u_f}
     report.update(result_row(result, u_f))
@@ -185,7 +186,7 @@ def lco_report(wing, modes, speed, u_f, *, y0, t_max, rtol, label,
         line = nodal_line(result, wing)
         report["nodal_station_m"] = _common.finite_or_none(line.station)
         report["nodal_chord_position_m"] = _common.finite_or_none(line.chord_position)
-    report["aero"] = aero
+    report["aero"] = aero if isinstance(aero, str) else aero.name
     return report, result
 
 
@@ -226,10 +227,10 @@ def format_text(report: dict) -> str:
 
 def run(args) -> int:
     import aerojax
-    from aerojax.nonlinear.response import time_domain_model
+    from aerojax.model.structure import model_and_layout
 
     model, requested = model_from_args(args), _common.modes_from_args(args)
-    wing, modes = time_domain_model(model, requested)  # a section: modes = response.SECTION
+    wing, modes = model_and_layout(model, requested)  # a section: modes = SECTION
     y0 = initial_state_from_args(args, modes)  # refuses --pitch/--tip-flap before any search
     speed, u_f = speed_from_args(args, model, requested)
     report, result = lco_report(wing, modes, speed, u_f, y0=y0, t_max=args.t_max,

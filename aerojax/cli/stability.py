@@ -51,8 +51,8 @@ def stability_data(wing, modes, *, u_min: float = 0.0, u_max: float | None = Non
 
     import aerojax
     from aerojax import AerojaxInputError
-    from aerojax.aero.unsteady import as_model
     from aerojax.core.errors import check_scalar
+    from aerojax.model.structure import as_model
 
     wing = as_model(wing)  # a Wing or a TypicalSection
     check_scalar("u_min", u_min, nonnegative=True)

@@ -128,7 +128,7 @@ def _run(args, rank: int) -> int:
     from aerojax.plots.sweep import sweep_figure
 
     wing = _common.wing_from_args(args)
-    nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
+    nd = _common.parameters_of(wing)
     grid = sweep_grid(args, nd)
     sens = args.sensitivities
     res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens,

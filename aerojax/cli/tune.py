@@ -74,7 +74,7 @@ def run(args) -> int:
     from aerojax.linear.flutter import status_label
 
     wing = _common.wing_from_args(args)
-    nd = wing.to_nondimensional() if isinstance(wing, aerojax.Wing) else wing
+    nd = _common.parameters_of(wing)
     bounds = tuning_bounds(args, nd)
     res = aerojax.tune(nd, args.vary, bounds, _common.modes_from_args(args),
                        target_speed=args.target_flutter_speed, steps=args.steps,

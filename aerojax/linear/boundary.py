@@ -15,7 +15,6 @@ import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float, Int
 
 from aerojax.aero.quasi_steady import assemble
-from aerojax.aero.unsteady import static_stiffness as model_static_stiffness
 from aerojax.core import dense
 from aerojax.core.implicit import eigenpair, implicit_root
 from aerojax.core.root import first_root, local_peaks
@@ -23,9 +22,9 @@ from aerojax.linear.results import Status
 from aerojax.linear.routh import segment_speeds
 from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.assembly import Modes
-from aerojax.model.wing import Wing
+from aerojax.model.structure import StructuralModel
 
-#: Default search limit, in multiples of :meth:`Wing.reference_speed`.
+#: Default search limit, in multiples of :meth:`~aerojax.Wing.reference_speed`.
 DEFAULT_U_MAX_FACTOR = 2.0
 #: Eigenvalues with Im λ below this fraction of |λ| count as real (non-oscillatory).
 OSCILLATORY = 1e-9
@@ -39,21 +38,21 @@ def critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:
     return jnp.argmax(jnp.where(oscillatory, values.real, -jnp.inf))
 
 
-def flutter_margin(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
+def flutter_margin(wing: StructuralModel, speed, modes: Modes, *, state=linear_state_matrix):
     """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
     lam = dense.eigvals(state(wing, speed, modes))
     oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
     return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
 
 
-def critical_eigenpair(wing: Wing, speed, modes: Modes, *, state=linear_state_matrix):
+def critical_eigenpair(wing: StructuralModel, speed, modes: Modes, *, state=linear_state_matrix):
     """The oscillatory eigenvalue of largest real part at ``speed`` and its eigenvector
     (state-space, entry of largest modulus = 1). Differentiable to any order in the wing
     and the speed (:func:`aerojax.core.implicit.eigenpair`)."""
     return eigenpair(critical_index, state(wing, speed, modes))
 
 
-def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
+def divergence_margin(wing: StructuralModel, speed, modes: Modes) -> Float[Array, ""]:
     """``−det(K_s⁻¹ K(U))``: negative below the first divergence speed, 0 at it."""
     k_u = static_stiffness(wing, speed, modes)
     k_0 = static_stiffness(wing, 0.0, modes)
@@ -61,11 +60,9 @@ def divergence_margin(wing: Wing, speed, modes: Modes) -> Float[Array, ""]:
 
 
 def static_stiffness(wing, speed, modes):
-    """K(U) of a :class:`Wing` (quasi-steady assembly) or any model of
-    :mod:`aerojax.aero.unsteady` (steady loads: the same for every aerodynamic model)."""
-    if isinstance(wing, Wing):
-        return assemble(wing, speed, modes, include_lag=False).stiffness
-    return model_static_stiffness(wing, speed, modes)
+    """K(U) of the flap–torsion system of a structural model: steady loads (k = 0, 𝒞 = 1),
+    the same for every aerodynamic model."""
+    return assemble(wing, speed, modes, include_lag=False).stiffness
 
 
 def grid_speeds(wing, u_max, n_grid):

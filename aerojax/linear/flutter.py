@@ -25,7 +25,8 @@ from functools import partial
 import jax
 import jax.numpy as jnp
 
-from aerojax.aero.unsteady import block_sizes, check_aero, model_and_modes, speed_degree
+from aerojax.aero.models import QuasiSteady, as_aero
+from aerojax.aero.unsteady import block_sizes, speed_degree
 from aerojax.core.compile import jit
 from aerojax.core.errors import AerojaxInputError, check_scalar, is_concrete
 from aerojax.core.implicit import nan_tangent_unless
@@ -51,6 +52,7 @@ from aerojax.linear.routh import (
     routh_search,
 )
 from aerojax.linear.state_space import linear_state_matrix, linear_system
+from aerojax.model.structure import model_and_layout
 from aerojax.model.wing import AnyWing
 
 __all__ = ["DEFAULT_N_GRID", "FALLBACK_N_GRID", "METHODS", "DivergenceResult",
@@ -91,7 +93,7 @@ _ROUTH_CHECK = 1e-7
 
 
 @partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
-def _flutter(wing, modes, u_max, n_grid, rtol, aero="quasi_steady", method="grid"):
+def _flutter(wing, modes, u_max, n_grid, rtol, aero=QuasiSteady(), method="grid"):
     wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
     state = partial(linear_state_matrix, aero=aero)
     if method == "routh":  # pure JAX from the search to the eigenpair
@@ -138,16 +140,16 @@ def _divergence(wing, modes, u_max, n_grid, rtol):
                             u_max=u_max)
 
 
-def _resolve_method(method, aero: str, model, modes) -> str:
+def _resolve_method(method, aero, model, modes) -> str:
     """Validate a flutter search method and resolve ``"auto"``: ``"routh"`` needs the
     quasi-steady model and at most :data:`ROUTH_MAX_STATES` states (its polynomial
     degree); ``"auto"`` takes it up to :data:`ROUTH_AUTO_STATES`, else the grid."""
     if method not in METHODS:
         raise AerojaxInputError(
             f"method = {method!r} is not allowed: it must be one of {', '.join(METHODS)}")
-    if method == "routh" and aero != "quasi_steady":
+    if method == "routh" and not aero.polynomial_in_speed:
         raise AerojaxInputError(
-            f"method = 'routh' is not allowed with aero = {aero!r}: the Routh search needs "
+            f"method = 'routh' is not allowed with aero = {aero.name!r}: the Routh search needs "
             "the quasi-steady polynomial structure; use 'grid' or 'auto'")
     states = 2 * sum(block_sizes(model, modes))
     if method == "routh" and states > ROUTH_MAX_STATES:
@@ -155,7 +157,7 @@ def _resolve_method(method, aero: str, model, modes) -> str:
             f"method = 'routh' is not allowed with {states} states (modes {modes}): the "
             f"Routh search supports at most {ROUTH_MAX_STATES}; use 'grid' or 'auto'")
     if method == "auto":
-        return "routh" if aero == "quasi_steady" and states <= ROUTH_AUTO_STATES else "grid"
+        return "routh" if aero.polynomial_in_speed and states <= ROUTH_AUTO_STATES else "grid"
     return method
 
 
@@ -168,7 +170,7 @@ def check_search(u_max, n_grid, rtol):
 
 
 def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
-            rtol: float = 1e-12, aero: str = "quasi_steady",
+            rtol: float = 1e-12, aero="quasi_steady",
             method: str = "auto") -> FlutterResult:
     """Flutter speed and frequency of ``wing``.
 
@@ -179,7 +181,9 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
         u_max: upper end of the search [m/s]; default 2 × ``wing.reference_speed()``.
         n_grid: speeds of the bracketing grid in (0, u_max].
         rtol: relative tolerance on the flutter speed.
-        aero: ``"quasi_steady"`` (docs/theory.md §5.1, the paper's), ``"wagner"`` (Wagner/Jones
+        aero: an aerodynamic model (:mod:`aerojax.aero.models`: ``aerojax.QuasiSteady()``,
+            ``aerojax.Theodorsen()``, ``aerojax.Wagner(psi=…, eps=…)``) or its name:
+            ``"quasi_steady"`` (docs/theory.md §5.1, the paper's), ``"wagner"`` (Wagner/Jones
             augmented state space, :mod:`aerojax.aero.wagner`; same eigenvalue search) or
             ``"theodorsen"`` (exact C(k), p-k search refined to the matched point,
             :mod:`aerojax.linear.pk`). Derivatives by the implicit function theorem for all three.
@@ -202,11 +206,11 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
     """
     require_x64()
-    aero = check_aero(aero)
-    model, modes = model_and_modes(wing, modes)
+    aero = as_aero(aero)
+    model, modes = model_and_layout(wing, modes)
     check_search(u_max, n_grid, rtol)
     resolved = _resolve_method(method, aero, model, modes)
-    if aero == "theodorsen":
+    if not aero.has_state_matrix:
         return pk_result(model, modes, aero, u_max, n_grid, rtol, march=method == "grid")
     result = _flutter(model, modes, u_max, n_grid, rtol, aero, resolved)
     if method == "auto" and resolved == "routh":
@@ -225,13 +229,13 @@ def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):
     if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
         return result
     grid = _flutter(model, modes, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
-                    "quasi_steady", "grid")
+                    QuasiSteady(), "grid")
     redo = status == Status.NOT_CONVERGED
     return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, grid)
 
 
 def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
-               rtol: float = 1e-12, aero: str = "quasi_steady") -> DivergenceResult:
+               rtol: float = 1e-12, aero="quasi_steady") -> DivergenceResult:
     """Divergence speed of ``wing``: the lowest U with det K(U) = 0 (docs/theory.md §6.2).
 
     Arguments as for :func:`flutter`. For strip theory it equals the closed form
@@ -240,7 +244,7 @@ def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFA
     models give the same speed.
     """
     require_x64()
-    check_aero(aero)
-    model, modes = model_and_modes(wing, modes)
+    as_aero(aero)
+    model, modes = model_and_layout(wing, modes)
     check_search(u_max, n_grid, rtol)
     return _divergence(model, modes, u_max, n_grid, rtol)

@@ -29,7 +29,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from aerojax.aero.theodorsen import JONES_EPS, JONES_PSI, jones_approximation, theodorsen
+from aerojax.aero.models import QuasiSteady, Wagner, as_aero
 from aerojax.aero.unsteady import block_sizes, frequency_matrix, split_system
 from aerojax.core.compile import jit
 from aerojax.core.dense import det as dense_det
@@ -59,19 +59,8 @@ PK_ITERATIONS = 40
 PK_TOL = 1e-12
 
 
-def lift_deficiency(aero: str, k):
-    """The circulatory factor 𝒞(k) of an aerodynamic model at reduced frequency k."""
-    if aero == "quasi_steady":
-        return jnp.ones_like(k) + 0j
-    if aero == "theodorsen":
-        return theodorsen(k)
-    if aero == "wagner":
-        return jones_approximation(k, JONES_PSI, JONES_EPS)
-    raise ValueError(aero)
-
-
 def _matrix_at(split, aero, k):
-    return state_matrix(ModalSystem(*split.with_factor(lift_deficiency(aero, k))))
+    return state_matrix(ModalSystem(*split.with_factor(aero.lift_deficiency(k))))
 
 
 def _pk_branch(split, aero, p, iterations):
@@ -98,7 +87,7 @@ def _pk_branch(split, aero, p, iterations):
     return p, change
 
 
-def pk_eigenvalues(model, speed, modes: Modes, aero: str, guess, iterations=PK_ITERATIONS):
+def pk_eigenvalues(model, speed, modes: Modes, aero, guess, iterations=PK_ITERATIONS):
     """p-k eigenvalues of every branch at ``speed`` from ``guess`` (n complex values).
 
     Returns ``(p, residual)``: the converged eigenvalues and each branch's last relative
@@ -111,13 +100,14 @@ def pk_eigenvalues(model, speed, modes: Modes, aero: str, guess, iterations=PK_I
 def _initial_branches(model, speed, modes, n):
     """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0)."""
     split = split_system(model, speed, modes)
-    lam = dense_eigvals(_matrix_at(split, "quasi_steady", 0.0))
+    lam = dense_eigvals(_matrix_at(split, QuasiSteady(), 0.0))
     return lam[jnp.argsort(-lam.imag)[:n]]
 
 
-def pk_branches(model, speeds, modes: Modes, aero: str = "theodorsen"):
+def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
     """p-k roots (s × n, Im p > 0) continued along ``speeds`` from the quasi-steady roots
     at ``speeds[0]``: the V-g / V-ω data of the frequency-domain model."""
+    aero = as_aero(aero)
     n = sum(block_sizes(model, modes))
     guess = _initial_branches(model, speeds[0], modes, n)
 
@@ -141,13 +131,13 @@ def matched_point_residual(model, modes, aero, y):
     speed, omega = y[0], y[1]
     split = split_system(model, speed, modes)
     k = omega * split.semichord / speed
-    z = frequency_matrix(split, omega, lift_deficiency(aero, k))
+    z = frequency_matrix(split, omega, aero.lift_deficiency(k))
     scale = split_system(model, 0.0, modes).stiffness
     d = dense_det(dense_solve_matrix(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
 
 
-def pk_search(model, modes: Modes, aero: str, u_max, n_grid: int, rtol):
+def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
     """Bracket and refine the first p-k flutter crossing (internal, traceable).
 
     Returns ``(bracket, refined, p_at_root, residual_at_root)``.
@@ -188,8 +178,7 @@ def _factor_path(aero, t):
     """𝒞_t(k) = (1 − t)·Jones(k) + t·𝒞(k): from R.T. Jones' approximation (t = 0, the
     Wagner model's exact frequency-domain factor) to the model's factor (t = 1;
     Theodorsen's C(k))."""
-    return lambda k: ((1 - t) * jones_approximation(k, JONES_PSI, JONES_EPS)
-                      + t * lift_deficiency(aero, k))
+    return lambda k: ((1 - t) * Wagner().lift_deficiency(k) + t * aero.lift_deficiency(k))
 
 
 def _path_residual(model, modes, aero, t, y):
@@ -241,7 +230,7 @@ def _null_shape(model, modes, aero, y):
     """The flutter shape on q: the null vector of Z(U_F, ω_F) by one inverse iteration
     (entry of largest modulus = 1)."""
     split = split_system(model, y[0], modes)
-    z = frequency_matrix(split, y[1], lift_deficiency(aero, y[1] * split.semichord / y[0]))
+    z = frequency_matrix(split, y[1], aero.lift_deficiency(y[1] * split.semichord / y[0]))
     n = z.shape[0]
     shift = 1e-12 * jnp.max(jnp.abs(z)) * jnp.eye(n)
     x = dense_solve(z + shift, jnp.ones(n, dtype=z.dtype))
@@ -255,7 +244,7 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
     certifies a matched point in the search range."""
     model, u_max, rtol, invalid = screen(model, u_max, rtol)
-    wagner = partial(linear_state_matrix, aero="wagner")
+    wagner = partial(linear_state_matrix, aero=Wagner())
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
@@ -302,7 +291,8 @@ def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     """Theodorsen flutter; where the continuation from the Wagner point is not certified
     (``NOT_CONVERGED``) and the call is concrete, the p-k march on
     :data:`FALLBACK_N_GRID` speeds instead (certified the same way). ``march``: the p-k
-    march on ``n_grid`` speeds only."""
+    march on ``n_grid`` speeds only. ``aero``: a model object or its name."""
+    aero = as_aero(aero)
     result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
     if march:
         return result

@@ -11,9 +11,8 @@ from aerojax.core.status import Status
 __all__ = ["DivergenceResult", "FlutterResult", "Status", "status_label"]
 
 
-def status_label(status) -> str:
-    """Readable name of an integer status code."""
-    return Status(int(status)).label
+#: Readable name of an integer :class:`Status` code.
+status_label = Status.label_of
 
 
 class FlutterResult(eqx.Module):

@@ -14,13 +14,14 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Complex, Float
 
-from aerojax.aero.unsteady import check_aero, model_and_modes
+from aerojax.aero.models import as_aero
 from aerojax.core import dense
 from aerojax.core.compile import jit
 from aerojax.core.errors import NONNEGATIVE, AerojaxInputError, is_concrete, real_array
 from aerojax.core.precision import require_x64
 from aerojax.linear.pk import pk_branches
 from aerojax.linear.state_space import linear_state_matrix
+from aerojax.model.structure import model_and_layout
 from aerojax.model.wing import AnyWing
 
 
@@ -85,8 +86,8 @@ class EigenBranches(eqx.Module):
 
 
 @partial(jit, static_argnames=("modes", "track", "aero"))
-def _eigenvalues(wing, speeds, modes, track, aero="quasi_steady"):
-    if aero == "theodorsen":
+def _eigenvalues(wing, speeds, modes, track, aero):
+    if not aero.has_state_matrix:
         return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
     values = jax.vmap(
         lambda u: dense.eigvals(linear_state_matrix(wing, u, modes, aero)))(speeds)
@@ -94,7 +95,7 @@ def _eigenvalues(wing, speeds, modes, track, aero="quasi_steady"):
 
 
 def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
-                aero: str = "quasi_steady") -> EigenBranches:
+                aero="quasi_steady") -> EigenBranches:
     """Eigenvalues of the linear aeroelastic system at each of ``speeds`` [m/s].
 
     Args:
@@ -103,15 +104,16 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
         speeds: 1-D array of freestream speeds [m/s], finite and >= 0.
         modes: (flap, torsion, lag) mode counts; lag does not enter the linear system.
         track: order the eigenvalues into continuous branches (see :func:`track_branches`).
-        aero: ``"quasi_steady"`` (strip theory; 2n eigenvalues), ``"wagner"`` (4n: the
+        aero: an aerodynamic model (:mod:`aerojax.aero.models`) or its name:
+            ``"quasi_steady"`` (strip theory; 2n eigenvalues), ``"wagner"`` (4n: the
             2n structural ones and the 2n real aerodynamic-lag roots, :mod:`aerojax.aero.wagner`)
             or ``"theodorsen"`` (the n p-k roots p = g + iω with ω > 0 of
             :mod:`aerojax.linear.pk`, continued from ``speeds[0]`` in the given order, which
             should be increasing; tracked by construction).
     """
     require_x64()
-    aero = check_aero(aero)
-    model, modes = model_and_modes(wing, modes)
+    aero = as_aero(aero)
+    model, modes = model_and_layout(wing, modes)
     given = speeds
     if is_concrete(speeds):
         speeds = real_array("speeds", speeds)

@@ -9,15 +9,13 @@ amplitude. Pure JAX, jit- and vmap-able over wings and speeds; mode counts are s
 from typing import NamedTuple
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.core import dense
 from aerojax.core.errors import AerojaxInputError
-from aerojax.model.modes import MAX_MODES, mode_integrals
-from aerojax.model.wing import Wing
+from aerojax.model.modes import MAX_MODES, bending_modes, torsion_modes
 
 
 class Modes(NamedTuple):
@@ -38,6 +36,30 @@ class Modes(NamedTuple):
 
     def __str__(self) -> str:
         return f"{self.flap}-{self.torsion}-{self.lag}"
+
+    # The coordinate layout of a spanwise model: what its results hold ------------------
+    #: Whether the coordinates describe fields along a span (False for the typical section).
+    spanwise = True
+
+    @property
+    def state_description(self) -> str:
+        """What a first-order state ``(q, q̇)`` holds, for error messages."""
+        return f"the modal displacements then velocities for modes {self}"
+
+    def field_shapes(self, xi) -> Float[Array, "3 k n"]:
+        """``S[f, s, :] @ q`` is field f (flap [m], twist [rad], lag [m]) at the span
+        fractions ``xi`` (docs/theory.md §3.1)."""
+        xi = np.asarray(xi, dtype=np.float64)
+        nf, nt, nl = self
+        out = np.zeros((3, xi.size, self.total))
+        out[0, :, :nf] = bending_modes(xi, nf)
+        out[1, :, nf:nf + nt] = torsion_modes(xi, nt)
+        out[2, :, nf + nt:] = bending_modes(xi, nl)
+        return jnp.asarray(out)
+
+    def tip_shapes(self) -> Float[Array, "3 n"]:
+        """Rows map ``q`` to the tip flap [m], tip twist [rad] and tip lag [m]."""
+        return self.field_shapes(np.ones(1))[:, 0, :]
 
 
 def check_modes(modes) -> Modes:
@@ -86,50 +108,6 @@ def with_lag(flap_torsion: Array, lag: Array) -> Array:
     """Block-diagonal (flap–torsion, lag) matrix."""
     n1, n2 = flap_torsion.shape[0], lag.shape[0]
     return jnp.block([[flap_torsion, jnp.zeros((n1, n2))], [jnp.zeros((n2, n1)), lag]])
-
-
-def structural_system(wing: Wing, modes, *, include_lag: bool = True) -> ModalSystem:
-    """Structural mass, damping and stiffness (docs/theory.md §1, §3.4, §4)."""
-    modes = Modes(*modes)
-    ints = mode_integrals(*modes)
-    L = wing.span
-    zero = jnp.zeros(())
-    mass = project(jnp.array([[wing.mass, wing.static_moment],
-                               [wing.static_moment, wing.inertia]]), L, modes, ints)
-    damping = project(jnp.array([[wing.c_flap, zero], [zero, wing.c_torsion]]), L, modes, ints)
-    nf = modes.flap
-    stiffness = jnp.block([
-        [wing.ei_flap / L**3 * ints.psi2_psi2[:nf, :nf], jnp.zeros((nf, modes.torsion))],
-        [jnp.zeros((modes.torsion, nf)), wing.gj / L * ints.phi1_phi1],
-    ])
-    if not include_lag:
-        return ModalSystem(mass, damping, stiffness)
-    nl = modes.lag
-    lag_pp = ints.psi_psi[:nl, :nl]
-    return ModalSystem(
-        with_lag(mass, wing.mass * L * lag_pp),
-        with_lag(damping, wing.c_lag * L * lag_pp),
-        with_lag(stiffness, wing.ei_lag / L**3 * ints.psi2_psi2[:nl, :nl]),
-    )
-
-
-def nonlinear_tensor(modes) -> Float[Array, "nf nt nl"]:
-    """``T_ikj = ∫ψ_i'' φ_k ψ_j'' dξ`` (docs/theory.md §3.5)."""
-    modes = Modes(*modes)
-    return jnp.asarray(mode_integrals(*modes).nonlinear)
-
-
-def nonlinear_potential(wing: Wing, q: Float[Array, " n"], modes) -> Float[Array, ""]:
-    """Hodges–Dowell cubic potential ``V_nl = (EI₂−EI₁)/L³ Σ T_ikj W_i Θ_k V_j`` [J]."""
-    modes = Modes(*modes)
-    w, t, v = jnp.split(q, [modes.flap, modes.linear])
-    coef = (wing.ei_lag - wing.ei_flap) / wing.span**3
-    return coef * jnp.einsum("ikj,i,k,j->", nonlinear_tensor(modes), w, t, v)
-
-
-def nonlinear_force(wing: Wing, q: Float[Array, " n"], modes) -> Float[Array, " n"]:
-    """``f_nl(q) = ∂V_nl/∂q`` — the quadratic Hodges–Dowell terms (docs/theory.md §1.4, §3.5)."""
-    return jax.grad(nonlinear_potential, argnums=1)(wing, q, modes)
 
 
 def companion(stiffness_term, damping_term) -> Float[Array, "2n 2n"]:

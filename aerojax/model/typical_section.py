@@ -20,8 +20,8 @@ from __future__ import annotations
 from typing import ClassVar
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.core.errors import (
@@ -30,15 +30,51 @@ from aerojax.core.errors import (
     NONNEGATIVE,
     POSITIVE,
     Coupled,
-    Validated,
     to_flag,
     to_label,
 )
-from aerojax.model.assembly import ModalSystem
+from aerojax.model.assembly import ModalSystem, Modes
+from aerojax.model.structure import StructuralModel
 from aerojax.model.wing import Scalar, Wing, as_float64
 
 
-class TypicalSection(Validated):
+class SectionCoordinates(Modes):
+    """The typical section's coordinates ``q = (h, α)`` in the layout of :class:`Modes`:
+    one "flap" coordinate (plunge h [m]), one "torsion" coordinate (pitch α [rad]) and no
+    lag, so ``total = linear = 2``. Results of a section carry it as ``modes``
+    (:func:`~aerojax.model.assembly.check_modes` never returns a zero lag count, so it
+    names no wing). Its "fields" are h and α wherever asked, its lag zero."""
+
+    __slots__ = ()
+    spanwise = False
+
+    def __str__(self) -> str:
+        return "section (h, alpha)"
+
+    @property
+    def state_description(self) -> str:
+        return "(h, α, ḣ, α̇) of the typical section"
+
+    def field_shapes(self, xi) -> Float[Array, "3 k 2"]:
+        out = np.zeros((3, np.asarray(xi).size, 2))
+        out[0, :, 0] = out[1, :, 1] = 1.0
+        return jnp.asarray(out)
+
+
+#: The coordinate layout of every typical section.
+SECTION = SectionCoordinates(1, 1, 0)
+
+#: Default initial pitch of a typical section [rad] (1°, as Lee, Price & Wong).
+DEFAULT_SECTION_PITCH = float(np.radians(1.0))
+
+
+def section_pitch_state(pitch=DEFAULT_SECTION_PITCH) -> Float[Array, " 4"]:
+    """The default initial state of a typical section: at rest, pitched by ``pitch`` [rad]
+    (default 1°), no plunge: ``y0 = (h, α, ḣ, α̇) = (0, pitch, 0, 0)``."""
+    return jnp.zeros(4).at[1].set(jnp.asarray(pitch, dtype=jnp.float64))
+
+
+class TypicalSection(StructuralModel):
     """Pitch–plunge airfoil, dimensional (SI, per unit span).
 
     Attributes:
@@ -109,7 +145,23 @@ class TypicalSection(Validated):
     #: b ω_α √μ [m/s], the speed scale that sizes the searches (as for the wing).
     reference_speed = Wing.reference_speed
 
-    def structural_system(self) -> ModalSystem:
+    # The structural-model interface (aerojax.model.structure) ----------------------------
+    #: Runaway threshold: |h|/b, |α| [rad]. Higher than the wing's: the section's structure
+    #: is linear in h and (for β_α ≥ 0) hardening in α, so its bounded LCOs can exceed a
+    #: semi-chord of plunge (Lee–Price–Wong, β_α = 3, at 1.2 U*: |h|/b ≈ 1.1); only a
+    #: softening β_α < 0 or a linear model above U* runs away.
+    runaway_limit: ClassVar[float] = 10.0
+
+    def layout(self, modes=None) -> SectionCoordinates:
+        """:data:`SECTION`, whatever the mode counts asked (q = (h, α))."""
+        return SECTION
+
+    @property
+    def reference_length(self) -> Scalar:
+        """The semi-chord b [m]."""
+        return self.semichord
+
+    def structural_system(self, modes=None, *, include_lag: bool = True) -> ModalSystem:
         """Linear structural M, C, K on q = (h, α)."""
         m, s, i = self.mass, self.static_moment, self.inertia
         zero = jnp.zeros(())
@@ -119,14 +171,22 @@ class TypicalSection(Validated):
             jnp.array([[self.k_plunge, zero], [zero, self.k_pitch]]),
         )
 
-    def nonlinear_potential(self, q: Float[Array, " 2"]) -> Float[Array, ""]:
+    def strip_projection(self, modes=None):
+        """The identity: the section is one strip whose mode integrals are all 1."""
+        return lambda section: section
+
+    def nonlinear_potential(self, q: Float[Array, " 2"], modes=None) -> Float[Array, ""]:
         """Potential of the cubic pitch stiffness beyond the linear one: ¼ K_α β_α α⁴ [J/m]."""
         return 0.25 * self.k_pitch * self.cubic_pitch * q[1] ** 4
 
-    def nonlinear_force(self, q: Float[Array, " 2"]) -> Float[Array, " 2"]:
+    def nonlinear_force(self, q: Float[Array, " 2"], modes=None) -> Float[Array, " 2"]:
         """Cubic pitch restoring force beyond the linear stiffness: (0, K_α β_α α³), the
         gradient of :meth:`nonlinear_potential` (as the wing's f_nl is of its V_nl)."""
-        return jax.grad(self.nonlinear_potential)(q)
+        return super().nonlinear_force(q, modes)
+
+    def rest_state(self, modes=None) -> Float[Array, " 4"]:
+        """Pitched by 1° at rest (:func:`section_pitch_state`)."""
+        return section_pitch_state()
 
 
 #: The allowed values of :func:`typical_section`'s nondimensional parameters.

@@ -21,6 +21,7 @@ from typing import ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.core.errors import (
@@ -30,12 +31,15 @@ from aerojax.core.errors import (
     POSITIVE,
     AerojaxInputError,
     Coupled,
-    Validated,
     is_concrete,
     to_f64,
     to_flag,
     to_label,
 )
+from aerojax.model import beam
+from aerojax.model.assembly import ModalSystem, Modes, check_modes
+from aerojax.model.modes import bending_modes
+from aerojax.model.structure import ModelDescription, StructuralModel
 
 #: First root of cos β cosh β = −1 (clamped–free beam).
 BETA_1 = 1.8751040687119611
@@ -47,7 +51,7 @@ as_float64 = to_f64
 Scalar = Float[Array, "..."]
 
 
-class Wing(Validated):
+class Wing(StructuralModel):
     """Dimensional, uniform cantilever wing (SI units).
 
     Attributes:
@@ -157,6 +161,35 @@ class Wing(Validated):
         rho = jnp.where(self.rho > 0, self.rho, 1.0)
         return self.omega_torsion * jnp.sqrt(self.mass / (jnp.pi * rho))
 
+    # The structural-model interface (aerojax.model.structure) ----------------------------
+    #: Runaway threshold: tip |w|/L, |θ| [rad], |v|/L (far outside the second-order
+    #: model's validity).
+    runaway_limit: ClassVar[float] = 1.0
+
+    def layout(self, modes) -> Modes:
+        """The flap, torsion and lag mode counts, validated (:func:`check_modes`)."""
+        return check_modes(modes)
+
+    @property
+    def reference_length(self) -> Scalar:
+        """The span L [m]."""
+        return self.span
+
+    def structural_system(self, modes, *, include_lag: bool = True) -> ModalSystem:
+        """Structural M, C, K of the beam's Galerkin projection (docs/theory.md §3.4)."""
+        return beam.structural_system(self, modes, include_lag=include_lag)
+
+    def strip_projection(self, modes):
+        return beam.strip_projection(self, modes)
+
+    def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:
+        """The Hodges–Dowell potential (docs/theory.md §3.5) [J]."""
+        return beam.nonlinear_potential(self, q, modes)
+
+    def rest_state(self, modes) -> Float[Array, " 2n"]:
+        """At rest with 1 mm of tip flap in flap mode 1 (:func:`tip_flap_state`)."""
+        return tip_flap_state(modes)
+
     def to_nondimensional(self) -> NondimensionalWing:
         """The same wing in the paper's nondimensional parameters (docs/theory.md §2)."""
         return NondimensionalWing(
@@ -170,7 +203,7 @@ class Wing(Validated):
         )
 
 
-class NondimensionalWing(Validated):
+class NondimensionalWing(ModelDescription):
     """The paper's wing parameters (docs/theory.md §2; the paper's Table 1).
 
     Attributes:
@@ -214,6 +247,9 @@ class NondimensionalWing(Validated):
             f"r_alpha = {r!r} is not allowed with x_alpha = {x!r}: r_α² must exceed "
             "x_α² (otherwise the inertia about the centre of mass is negative)")),)
 
+    def to_model(self) -> Wing:
+        return self.to_wing()
+
     def to_wing(self) -> Wing:
         """Dimensional wing by docs/theory.md §2.2 (m = μπρb², EI = mω²L⁴/β₁⁴,
         GJ = I_αω_α²L²(2/π)²).
@@ -240,6 +276,15 @@ class NondimensionalWing(Validated):
 
 
 AnyWing = Wing | NondimensionalWing
+
+
+def tip_flap_state(modes, amplitude=1e-3) -> Float[Array, " 2n"]:
+    """The default initial state of a wing: at rest, ``amplitude`` [m] of tip flap in flap
+    mode 1. With aerojax's normalization ψ₁(1) = ±2 this is ``W₁ = amplitude / ψ₁(1)``.
+    """
+    modes = check_modes(modes)
+    w1 = amplitude / float(bending_modes(np.ones(1), 1)[0, 0])
+    return jnp.zeros(2 * modes.total).at[0].set(w1)
 
 
 def as_wing(wing: AnyWing) -> Wing:

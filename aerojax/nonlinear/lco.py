@@ -52,6 +52,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
+from aerojax.aero.models import QuasiSteady, as_time_domain_aero
 from aerojax.core.compile import THROUGHPUT, jit
 from aerojax.core.errors import (
     FINITE,
@@ -66,6 +67,7 @@ from aerojax.core.errors import (
 from aerojax.core.precision import require_x64
 from aerojax.core.status import StatusCode
 from aerojax.model.assembly import Modes
+from aerojax.model.structure import model_and_layout
 from aerojax.model.typical_section import TypicalSection
 from aerojax.model.wing import AnyWing, as_wing
 from aerojax.nonlinear.response import (
@@ -74,17 +76,10 @@ from aerojax.nonlinear.response import (
     DEFAULT_RTOL,
     ResponseStatus,
     check_options,
-    check_time_domain_aero,
-    field_shapes,
     first_order_rhs,
     initial_state,
     integrate,
-    is_section,
     option_checks,
-    reference_length,
-    runaway_limit_for,
-    time_domain_model,
-    tip_shapes,
 )
 
 DEFAULT_SEGMENT = 0.1  #: [s] length of one convergence window (≈ 8 cycles at 84 Hz)
@@ -109,18 +104,16 @@ FIELDS = ("flap", "twist", "lag")
 class LCOStatus(StatusCode):
     """Outcome of :func:`lco`."""
 
-    DECAYED = 0  #: the disturbance died out (stable equilibrium)
-    LCO = 1  #: a bounded periodic orbit was reached
-    NOT_CONVERGED = 2  #: neither settled nor decayed by t_max (or step budget exhausted)
-    RUNAWAY = 3  #: grew without bound (past runaway_limit); stopped early
-    #: a traced model field, speed, ``y0`` or option is non-finite or out of range
-    #: (``invalid_input()``); nothing was integrated and the measured fields are nan
-    INVALID_INPUT = 4
+    DECAYED = 0, "the disturbance died out (stable equilibrium)"
+    LCO = 1, "a bounded periodic orbit was reached"
+    NOT_CONVERGED = 2, "neither settled nor decayed by t_max (or step budget exhausted)"
+    RUNAWAY = 3, "grew without bound (past runaway_limit); stopped early"
+    INVALID_INPUT = 4, ("a traced model field, speed, y0 or option is non-finite or out of "
+                        "range; nothing was integrated and the measured fields are nan")
 
 
-def status_label(status) -> str:
-    """Readable name of an integer :class:`LCOStatus` code."""
-    return LCOStatus(int(status)).label
+#: Readable name of an integer :class:`LCOStatus` code.
+status_label = LCOStatus.label_of
 
 
 class LCOResult(eqx.Module):
@@ -180,16 +173,16 @@ class LCOResult(eqx.Module):
         """Flap [m], twist [rad], lag [m] over the last window at span positions ``x`` [m]
         (a typical section: h, α, 0 whatever ``x``)."""
         xi = np.atleast_1d(np.asarray(x, dtype=np.float64))
-        if not is_section(self.modes):
+        if self.modes.spanwise:
             xi = xi / float(np.asarray(self.stations).reshape(
                 -1, self.stations.shape[-1])[0, -1])
-        shapes = field_shapes(self.modes, xi)
+        shapes = self.modes.field_shapes(xi)
         q = self.window_y[..., : self.modes.total]
         return jnp.einsum("fkn,...pn->...fpk", shapes, q)
 
     def window_tip_rate(self) -> Float[Array, "... 3 p"]:
         """Tip flap, twist and lag rates over the last window (phase portraits)."""
-        return jnp.einsum("fn,...pn->...fp", tip_shapes(self.modes),
+        return jnp.einsum("fn,...pn->...fp", self.modes.tip_shapes(),
                           self.window_y[..., self.modes.total:2 * self.modes.total])
 
 
@@ -263,9 +256,9 @@ class _Carry(eqx.Module):
          static_argnames=("modes", "n_per_segment", "n_segments", "n_stations", "solver",
                           "max_steps", "aero"))
 def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
-         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero="quasi_steady",
+         rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero=QuasiSteady(),
          invalid=False):
-    span_given, speed_given = reference_length(wing), speed
+    span_given, speed_given = wing.reference_length, speed
     # invalid members run (as finished ones under vmap) on allowed stand-in values
     wing = wing.neutralized(invalid)
     speed, y0 = jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0)
@@ -274,9 +267,9 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
             (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, 1.0),
             (lco_rtol, DEFAULT_LCO_RTOL), (decay_ratio, DEFAULT_DECAY_RATIO)))
     rhs = first_order_rhs(wing, speed, modes, aero=aero)
-    tips = tip_shapes(modes)
+    tips = modes.tip_shapes()
     n = modes.total
-    span = reference_length(wing)
+    span = wing.reference_length
     offsets = jnp.linspace(0.0, segment, n_per_segment)
 
     def body(c: _Carry) -> _Carry:
@@ -317,8 +310,8 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     )
     c = jax.lax.while_loop(lambda c: ~c.done, body, init)
 
-    xi = np.zeros(1) if is_section(modes) else np.linspace(0.0, 1.0, n_stations)
-    shapes = field_shapes(modes, xi)
+    xi = np.linspace(0.0, 1.0, n_stations) if modes.spanwise else np.zeros(1)
+    shapes = modes.field_shapes(xi)
     q = c.window[:, :n]
     fields = jnp.einsum("fkn,pn->pfk", shapes, q)  # (p, 3, k)
     window_t = c.t - segment + offsets
@@ -357,7 +350,7 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
         decay_ratio=DEFAULT_DECAY_RATIO, n_stations: int | None = None,
         solver: str = "dopri8", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
         max_steps: int = DEFAULT_MAX_STEPS,
-        runaway_limit=None, aero: str = "quasi_steady") -> LCOResult:
+        runaway_limit=None, aero="quasi_steady") -> LCOResult:
     """Integrate the nonlinear wing at ``speed`` until it decays, settles on a limit cycle
     or runs away (Figs. 14–23); see the module docstring for the criteria.
 
@@ -390,11 +383,11 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
         :class:`LCOResult`.
     """
     require_x64()
-    check_time_domain_aero(aero)
-    model, modes = time_domain_model(wing, modes)
-    runaway_limit = runaway_limit_for(modes, runaway_limit)
+    aero = as_time_domain_aero(aero)
+    model, modes = model_and_layout(wing, modes)
+    runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
     check_scalar("speed", speed, nonnegative=True, scalar=True)
-    if is_section(modes):
+    if not modes.spanwise:  # no stations; windows in the section's pitch periods
         t_max, segment, sample_dt = _section_time_defaults(model, t_max, segment, sample_dt)
         if n_stations not in (None, 1) or isinstance(n_stations, bool):
             raise AerojaxInputError(
@@ -427,7 +420,7 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
         bounds[name].check(name, value, scalar=True)
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
                   runaway_limit=runaway_limit)
-    y0 = initial_state(y0, modes, aero)
+    y0 = initial_state(y0, model, modes, aero)
     invalid = any_invalid(
         wing, (speed, NONNEGATIVE), (y0, FINITE), (lco_rtol, bounds["lco_rtol"]),
         (decay_ratio, bounds["decay_ratio"]), *option_checks(rtol, atol, runaway_limit))
@@ -465,7 +458,7 @@ def nodal_line(result: LCOResult, wing: AnyWing) -> NodalLine:
     one per member."""
     wing = as_wing(wing)
     x = result.stations
-    fields = jnp.einsum("fkn,...pn->...fpk", field_shapes(result.modes, np.linspace(
+    fields = jnp.einsum("fkn,...pn->...fpk", result.modes.field_shapes(np.linspace(
         0.0, 1.0, x.shape[-1])), result.window_y[..., : result.modes.total])
     w = fields[..., 0, :, :] - result.mean[..., 0, None, :]
     th = fields[..., 1, :, :] - result.mean[..., 1, None, :]

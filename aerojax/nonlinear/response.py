@@ -39,16 +39,9 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from aerojax.aero.unsteady import (
-    as_model,
-    check_aero,
-    quasi_steady_system,
-    structural_nonlinear_force,
-    structural_nonlinear_potential,
-)
-from aerojax.aero.wagner import first_order_rhs as wagner_rhs
+from aerojax.aero.models import QuasiSteady, as_aero, as_time_domain_aero
+from aerojax.aero.quasi_steady import assemble
 from aerojax.core.compile import THROUGHPUT, jit
-from aerojax.core.dense import spd_inverse
 from aerojax.core.errors import (
     FINITE,
     NONNEGATIVE,
@@ -62,23 +55,28 @@ from aerojax.core.errors import (
 )
 from aerojax.core.precision import require_x64
 from aerojax.core.status import StatusCode
-from aerojax.model.assembly import Modes, check_modes
-from aerojax.model.modes import bending_modes, torsion_modes
-from aerojax.model.typical_section import TypicalSection
-from aerojax.model.wing import AnyWing, Wing
+from aerojax.model.assembly import Modes
+from aerojax.model.structure import StructuralModel, model_and_layout
+from aerojax.model.typical_section import (
+    DEFAULT_SECTION_PITCH,
+    SECTION,
+    TypicalSection,
+    section_pitch_state,
+)
+from aerojax.model.wing import AnyWing, Wing, tip_flap_state
 
 #: Default tolerances of the adaptive step-size controller.
 DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-12
 #: Default step budget per :func:`simulate` call (ample for seconds of simulated time).
 DEFAULT_MAX_STEPS = 1_000_000
-#: Default runaway threshold: tip |w|/L, |θ| [rad], |v|/L beyond which integration stops.
-DEFAULT_RUNAWAY_LIMIT = 1.0
-#: Default runaway threshold of a typical section: |h|/b, |α| [rad]. Higher than the
-#: wing's: the section's structure is linear in h and (for β_α ≥ 0) hardening in α, so
-#: its bounded LCOs can exceed a semi-chord of plunge (Lee–Price–Wong, β_α = 3, at
-#: 1.2 U*: |h|/b ≈ 1.1); only a softening β_α < 0 or a linear model above U* runs away.
-DEFAULT_SECTION_RUNAWAY_LIMIT = 10.0
+#: Default runaway thresholds (each structural model's ``runaway_limit``): tip |w|/L, |θ|
+#: [rad], |v|/L for a wing; |h|/b, |α| [rad] for a typical section.
+DEFAULT_RUNAWAY_LIMIT = Wing.runaway_limit
+DEFAULT_SECTION_RUNAWAY_LIMIT = TypicalSection.runaway_limit
+
+__all__ = ["DEFAULT_SECTION_PITCH", "SECTION", "ResponseStatus", "TimeResponse", "energy",
+           "first_order_rhs", "section_pitch_state", "simulate", "tip_flap_state"]
 
 _SOLVERS = {
     "dopri8": diffrax.Dopri8,
@@ -90,126 +88,23 @@ _SOLVERS = {
 class ResponseStatus(StatusCode):
     """Outcome of a time integration."""
 
-    COMPLETED = 0  #: integrated to t_end
-    RUNAWAY = 1  #: the tip deflection passed ``runaway_limit``; later samples are inf
-    MAX_STEPS = 2  #: the step budget ran out before t_end; later samples are inf
-    FAILED = 3  #: the solver failed otherwise (step size collapse, non-finite state)
-    #: a traced model field, speed, ``t_end``, ``y0`` or option is non-finite or out of
-    #: range (``invalid_input()``); nothing was integrated and the samples are nan
-    INVALID_INPUT = 4
+    COMPLETED = 0, "integrated to t_end"
+    RUNAWAY = 1, "the tip deflection passed runaway_limit; later samples are inf"
+    MAX_STEPS = 2, "the step budget ran out before t_end; later samples are inf"
+    FAILED = 3, "the solver failed otherwise (step size collapse, non-finite state)"
+    INVALID_INPUT = 4, ("a traced model field, speed, t_end, y0 or option is non-finite or "
+                        "out of range; nothing was integrated and the samples are nan")
 
 
-class SectionCoordinates(Modes):
-    """The typical section's coordinates ``q = (h, α)`` in the layout of :class:`Modes`:
-    one "flap" coordinate (plunge h [m]), one "torsion" coordinate (pitch α [rad]) and no
-    lag, so ``total = linear = 2``. Time-domain results of a section carry it as ``modes``
-    (:func:`check_modes` never returns a zero lag count, so it names no wing)."""
-
-    __slots__ = ()
-
-    def __str__(self) -> str:
-        return "section (h, alpha)"
-
-
-#: The coordinate layout of every typical section.
-SECTION = SectionCoordinates(1, 1, 0)
-
-
-def is_section(modes) -> bool:
-    """Whether ``modes`` is the typical section's layout :data:`SECTION`."""
-    return isinstance(modes, SectionCoordinates)
-
-
-def runaway_limit_for(modes: Modes, runaway_limit):
-    """``runaway_limit``, or its default (None): :data:`DEFAULT_RUNAWAY_LIMIT` for a wing,
-    :data:`DEFAULT_SECTION_RUNAWAY_LIMIT` for a typical section."""
-    if runaway_limit is not None:
-        return runaway_limit
-    return DEFAULT_SECTION_RUNAWAY_LIMIT if is_section(modes) else DEFAULT_RUNAWAY_LIMIT
-
-
-def time_domain_model(wing, modes) -> tuple[Wing | TypicalSection, Modes]:
-    """The dimensional model (a :class:`Wing` or :class:`TypicalSection`) and its
-    validated coordinate layout: ``modes`` for a wing, :data:`SECTION` for a section."""
-    model = as_model(wing)
-    if isinstance(model, TypicalSection):
-        return model, SECTION
-    return model, check_modes(modes)
-
-
-def reference_length(model) -> Float[Array, ""]:
-    """The length that scales deflections in the runaway and decay tests: the span L of
-    a wing, the semi-chord b of a typical section [m]."""
-    return model.semichord if isinstance(model, TypicalSection) else model.span
-
-
-def tip_shapes(modes: Modes) -> Float[Array, "3 n"]:
-    """Rows map ``q`` to the tip flap [m], tip twist [rad] and tip lag [m] (for
-    :data:`SECTION`: plunge h, pitch α and zero)."""
-    return field_shapes(modes, np.ones(1))[:, 0, :]
-
-
-def field_shapes(modes: Modes, xi) -> Float[Array, "3 k n"]:
-    """``S[f, s, :] @ q`` is field f (flap, twist, lag) at the span fractions ``xi``
-    (for :data:`SECTION`, h and α whatever ``xi``)."""
-    xi = np.asarray(xi, dtype=np.float64)
-    if is_section(modes):
-        out = np.zeros((3, xi.size, 2))
-        out[0, :, 0] = out[1, :, 1] = 1.0
-        return jnp.asarray(out)
-    nf, nt, nl = modes
-    out = np.zeros((3, xi.size, modes.total))
-    out[0, :, :nf] = bending_modes(xi, nf)
-    out[1, :, nf:nf + nt] = torsion_modes(xi, nt)
-    out[2, :, nf + nt:] = bending_modes(xi, nl)
-    return jnp.asarray(out)
-
-
-def tip_flap_state(modes, amplitude=1e-3) -> Float[Array, " 2n"]:
-    """The default initial state: at rest, ``amplitude`` [m] of tip flap in flap mode 1.
-
-    With aerojax's normalization ψ₁(1) = ±2 this is ``W₁ = amplitude / ψ₁(1)``.
-    """
-    modes = check_modes(modes)
-    w1 = amplitude / float(bending_modes(np.ones(1), 1)[0, 0])
-    return jnp.zeros(2 * modes.total).at[0].set(w1)
-
-
-#: Default initial pitch of a typical section [rad] (1°, as Lee, Price & Wong).
-DEFAULT_SECTION_PITCH = float(np.radians(1.0))
-
-
-def section_pitch_state(pitch=DEFAULT_SECTION_PITCH) -> Float[Array, " 4"]:
-    """The default initial state of a typical section: at rest, pitched by ``pitch`` [rad]
-    (default 1°), no plunge: ``y0 = (h, α, ḣ, α̇) = (0, pitch, 0, 0)``."""
-    return jnp.zeros(4).at[1].set(jnp.asarray(pitch, dtype=jnp.float64))
-
-
-def first_order_rhs(wing: Wing | TypicalSection, speed, modes: Modes, *,
-                    nonlinear: bool = True, aero: str = "quasi_steady"):
+def first_order_rhs(wing: StructuralModel, speed, modes: Modes, *,
+                    nonlinear: bool = True, aero=QuasiSteady()):
     """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion.
 
-    ``wing`` is a :class:`Wing` (``modes`` its mode counts) or a :class:`TypicalSection`
-    (``modes`` = :data:`SECTION`, ``q = (h, α)``). ``aero="wagner"``: Wagner/Jones
-    aerodynamics with ``y = (q, q̇, z₁, z₂)``, two lag states per flap/torsion mode (per
-    plunge/pitch coordinate) (:func:`aerojax.aero.wagner.first_order_rhs`).
+    ``modes`` is the model's coordinate layout (a typical section: :data:`SECTION`,
+    ``q = (h, α)``). With Wagner aerodynamics ``y = (q, q̇, z₁, z₂)``, two lag states per
+    flap/torsion coordinate (:func:`aerojax.aero.wagner.first_order_rhs`).
     """
-    if aero == "wagner":
-        return wagner_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
-    system = quasi_steady_system(wing, speed, modes)
-    n = modes.total
-    inv_mass = spd_inverse(system.mass)
-    k_over_m = inv_mass @ system.stiffness
-    c_over_m = inv_mass @ system.damping
-
-    def rhs(t, y, args=None):
-        q, qd = y[:n], y[n:]
-        acc = -(k_over_m @ q + c_over_m @ qd)
-        if nonlinear:
-            acc = acc - inv_mass @ structural_nonlinear_force(wing, q, modes)
-        return jnp.concatenate([qd, acc])
-
-    return rhs
+    return as_aero(aero).first_order_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
 
 
 def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[Array, "..."]:
@@ -220,14 +115,14 @@ def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[
     A :class:`TypicalSection` (``y = (h, α, ḣ, α̇)``, ``modes`` ignored) gives J/m with
     ``V_nl = ¼K_αβ_αα⁴``.
     """
-    model, modes = time_domain_model(wing, modes)
-    system = quasi_steady_system(model, speed, modes)
+    model, modes = model_and_layout(wing, modes)
+    system = assemble(model, speed, modes)
     n = modes.total
 
     def one(y):
         q, qd = y[:n], y[n:]
         return (0.5 * qd @ system.mass @ qd + 0.5 * q @ system.stiffness @ q
-                + structural_nonlinear_potential(model, q, modes))
+                + model.nonlinear_potential(q, modes))
 
     flat = jnp.reshape(y, (-1, 2 * n))
     return jnp.reshape(jax.vmap(one)(flat), jnp.shape(y)[:-1])
@@ -277,13 +172,13 @@ class TimeResponse(eqx.Module):
         return self.tip[..., 2, :]
 
 
-def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection, solver: str,
+def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: StructuralModel, solver: str,
               rtol, atol, max_steps: int, runaway_limit):
     """One diffrax solve of ``rhs`` from (t0, y0), saving at ``ts``; returns the solution
     and a :class:`ResponseStatus` code. Internal building block of :func:`simulate` and
     :func:`aerojax.nonlinear.lco.lco`."""
-    tips = tip_shapes(modes)
-    length = reference_length(wing)
+    tips = modes.tip_shapes()
+    length = wing.reference_length
     scale = jnp.array([1.0 / length, 1.0, 1.0 / length])
     n = modes.total
 
@@ -313,8 +208,8 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: Wing | TypicalSection,
          static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps", "nonlinear",
                           "aero"))
 def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
-              max_steps, runaway_limit, nonlinear, aero="quasi_steady", invalid=False):
-    ts_given, length = jnp.linspace(0.0, t_end, n_save), reference_length(wing)
+              max_steps, runaway_limit, nonlinear, aero=QuasiSteady(), invalid=False):
+    ts_given, length = jnp.linspace(0.0, t_end, n_save), wing.reference_length
     # an invalid member runs at rest on allowed stand-in values, then is marked
     wing = wing.neutralized(invalid)
     speed, y0, t_end = (jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0),
@@ -328,10 +223,10 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
                             runaway_limit=runaway_limit)
     ys = jnp.where(invalid, jnp.nan, sol.ys[:-1])
     q = ys[:, : modes.total]
-    tip = tip_shapes(modes) @ q.T
-    tip_rate = tip_shapes(modes) @ ys[:, modes.total:2 * modes.total].T
+    tip = modes.tip_shapes() @ q.T
+    tip_rate = modes.tip_shapes() @ ys[:, modes.total:2 * modes.total].T
     xi = np.linspace(0.0, 1.0, n_stations)
-    fields = jnp.einsum("fkn,sn->fsk", field_shapes(modes, xi), q)
+    fields = jnp.einsum("fkn,sn->fsk", modes.field_shapes(xi), q)
     t_stop = jnp.where(status == ResponseStatus.COMPLETED, t_end,
                        jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0)))
     return TimeResponse(
@@ -361,24 +256,24 @@ def check_options(*, solver, rtol, atol, max_steps, runaway_limit):
     check_static_number("max_steps", max_steps, integer=True, minimum=1)
 
 
-def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
-    """``y0`` as a float64 state (2n,); None gives :func:`tip_flap_state` (for
-    :data:`SECTION`: :func:`section_pitch_state`, ``(h, α, ḣ, α̇) = (0, 1°, 0, 0)``).
+def initial_state(y0, model: StructuralModel, modes: Modes, aero=QuasiSteady()):
+    """``y0`` as a float64 state (2n,); None gives the model's ``rest_state``
+    (:func:`tip_flap_state`; a section: :func:`section_pitch_state`,
+    ``(h, α, ḣ, α̇) = (0, 1°, 0, 0)``).
 
-    With ``aero="wagner"`` the 2·(flap+torsion) aerodynamic lag states follow, zero (wake
+    With Wagner aerodynamics the 2·(flap+torsion) aerodynamic lag states follow, zero (wake
     at rest) unless ``y0`` already holds them.
     """
-    n_lag = 2 * modes.linear if aero == "wagner" else 0
+    n_lag = as_aero(aero).lag_states * modes.linear
     if y0 is None:
-        y0 = section_pitch_state() if is_section(modes) else tip_flap_state(modes)
+        y0 = model.rest_state(modes)
     elif is_concrete(y0):
         FINITE.check("y0", real_array("y0", y0))
     y0 = jnp.asarray(y0, dtype=jnp.float64)
     if n_lag and y0.shape == (2 * modes.total + n_lag,):
         return y0
     if y0.shape != (2 * modes.total,):
-        what = ("(h, α, ḣ, α̇) of the typical section" if is_section(modes) else
-                f"the modal displacements then velocities for modes {modes}")
+        what = modes.state_description
         lags = (f", or ({2 * modes.total + n_lag},) with the {n_lag} Wagner lag states "
                 "appended" if n_lag else "")
         raise AerojaxInputError(
@@ -387,20 +282,11 @@ def initial_state(y0, modes: Modes, aero: str = "quasi_steady"):
     return jnp.concatenate([y0, jnp.zeros(n_lag)])
 
 
-def check_time_domain_aero(aero: str) -> str:
-    """Validate an aerodynamic model for time integration: quasi-steady or Wagner."""
-    if check_aero(aero) == "theodorsen":
-        raise AerojaxInputError(
-            "aero = 'theodorsen' is not allowed for time integration (C(k) is a "
-            "frequency-domain model): use 'wagner', its time-domain counterpart")
-    return aero
-
-
 def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: int = 2001,
              n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
              runaway_limit=None, nonlinear: bool = True,
-             aero: str = "quasi_steady") -> TimeResponse:
+             aero="quasi_steady") -> TimeResponse:
     """Integrate the nonlinear aeroelastic equations from rest-plus-disturbance.
 
     Args:
@@ -433,9 +319,9 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
         :class:`TimeResponse`.
     """
     require_x64()
-    check_time_domain_aero(aero)
-    model, modes = time_domain_model(wing, modes)
-    runaway_limit = runaway_limit_for(modes, runaway_limit)
+    aero = as_time_domain_aero(aero)
+    model, modes = model_and_layout(wing, modes)
+    runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
     check_scalar("speed", speed, nonnegative=True, scalar=True)
     check_scalar("t_end", t_end, positive=True, scalar=True)
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
@@ -444,14 +330,14 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
     check_static_number("n_stations", n_stations, integer=True, minimum=0)
     if n_stations == 1:
         raise AerojaxInputError("n_stations = 1 is not allowed: it must be 0 or >= 2")
-    if is_section(modes) and n_stations != 0:
+    if not modes.spanwise and n_stations != 0:
         raise AerojaxInputError(
             f"n_stations = {n_stations!r} is not allowed for a typical section: it has no "
             "span, so it must be 0 (h and α are in TimeResponse.tip)")
     if not isinstance(nonlinear, bool | np.bool_):
         raise AerojaxInputError(
             f"nonlinear = {nonlinear!r} is not allowed: it must be a bool (True or False)")
-    y0 = initial_state(y0, modes, aero)
+    y0 = initial_state(y0, model, modes, aero)
     invalid = any_invalid(wing, (speed, NONNEGATIVE), (t_end, POSITIVE), (y0, FINITE),
                           *option_checks(rtol, atol, runaway_limit))
     return _simulate(model, jnp.asarray(speed, dtype=jnp.float64), y0,

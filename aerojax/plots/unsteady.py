@@ -11,11 +11,18 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from aerojax.aero.models import as_aero
+from aerojax.core.errors import AerojaxInputError
 from aerojax.linear.stability import EigenBranches
 from aerojax.plots.linear import FLUTTER_STYLE, found_speed
 
-_TITLES = {"quasi_steady": "quasi-steady", "theodorsen": "Theodorsen C(k) (p-k)",
-           "wagner": "Wagner / Jones (state space)"}
+
+def _title(name) -> str:
+    """The aerodynamic model's label (its name, or an object), else the key itself."""
+    try:
+        return as_aero(name).label
+    except AerojaxInputError:
+        return str(name)
 
 
 def vg_comparison_figure(branches: dict[str, EigenBranches], *, flutter: dict | None = None,
@@ -50,7 +57,7 @@ def vg_comparison_figure(branches: dict[str, EigenBranches], *, flutter: dict | 
             if u_f is not None:
                 ax.axvline(u_f, **FLUTTER_STYLE, label=f"flutter {u_f:.4g} {speed_unit}")
             ax.grid(alpha=0.3)
-        axes[0, col].set_title(_TITLES.get(name, name))
+        axes[0, col].set_title(_title(name))
         axes[0, col].set_ylabel("damping Re p [1/s]")
         axes[1, col].set_ylabel("frequency Im p / 2π [Hz]")
         axes[1, col].set_xlabel(f"speed U [{speed_unit}]")

@@ -32,15 +32,14 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 from jaxtyping import Array, Bool, Float, Int
 
-from aerojax.aero.unsteady import check_aero
+from aerojax.aero.models import as_aero
 from aerojax.core.compile import THROUGHPUT, jit
 from aerojax.core.errors import AerojaxInputError
 from aerojax.core.precision import require_x64
 from aerojax.linear.boundary import FALLBACK_N_GRID
 from aerojax.linear.flutter import DEFAULT_N_GRID, Status, check_search, divergence, flutter
 from aerojax.model.assembly import check_modes
-from aerojax.model.typical_section import TypicalSection
-from aerojax.model.wing import NondimensionalWing, Wing
+from aerojax.model.structure import ModelDescription
 
 #: Points per jitted call (bounded memory); rounded up to a multiple of the device count.
 DEFAULT_CHUNK = 2048
@@ -346,11 +345,11 @@ def _check_devices(devices, distributed) -> tuple[list, bool]:
     return devices, bool(distributed)
 
 
-def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, Sequence[float]],
+def sweep(base: ModelDescription, grid: Mapping[str, Sequence[float]],
           modes=(4, 2, 2), *, sensitivities: Sequence[str] = (), u_max: float | None = None,
           n_grid: int = DEFAULT_N_GRID, rtol: float = 1e-12,
           chunk_size: int = DEFAULT_CHUNK, devices: Sequence | None = None,
-          progress: bool | None = None, aero: str = "quasi_steady",
+          progress: bool | None = None, aero="quasi_steady",
           distributed: bool | None = None) -> SweepResult:
     """Flutter and divergence of ``base`` over the tensor grid ``grid`` (Fig. 33).
 
@@ -382,9 +381,9 @@ def sweep(base: NondimensionalWing | Wing | TypicalSection, grid: Mapping[str, S
     """
     require_x64()
     modes = check_modes(modes)
-    aero = check_aero(aero)
+    aero = as_aero(aero)
     check_search(u_max, n_grid, rtol)
-    if not isinstance(base, NondimensionalWing | Wing | TypicalSection):
+    if not isinstance(base, ModelDescription):
         raise AerojaxInputError(
             f"base = {base!r} is not allowed: it must be an aerojax.NondimensionalWing, Wing "
             "or TypicalSection")

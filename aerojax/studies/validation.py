@@ -15,18 +15,17 @@ import math
 import numpy as np
 
 from aerojax.linear.flutter import divergence, flutter
-from aerojax.model.assembly import Modes, check_modes
+from aerojax.model.assembly import check_modes
 from aerojax.model.benchmark_wings import (
     goland_wing,
     hale_wing,
     hodges_pierce_section,
     lee_price_wong_section,
 )
-from aerojax.model.typical_section import TypicalSection
+from aerojax.model.typical_section import SECTION, TypicalSection
 
 #: Mode counts (flap, torsion, lag) used for the wings; converged to < 0.01 % (notebook 05).
 WING_MODES = (4, 2, 1)
-_SECTION_MODES = Modes(1, 1, 1)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -88,8 +87,8 @@ def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
 
     lpw = _neutral(lee_price_wong_section())
     scale = _speed_scale(lpw)
-    wagner = _flutter(lpw, _SECTION_MODES, "wagner")
-    theo = _flutter(lpw, _SECTION_MODES, "theodorsen")
+    wagner = _flutter(lpw, SECTION, "wagner")
+    theo = _flutter(lpw, SECTION, "theodorsen")
     rows.append(ValidationRow(
         "Lee-Price-Wong section", "flutter U* (Wagner, Jones 2-lag)", 6.2851,
         float(wagner.speed) / scale, 1e-3, source="Lee, Price & Wong 1999"))
@@ -102,9 +101,9 @@ def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
     mu, r2, a = 20.0, 6 / 25, -0.2
     rows.append(ValidationRow(
         "Hodges-Pierce section", "divergence U/(b w_theta) vs sqrt(mu r^2/(1+2a))",
-        math.sqrt(mu * r2 / (1 + 2 * a)), _divergence_speed(hp, _SECTION_MODES) / scale,
+        math.sqrt(mu * r2 / (1 + 2 * a)), _divergence_speed(hp, SECTION) / scale,
         1e-9, source="Hodges & Pierce Ch. 5"))
-    speeds = {aero: float(_flutter(hp, _SECTION_MODES, aero).speed) / scale
+    speeds = {aero: float(_flutter(hp, SECTION, aero).speed) / scale
               for aero in ("theodorsen", "wagner", "quasi_steady")}
     rows.append(ValidationRow("Hodges-Pierce section", "flutter U/(b w_theta) (Theodorsen)",
                               2.2, speeds["theodorsen"], 0.03, source="Hodges & Pierce Ch. 5"))

@@ -1,0 +1,161 @@
+"""The structural-model and aerodynamic-model interfaces (docs/architecture.md): the
+solvers use only them, so a model written outside aerojax runs through every analysis,
+and the aerodynamic models are objects whose parameters reach the searches."""
+
+import math
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import aerojax as aj
+from aerojax.linear.pk import matched_point_residual
+from aerojax.model.typical_section import SECTION
+
+LPW = aj.lee_price_wong_section()
+
+
+class ScaledSection(aj.StructuralModel):
+    """Lee–Price–Wong's section on the coordinates q = (h/b, α): a structural model that
+    aerojax does not know, implemented only through the interface. Its physics is the
+    section's, so every answer must be the section's."""
+
+    section: aj.TypicalSection
+    runaway_limit = 10.0
+
+    # the strip data the aerodynamics read
+    semichord = property(lambda self: self.section.semichord)
+    a_h = property(lambda self: self.section.a_h)
+    rho = property(lambda self: self.section.rho)
+    pitch_rate_moment = property(lambda self: self.section.pitch_rate_moment)
+    name = property(lambda self: "scaled section")
+
+    def reference_speed(self):
+        return self.section.reference_speed()
+
+    def invalid_input(self):
+        return self.section.invalid_input()
+
+    def neutralized(self, where):
+        return eqx.tree_at(lambda m: m.section, self, self.section.neutralized(where))
+
+    def _scale(self):
+        return jnp.diag(jnp.stack([self.section.semichord, jnp.ones(())]))
+
+    def layout(self, modes):
+        return SECTION
+
+    @property
+    def reference_length(self):
+        return self.section.semichord
+
+    def structural_system(self, modes, *, include_lag=True):
+        t = self._scale()
+        s = self.section.structural_system()
+        return aj.ModalSystem(t @ s.mass @ t, t @ s.damping @ t, t @ s.stiffness @ t)
+
+    def strip_projection(self, modes):
+        t = self._scale()
+        return lambda strip: t @ strip @ t
+
+    def nonlinear_potential(self, q, modes):
+        return self.section.nonlinear_potential(self._scale() @ q)
+
+    def rest_state(self, modes):
+        return self.section.rest_state()
+
+
+SCALED = ScaledSection(LPW)
+
+
+def test_structural_model_is_abstract():
+    with pytest.raises(TypeError, match="abstract"):
+        aj.StructuralModel()
+
+
+@pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+def test_a_new_structural_model_runs_through_flutter(aero):
+    ours, ref = aj.flutter(SCALED, aero=aero), aj.flutter(LPW, aero=aero)
+    assert int(ours.status) == int(ref.status) == 0
+    assert float(ours.speed) == pytest.approx(float(ref.speed), rel=1e-9)
+    assert float(ours.frequency) == pytest.approx(float(ref.frequency), rel=1e-9)
+
+
+def test_a_new_structural_model_runs_through_divergence_eigenvalues_and_time():
+    hp = aj.hodges_pierce_section()
+    scaled_hp = ScaledSection(hp)
+    assert float(aj.divergence(scaled_hp).speed) == pytest.approx(
+        float(aj.divergence(hp).speed), rel=1e-9)
+    speeds = jnp.linspace(0.5, 5.0, 7)
+    ours = np.sort_complex(np.asarray(aj.eigenvalues(SCALED, speeds, track=False).values))
+    ref = np.sort_complex(np.asarray(aj.eigenvalues(LPW, speeds, track=False).values))
+    np.testing.assert_allclose(ours, ref, rtol=1e-9, atol=1e-12)
+    cubic = LPW.replace(cubic_pitch=3.0)
+    a = aj.simulate(ScaledSection(cubic), 6.0, t_end=20.0, n_save=201, aero="wagner")
+    b = aj.simulate(cubic, 6.0, t_end=20.0, n_save=201, aero="wagner")
+    assert int(a.status) == int(b.status) == 0
+    np.testing.assert_allclose(np.asarray(a.tip_twist), np.asarray(b.tip_twist), atol=1e-9)
+    np.testing.assert_allclose(np.asarray(a.tip_flap) * float(LPW.semichord),
+                               np.asarray(b.tip_flap), atol=1e-9)
+
+
+def test_aero_names_and_objects_agree():
+    wing = aj.paper_wing(1)
+    for name, obj in (("quasi_steady", aj.QuasiSteady()), ("wagner", aj.Wagner()),
+                      ("theodorsen", aj.Theodorsen())):
+        assert aj.as_aero(name) == obj and aj.as_aero(obj) is obj
+        assert float(aj.flutter(wing, aero=name).speed) == float(aj.flutter(wing, aero=obj).speed)
+
+
+def test_wagner_coefficients_reach_the_search():
+    """A Wagner model with other coefficients is a different model: its flutter point is
+    a matched point of *its* C(k) = 1 − Σψ_j ik/(ik + ε_j) (not of Jones'), and with
+    vanishing lags it tends to quasi-steady strip theory."""
+    custom = aj.Wagner(psi=(0.2, 0.3), eps=(0.1, 0.5))
+    res = aj.flutter(LPW, aero=custom)
+    jones = aj.flutter(LPW, aero="wagner")
+    assert int(res.status) == 0
+    assert abs(float(res.speed) / float(jones.speed) - 1) > 1e-3
+    y = jnp.stack([res.speed, res.frequency])
+    scale = float(jnp.max(jnp.abs(matched_point_residual(LPW, SECTION, custom, y * 1.01))))
+    assert float(jnp.max(jnp.abs(matched_point_residual(LPW, SECTION, custom, y)))) < 1e-8 * scale
+    assert float(jnp.max(jnp.abs(matched_point_residual(LPW, SECTION, aj.Wagner(), y)))) > \
+        1e-4 * scale
+    tiny = aj.Wagner(psi=(1e-12, 1e-12), eps=(0.0455, 0.3))
+    assert float(aj.flutter(LPW, aero=tiny).speed) == pytest.approx(
+        float(aj.flutter(LPW, aero="quasi_steady").speed), rel=1e-8)
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: aj.Wagner(psi=(0.6, 0.5)), r"psi = \(0.6, 0.5\).*ψ₁ \+ ψ₂ = 1.1"),
+    (lambda: aj.Wagner(eps=(0.1,)), "eps = "),
+    (lambda: aj.Wagner(psi=(0.1, -0.2)), "psi = "),
+    (lambda: aj.Wagner(eps=(0.1, math.inf)), "eps = "),
+    (lambda: aj.as_aero("doublet_lattice"), "'doublet_lattice'"),
+    (lambda: aj.as_aero(3), "aero = 3"),
+    (lambda: aj.simulate(LPW, 5.0, t_end=1.0, aero=aj.Theodorsen()), "time integration"),
+    (lambda: aj.flutter(LPW, aero=aj.Wagner(), method="routh"), "Routh"),
+])
+def test_bad_aerodynamic_models_are_refused(make, match):
+    with pytest.raises(aj.AerojaxInputError, match=match):
+        make()
+
+
+def test_solvers_never_ask_which_structural_model_they_hold():
+    """Outside the model layer (and the CLI, whose options belong to one model or the
+    other) no ``isinstance`` names a structural model."""
+    import ast
+    import pathlib
+
+    models = {"Wing", "TypicalSection", "NondimensionalWing", "SectionCoordinates"}
+    root = pathlib.Path(aj.__file__).parent
+    found = []
+    for floor in ("aero", "linear", "nonlinear", "studies", "plots"):
+        for path in (root / floor).glob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if (isinstance(node, ast.Call) and getattr(node.func, "id", "") == "isinstance"
+                        and models & {getattr(n, "id", getattr(n, "attr", ""))
+                                      for n in ast.walk(node.args[1])}):
+                    found.append(f"{path.relative_to(root)}:{node.lineno}")
+    assert not found, found

@@ -159,3 +159,20 @@ def test_solvers_never_ask_which_structural_model_they_hold():
                                       for n in ast.walk(node.args[1])}):
                     found.append(f"{path.relative_to(root)}:{node.lineno}")
     assert not found, found
+
+
+def test_aero_objects_are_accepted_by_every_analysis():
+    nd = aj.paper_wing_parameters(1)
+    by_name = aj.sweep(nd, {"mu": [18.0, 22.0]}, (2, 1, 1), aero="wagner")
+    by_object = aj.sweep(nd, {"mu": [18.0, 22.0]}, (2, 1, 1), aero=aj.Wagner())
+    assert np.all(np.asarray(by_object.status) == 0)
+    np.testing.assert_array_equal(np.asarray(by_name.speed),
+                                  np.asarray(by_object.speed))
+    assert float(aj.divergence(LPW, aero=aj.Theodorsen()).speed) == float(
+        aj.divergence(LPW).speed)
+    cubic = LPW.replace(cubic_pitch=3.0)
+    kw = dict(t_max=400.0, segment=40.0, sample_dt=0.2)
+    a = aj.lco(cubic, 6.0, aero=aj.Wagner(), **kw)
+    b = aj.lco(cubic, 6.0, aero="wagner", **kw)
+    assert int(a.status) == int(b.status) == int(aj.LCOStatus.LCO)
+    np.testing.assert_array_equal(np.asarray(a.tip_amplitude), np.asarray(b.tip_amplitude))

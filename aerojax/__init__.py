@@ -32,6 +32,9 @@ _LAZY = {
     "model.benchmark_wings": ("benchmark_wing", "goland_wing", "hale_wing",
                               "hodges_pierce_section", "lee_price_wong_section"),
     "model.typical_section": ("TypicalSection", "typical_section"),
+    "model.spanwise": ("PointMasses", "SpanwiseWing", "uniform_as_spanwise"),
+    "model.real_wings": ("pazy_wing", "tang_dowell_wing"),
+    "model.vacuum": ("VacuumModes", "vacuum_modes"),
     "model.wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing",
                    "paper_wing_parameters", "tip_flap_state"),
     "model.wing_file": ("load_wing", "wing_from_dict"),
@@ -63,6 +66,8 @@ __all__ = [
     "jones_approximation", "nodal_line", "tip_flap_state",
     "AerodynamicModel", "ModelDescription", "QuasiSteady", "StructuralModel", "Theodorsen",
     "Wagner", "as_aero", "as_model",
+    "PointMasses", "SpanwiseWing", "VacuumModes", "pazy_wing", "tang_dowell_wing",
+    "uniform_as_spanwise", "vacuum_modes",
 ]
 
 

@@ -84,7 +84,8 @@ def test_toml_examples_equal_the_presets(name, preset):
 
 def test_presets_by_name():
     assert set(BENCHMARK_WINGS) == {"goland", "hale", "typical-section-lpw",
-                                    "typical-section-hp"}
+                                    "typical-section-hp", "pazy", "pazy-te-mass",
+                                    "tang-dowell"}
     assert isinstance(benchmark_wing("typical-section-hp"), TypicalSection)
     with pytest.raises(aerojax.AerojaxInputError, match="goland"):
         benchmark_wing("golland")

@@ -15,7 +15,8 @@ DEFAULT_MODES = (4, 2, 2)
 
 
 #: ``--wing`` preset names (aerojax.model.benchmark_wings.BENCHMARK_WINGS; docs/theory.md §9.6).
-WING_PRESETS = ("goland", "hale", "typical-section-lpw", "typical-section-hp")
+WING_PRESETS = ("goland", "hale", "typical-section-lpw", "typical-section-hp", "pazy",
+                "pazy-te-mass", "tang-dowell")
 
 
 def add_wing_arguments(parser: argparse.ArgumentParser) -> None:

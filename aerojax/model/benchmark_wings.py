@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from aerojax.core.errors import AerojaxInputError
+from aerojax.model.real_wings import pazy_wing, tang_dowell_wing
 from aerojax.model.typical_section import TypicalSection, typical_section
 from aerojax.model.wing import Wing
 
@@ -62,10 +63,13 @@ BENCHMARK_WINGS = {
     "hale": hale_wing,
     "typical-section-lpw": lee_price_wong_section,
     "typical-section-hp": hodges_pierce_section,
+    "pazy": pazy_wing,
+    "pazy-te-mass": lambda: pazy_wing(trailing_edge_mass=True),
+    "tang-dowell": tang_dowell_wing,
 }
 
 
-def benchmark_wing(name: str) -> Wing | TypicalSection:
+def benchmark_wing(name: str):
     """The preset called ``name`` (a key of :data:`BENCHMARK_WINGS`)."""
     if not isinstance(name, str) or name not in BENCHMARK_WINGS:
         raise AerojaxInputError(

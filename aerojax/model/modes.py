@@ -66,29 +66,32 @@ def _beam_coefficients(beta: np.ndarray):
     return alpha, a_coef, b_coef
 
 
-def bending_modes(xi, n: int, derivative: int = 0) -> np.ndarray:
-    """d^k ψ_j / dξ^k at ``xi`` for j = 1..n, shape ``xi.shape + (n,)``."""
+def bending_modes(xi, n: int, derivative: int = 0, xp=np) -> np.ndarray:
+    """d^k ψ_j / dξ^k at ``xi`` for j = 1..n, shape ``xi.shape + (n,)``; ``xp`` =
+    numpy (constants for the JAX programs) or jax.numpy (traced ``xi``: the stations of
+    concentrated masses and elements, :mod:`aerojax.model.spanwise`)."""
     if not 0 <= derivative <= 4:
         raise ValueError(f"derivative = {derivative} is not allowed: it must be 0..4")
-    xi = np.asarray(xi, dtype=np.float64)[..., None]
+    xi = xp.asarray(xi, dtype=np.float64)[..., None]
     beta = beam_roots(n)
     alpha, a_coef, b_coef = _beam_coefficients(beta)
     k = derivative
     phase = beta * xi + k * np.pi / 2
     value = (
-        np.sin(phase)
-        + alpha * np.cos(phase)
-        - a_coef * np.exp(beta * (xi - 1.0))
-        - (-1) ** k * b_coef * np.exp(-beta * xi)
+        xp.sin(phase)
+        + alpha * xp.cos(phase)
+        - a_coef * xp.exp(beta * (xi - 1.0))
+        - (-1) ** k * b_coef * xp.exp(-beta * xi)
     )
     return beta**k * (-value / alpha)  # σ_n = −1/α_n normalizes ∫ψ_n² to 1
 
 
-def torsion_modes(xi, n: int, derivative: int = 0) -> np.ndarray:
-    """d^k φ_j / dξ^k at ``xi`` for j = 1..n, φ_j = sin((2j−1)πξ/2)."""
-    xi = np.asarray(xi, dtype=np.float64)[..., None]
+def torsion_modes(xi, n: int, derivative: int = 0, xp=np) -> np.ndarray:
+    """d^k φ_j / dξ^k at ``xi`` for j = 1..n, φ_j = sin((2j−1)πξ/2) (``xp`` as for
+    :func:`bending_modes`)."""
+    xi = xp.asarray(xi, dtype=np.float64)[..., None]
     gamma = (2 * np.arange(1, n + 1) - 1) * np.pi / 2
-    return gamma**derivative * np.sin(gamma * xi + derivative * np.pi / 2)
+    return gamma**derivative * xp.sin(gamma * xi + derivative * np.pi / 2)
 
 
 @cache

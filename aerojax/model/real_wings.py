@@ -1,0 +1,95 @@
+"""Real wings from their published station tables (docs/theory.md §11.3): the Technion
+Pazy wing and the Tang–Dowell wing with its slender tip body, as
+:class:`~aerojax.model.spanwise.SpanwiseWing` presets. The data ship with the package
+(``aerojax/model/data/``, sources in its README).
+"""
+
+from __future__ import annotations
+
+import csv
+from functools import cache
+from importlib import resources
+
+import numpy as np
+
+from aerojax.core.errors import AerojaxInputError
+from aerojax.model.spanwise import PointMasses, SpanwiseWing
+
+#: Pazy chord [m] and reference-axis position (44.07 % chord → a_h in semi-chords).
+PAZY_CHORD = 0.0989
+PAZY_A_H = 2 * 0.043589 / PAZY_CHORD - 1
+
+
+@cache
+def read_table(name: str) -> dict[str, np.ndarray]:
+    """A numeric CSV of ``aerojax/model/data`` as ``{column: float array}`` (text columns
+    are kept as string arrays)."""
+    with resources.files("aerojax.model").joinpath("data", name).open() as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for key in rows[0]:
+        values = [r[key] for r in rows]
+        try:
+            out[key] = np.array([float(v) for v in values])
+        except ValueError:
+            out[key] = np.array(values)
+    return out
+
+
+def pazy_wing(*, skin: bool = True, trailing_edge_mass: bool = False,
+              rho: float = 1.225) -> SpanwiseWing:
+    """The Technion Pazy wing's equivalent beam (Riso & Cesnik 2023): 15 elements of
+    constant stiffness (GJ, EI_flap and EI_lag,eff = K44 − K14²/K11, the axial coupling
+    condensed out), its mass lumped at the 16 nodes as concentrated masses (offsets and
+    inertias as published), chord 0.0989 m, reference axis at 44 % chord. With
+    ``trailing_edge_mass`` the 10 g mass of the "tip mass" cases, 0.066 m aft of and
+    4.8 mm outboard of the tip node. ``skin=False``: the wing without its skin.
+    """
+    for name, value in (("skin", skin), ("trailing_edge_mass", trailing_edge_mass)):
+        if not isinstance(value, bool):
+            raise AerojaxInputError(f"{name} = {value!r} is not allowed: it must be a bool")
+    suffix = "skin1" if skin else "skin0"
+    k = read_table(f"pazy_technion_stiffness_{suffix}.csv")
+    inertia = read_table(f"pazy_technion_inertia_{suffix}.csv")
+    stations = np.concatenate([k["y_a_m"][:1], k["y_b_m"]])
+    columns = {
+        "station": inertia["y_m"], "mass": inertia["mass_kg"],
+        "chordwise": inertia["cgx_m"], "spanwise": inertia["cgy_m"],
+        "vertical": inertia["cgz_m"], "pitch_inertia": inertia["Iyy_kgm2"],
+        "flap_inertia": inertia["Ixx_kgm2"], "lag_inertia": inertia["Izz_kgm2"],
+    }
+    if trailing_edge_mass:
+        te = read_table("pazy_concentrated_masses.csv")
+        extra = {"station": stations[-1:], "mass": te["mass_kg"],
+                 "chordwise": te["dx_from_tip_ref_node_m"],
+                 "spanwise": te["dy_from_tip_ref_node_m"],
+                 "vertical": te["dz_from_tip_ref_node_m"]}
+        columns = {key: np.concatenate([value, extra.get(key, np.zeros(1))])
+                   for key, value in columns.items()}
+    n = stations.size - 1
+    ei_lag = k["K44_ip_bending_EIlag_Nm2"] - k["K14_axial_ip_Nm"] ** 2 / k["K11_axial_N"]
+    return SpanwiseWing(
+        stations=stations, mass=np.zeros(n), inertia=np.zeros(n),
+        ei_flap=k["K33_oop_bending_EIflap_Nm2"], ei_lag=ei_lag,
+        gj=k["K22_torsion_GJ_Nm2"], chord=PAZY_CHORD, a_h=PAZY_A_H,
+        masses=PointMasses(**columns), rho=rho,
+        name="Pazy wing" + (" with TE mass" if trailing_edge_mass else "")
+        + ("" if skin else " (no skin)"))
+
+
+def tang_dowell_wing(*, rho: float = 1.225) -> SpanwiseWing:
+    """Tang & Dowell's (2001) wing with its slender tip body (AeroBeams' data,
+    ``aerojax/model/data/tang_dowell_wing.md``): uniform, span 0.4508 m, chord 0.0508 m,
+    elastic axis at mid-chord; the tip body (41.7 g) a concentrated mass at the tip with
+    its pitch (1.0131e-4), flap-rotation (0.3783e-5) and lag-rotation (0.9753e-4 kg·m²)
+    inertias. Left out: the centre-of-mass offset 0.01 c normal to the chord (its
+    m·e₃² is 0.3 % of the torsional inertia 2.056e-5 kg·m) and the flap rotary inertia
+    per length (1e-6 kg·m), outside the Euler–Bernoulli model.
+    """
+    span, m = 0.4508, 0.2351
+    tip = PointMasses(station=[span], mass=[0.0417], pitch_inertia=[1.0131e-4],
+                      flap_inertia=[0.3783e-5], lag_inertia=[0.9753e-4])
+    return SpanwiseWing(
+        stations=[0.0, span], mass=[m], inertia=[2.056e-5], ei_flap=[0.4186],
+        ei_lag=[18.44], gj=[0.9539], chord=0.0508, a_h=0.0, masses=tip, rho=rho,
+        name="Tang-Dowell wing")

@@ -139,3 +139,53 @@ def test_missing_file_and_directory(tmp_path):
 def test_wing_from_dict_rejects_non_mapping():
     with pytest.raises(AerojaxInputError, match="table"):
         wing_from_dict([1, 2])
+
+
+STEPPED = (EXAMPLES / "stepped_wing.toml").read_text()
+
+
+def test_station_table_file_gives_a_spanwise_wing():
+    wing = load_wing(EXAMPLES / "stepped_wing.toml")
+    assert isinstance(wing, aerojax.SpanwiseWing)
+    assert wing.name == "stepped wing with a store" and wing.n_elements == 3
+    assert list(map(float, wing.gj)) == [60.0, 45.0, 30.0]
+    assert float(wing.masses.chordwise[0]) == -0.02 and float(wing.masses.mass[0]) == 0.15
+    # the same wing built in Python
+    same = aerojax.SpanwiseWing(
+        stations=[0.0, 0.4, 0.8, 1.2], mass=[1.2, 1.0, 0.8], inertia=[0.012, 0.010, 0.008],
+        cg_offset=0.005, ei_flap=[120.0, 90.0, 60.0], ei_lag=[6000.0, 4500.0, 3000.0],
+        gj=[60.0, 45.0, 30.0], chord=0.2, a_h=-0.2, rho=1.225,
+        masses=aerojax.PointMasses(station=[0.8], mass=[0.15], chordwise=[-0.02],
+                                   pitch_inertia=[2e-4]))
+    a, b = (aerojax.vacuum_modes(w, (6, 4, 2)) for w in (wing, same))
+    assert list(map(float, a.frequency_hz)) == list(map(float, b.frequency_hz))
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("x = [0.0, 0.4, 0.8, 1.2]", "x = [0.0, 0.8, 0.4, 1.2]", ["stations[2] = 0.4", "increase"]),
+    ("gj = [60.0, 45.0, 30.0]", "gj = [60.0, -45.0, 30.0]",
+     ["[stations]", "gj[1] = -45.0", "element 1", "> 0"]),
+    ("gj = [60.0, 45.0, 30.0]", "gj = [60.0, 45.0]", ["gj has 2 entries", "3"]),
+    ("chord = 0.2", "chord = [0.2, 0.2, 0.2]", ["[stations] chord", "one number"]),
+    ("gj = [60.0, 45.0, 30.0]", "gj = [60.0, 'x', 30.0]", ["[stations] gj[1]", "number"]),
+    ("station = 0.8 ", "station = 1.5 ", ["masses.station[0] = 1.5", "(mass 0)", "1.2"]),
+    ("mass = 0.15 ", "weight = 0.15 ", ["unknown key 'weight'", "[[masses]] 0"]),
+    ("station = 0.8 ", "", ["missing required key 'station'", "[[masses]] 0"]),
+    ("rho = 1.225", "", ["missing required key 'rho'", "[stations]"]),
+])
+def test_bad_station_table_file_names_file_station_and_column(tmp_path, old, new, words):
+    assert old in STEPPED
+    path = _write(tmp_path, STEPPED.replace(old, new, 1))
+    with pytest.raises(AerojaxInputError) as info:
+        load_wing(path)
+    message = str(info.value)
+    assert str(path) in message
+    for word in words:
+        assert word in message, (word, message)
+
+
+def test_masses_need_a_station_table():
+    data = _nd()
+    data["masses"] = [{"station": 0.1, "mass": 1.0}]
+    with pytest.raises(AerojaxInputError, match=r"\[\[masses\]\] is not allowed with"):
+        wing_from_dict(data)

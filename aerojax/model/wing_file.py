@@ -1,6 +1,6 @@
 """Wings from TOML files (``aerojax flutter --wing mywing.toml``).
 
-A wing file holds exactly one of two tables:
+A wing file holds exactly one of three tables:
 
 * ``[dimensional]`` — the SI section properties of :class:`~aerojax.Wing`:
   ``span`` [m], ``chord`` [m], ``a_h`` [-], ``x_alpha`` [-], ``mass`` [kg/m],
@@ -11,7 +11,16 @@ A wing file holds exactly one of two tables:
   (docs/theory.md §2, the paper's Table 1): ``span``, ``chord``, ``a_h``, ``x_alpha``,
   ``mu``, ``r_alpha``, ``omega_flap``, ``omega_lag``, ``omega_torsion`` [rad/s], ``rho``,
   and optionally the damping ratios ``zeta_flap``, ``zeta_lag``, ``zeta_torsion``
-  (default 0).
+  (default 0);
+* ``[stations]`` — a :class:`~aerojax.SpanwiseWing` (docs/theory.md §11): ``x``, the
+  element boundaries [m] from 0 (root) to the span; per element (a list with one entry
+  per element, or one number for all) ``mass`` [kg/m], ``inertia`` [kg·m], ``ei_flap``,
+  ``ei_lag``, ``gj`` [N·m²] and optionally ``cg_offset`` [m] (centre of mass aft of the
+  axis), ``c_flap``, ``c_lag``, ``c_torsion``; one number each for ``chord`` [m], ``a_h``
+  and ``rho``. Concentrated masses follow as ``[[masses]]`` tables: ``station`` [m],
+  ``mass`` [kg] and optionally ``chordwise``, ``spanwise``, ``vertical`` [m],
+  ``pitch_inertia``, ``flap_inertia``, ``lag_inertia`` [kg·m²] (see
+  ``examples/stepped_wing.toml``).
 
 Optional: a top-level ``name = "..."`` and an ``[aerodynamics]`` table with
 ``pitch_rate_moment = true | false`` (the paper's extra pitch-rate moment of its Eq. (8),
@@ -34,6 +43,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from aerojax.core.errors import AerojaxInputError
+from aerojax.model.spanwise import MASS_RULES, PointMasses, SpanwiseWing
 from aerojax.model.wing import NondimensionalWing, Wing
 
 #: Keys of each wing table: name -> required? (optional keys default as in the class).
@@ -48,8 +58,17 @@ _TABLES: dict[str, tuple[type, dict[str, bool]]] = {
         "r_alpha": True, "omega_flap": True, "omega_lag": True, "omega_torsion": True,
         "rho": True, "zeta_flap": False, "zeta_lag": False, "zeta_torsion": False,
     }),
+    "stations": (SpanwiseWing, {
+        "x": True, "mass": True, "inertia": True, "ei_flap": True, "ei_lag": True,
+        "gj": True, "chord": True, "a_h": True, "rho": True, "cg_offset": False,
+        "c_flap": False, "c_lag": False, "c_torsion": False,
+    }),
 }
-_TOP_LEVEL = ("name", "dimensional", "nondimensional", "aerodynamics")
+#: Keys of a [[masses]] entry: name -> required?
+_MASS_KEYS = {name: name in ("station", "mass") for name in MASS_RULES}
+#: [stations] keys that take one number (the others: one per element, or one for all).
+_SCALAR_STATION_KEYS = ("chord", "a_h", "rho")
+_TOP_LEVEL = ("name", "dimensional", "nondimensional", "stations", "masses", "aerodynamics")
 _AERODYNAMICS = ("pitch_rate_moment",)
 
 
@@ -83,7 +102,7 @@ def _number(source: str, key: str, value) -> float:
     return value
 
 
-def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | NondimensionalWing:
+def wing_from_dict(data: Mapping, *, source: str = "wing data"):
     """Build a wing from the parsed contents of a wing file (see the module docstring).
 
     Args:
@@ -108,10 +127,11 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | Nondim
         )
     kinds = [k for k in _TABLES if k in data]
     if len(kinds) != 1:
-        what = "neither" if not kinds else "both"
+        what = ("neither [dimensional], [nondimensional] nor [stations]" if not kinds else
+                "both " + " and ".join(f"[{k}]" for k in kinds))
         raise AerojaxInputError(
-            f"{source}: has {what} of [dimensional] and [nondimensional]; a wing file must "
-            "have exactly one of them"
+            f"{source}: has {what}; a wing file must have exactly one of [dimensional], "
+            "[nondimensional] and [stations]"
         )
     kind = kinds[0]
     cls, spec = _TABLES[kind]
@@ -122,7 +142,17 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | Nondim
             f"{source}: missing required key {missing[0]!r} in [{kind}]; required: "
             f"{_allowed(k for k, r in spec.items() if r)}"
         )
-    kwargs = {k: _number(source, f"[{kind}] {k}", v) for k, v in table.items()}
+    if kind == "stations":
+        kwargs = {("stations" if k == "x" else k): _column(source, f"[stations] {k}", v,
+                                                           k in _SCALAR_STATION_KEYS)
+                  for k, v in table.items()}
+        kwargs["masses"] = _masses(source, data.get("masses", []))
+    elif "masses" in data:
+        raise AerojaxInputError(
+            f"{source}: [[masses]] is not allowed with [{kind}]: concentrated masses need a "
+            "[stations] wing")
+    else:
+        kwargs = {k: _number(source, f"[{kind}] {k}", v) for k, v in table.items()}
 
     if "name" in data:
         if not isinstance(data["name"], str):
@@ -149,15 +179,52 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data") -> Wing | Nondim
         raise AerojaxInputError(f"{source}: [{kind}] {err}") from None
 
 
-def load_wing(path) -> Wing | NondimensionalWing:
+def _column(source: str, key: str, value, scalar: bool):
+    """A number, or (unless ``scalar``) a non-empty list of numbers."""
+    if isinstance(value, list) and not scalar:
+        if not value:
+            raise AerojaxInputError(f"{source}: {key} = [] is not allowed: it must have entries")
+        return [_number(source, f"{key}[{i}]", v) for i, v in enumerate(value)]
+    if isinstance(value, list):
+        raise AerojaxInputError(
+            f"{source}: {key} = {value!r} is not allowed: it must be one number (constant "
+            "along the span)")
+    return _number(source, key, value)
+
+
+def _masses(source: str, entries) -> PointMasses:
+    """The ``[[masses]]`` array of tables as a :class:`~aerojax.PointMasses`."""
+    if not isinstance(entries, list) or not all(isinstance(e, Mapping) for e in entries):
+        raise AerojaxInputError(
+            f"{source}: masses must be an array of tables ([[masses]]), got {entries!r}")
+    columns: dict[str, list[float]] = {k: [] for k in _MASS_KEYS}
+    for i, entry in enumerate(entries):
+        where = f"[[masses]] {i}"
+        unknown = [k for k in entry if k not in _MASS_KEYS]
+        if unknown:
+            raise AerojaxInputError(f"{source}: unknown key {unknown[0]!r} in {where}; "
+                                    f"allowed: {_allowed(_MASS_KEYS)}")
+        missing = [k for k, required in _MASS_KEYS.items() if required and k not in entry]
+        if missing:
+            raise AerojaxInputError(f"{source}: missing required key {missing[0]!r} in {where}")
+        for k in _MASS_KEYS:
+            columns[k].append(_number(source, f"{where} {k}", entry.get(k, 0.0)))
+    try:
+        return PointMasses(**columns)
+    except AerojaxInputError as err:
+        raise AerojaxInputError(f"{source}: [[masses]] {err}") from None
+
+
+def load_wing(path):
     """Read a wing from a TOML file (format: see :mod:`aerojax.model.wing_file`).
 
     Args:
         path: the file (str or :class:`pathlib.Path`).
 
     Returns:
-        a :class:`~aerojax.Wing` (``[dimensional]``) or
-        :class:`~aerojax.NondimensionalWing` (``[nondimensional]``).
+        a :class:`~aerojax.Wing` (``[dimensional]``),
+        :class:`~aerojax.NondimensionalWing` (``[nondimensional]``) or
+        :class:`~aerojax.SpanwiseWing` (``[stations]``).
 
     Raises:
         AerojaxInputError: missing/unreadable file, malformed TOML, or invalid wing data;

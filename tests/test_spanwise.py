@@ -23,6 +23,18 @@ def _uniform(**changes):
     return SpanwiseWing(**(base | changes))
 
 
+@pytest.mark.parametrize("divisions", [8, 16, 32])
+def test_finite_element_basis_converges_to_the_uniform_wing(divisions):
+    """On a uniform wing the finite-element in-vacuo modes are the clamped–free functions
+    to O(h⁴): flutter and divergence converge to the uniform model's."""
+    wing = aj.paper_wing(1)
+    table = uniform_as_spanwise(wing, 1).replace(divisions=divisions)
+    bound = {8: 3e-5, 16: 2e-6, 32: 1.2e-7}[divisions]
+    for fn in (aj.flutter, aj.divergence):
+        ours, theirs = float(fn(table).speed), float(fn(wing).speed)
+        assert abs(ours / theirs - 1) < bound
+
+
 @pytest.mark.parametrize("case", [1, 2])
 def test_uniform_wing_as_a_table_gives_table_2(case):
     wing = aj.paper_wing(case)
@@ -42,26 +54,35 @@ def test_uniform_wing_as_a_table_gives_table_2(case):
 
 
 def test_tip_mass_flap_frequencies_converge_to_the_frequency_equation():
-    """1 + cos β cosh β + (M/mL)·β(cos β sinh β − sin β cosh β) = 0."""
+    """1 + cos β cosh β + (M/mL)·β(cos β sinh β − sin β cosh β) = 0: to 1e-6 on the
+    finite-element modes; as O(n⁻³) on the clamped–free functions (divisions = 0)."""
     ratio = 0.5
-    wing = _uniform(gj=[1e4], masses=PointMasses(station=[1.0], mass=[ratio]))
     exact = ref.tip_mass_flap_betas(ratio, 2) ** 2  # ω [rad/s] for EI = m = L = 1
+    masses = PointMasses(station=[1.0], mass=[ratio])
+    fe = _uniform(gj=[1e4], masses=masses, divisions=32)
+    hz = np.sort(np.asarray(vacuum_modes(fe, (6, 1, 1)).frequency_hz))[:2]
+    np.testing.assert_allclose(2 * np.pi * hz, exact, rtol=1e-6)  # measured 1e-12, 1.6e-7
+    wing = _uniform(gj=[1e4], masses=masses, divisions=0)
     errors = []
     for n in (8, 20):
         hz = np.asarray(vacuum_modes(wing, (n, 1, 1)).frequency_hz)
         errors.append(np.abs(2 * np.pi * np.sort(hz)[:2] / exact - 1))
     assert np.all(errors[1] < errors[0])
-    assert errors[1][0] < 2e-6 and errors[1][1] < 3e-5  # Ritz: O(n⁻³) for a tip mass
+    assert errors[1][0] < 2e-6 and errors[1][1] < 3e-5
 
 
 def test_tip_inertia_torsion_frequency_converges_to_beta_tan_beta():
-    """β tan β = I_θ L / I_tip; the bar functions have θ'(L) = 0, where the tip inertia
-    asks GJ θ'(L) = ω² I_tip θ(L): the Ritz series converges as O(1/n) only (the
-    augmented basis of docs/theory.md §11.2 is future work)."""
+    """β tan β = I_θ L / I_tip: to 1e-6 on the finite-element modes. The bar functions
+    (divisions = 0) have θ'(L) = 0 where the tip inertia asks GJ θ'(L) = ω² I_tip θ(L):
+    on them the series converges as O(1/n) only (docs/theory.md §11.2)."""
     ratio = 0.2
-    wing = _uniform(ei_flap=[1e4], masses=PointMasses(
-        station=[1.0], mass=[1e-9], pitch_inertia=[1.0 / ratio]))
-    exact = ref.tip_inertia_torsion_betas(ratio, 1)[0]
+    masses = PointMasses(station=[1.0], mass=[1e-9], pitch_inertia=[1.0 / ratio])
+    exact = ref.tip_inertia_torsion_betas(ratio, 2)
+    fe = _uniform(ei_flap=[1e4], masses=masses, divisions=32)
+    omega = 2 * np.pi * np.sort(np.asarray(vacuum_modes(fe, (1, 4, 1)).frequency_hz))[:2]
+    np.testing.assert_allclose(omega, exact, rtol=1e-6)  # measured 2e-11, 7e-8
+    exact = exact[0]
+    wing = _uniform(ei_flap=[1e4], masses=masses, divisions=0)
     errors = [2 * np.pi * float(np.min(vacuum_modes(wing, (1, n, 1)).frequency_hz)) / exact - 1
               for n in (4, 8, 16)]
     assert 0 < errors[2] < errors[1] < errors[0] < 0.03
@@ -73,10 +94,10 @@ def test_stepped_and_tapered_beams_match_an_independent_finite_element_solution(
     centre-of-mass offset and an outboard mass, against Hermite/quadratic finite elements
     written in the tests (tests/beam_reference.py, converged to 1e-11) on the same tables.
 
-    Measured: the smooth clamped–free functions converge as O(1/n) across a stiffness step
-    (the exact w'' and θ' jump there): 0.38 % at 20 functions per field for a 3:1 step,
-    0.2 % for the taper's twelve small steps — not the 1e-5 an element-based Ritz basis
-    would give (docs/theory.md §11.2)."""
+    The finite-element modes (16 sub-elements per table element, 12 of them per field)
+    agree to 1e-5; the smooth clamped–free functions (divisions = 0) converge only as
+    O(1/n) across a stiffness step (the exact w'' and θ' jump there): 0.38 % at 20 per
+    field for a 3:1 step (docs/theory.md §11.2)."""
     cases = {
         "stepped": dict(x=[0.0, 0.4, 1.0], m=[2.0, 1.0], i=[0.05, 0.02], e=[0.02, 0.01],
                         ei=[3.0, 1.0], gj=[2.0, 1.0]),
@@ -100,21 +121,26 @@ def test_stepped_and_tapered_beams_match_an_independent_finite_element_solution(
                                 table(c["gj"]), table(50 * np.asarray(c["ei"], float)),
                                 point_masses=[point], n_elements=600, breakpoints=x,
                                 n_modes=3)
-        wing = SpanwiseWing(stations=x, mass=m, inertia=c["i"], cg_offset=e, ei_flap=c["ei"],
+        wing = SpanwiseWing(divisions=16, stations=x, mass=m, inertia=c["i"], cg_offset=e,
+                            ei_flap=c["ei"],
                             ei_lag=50 * np.asarray(c["ei"], float), gj=c["gj"], chord=0.1,
                             a_h=0.0, masses=PointMasses(station=[point["y"]],
                                                         mass=[point["mass"]],
                                                         chordwise=[point["dx"]],
                                                         pitch_inertia=[point["i_pitch"]]))
-        errors = []
-        for n in (10, 20):
-            modes = vacuum_modes(wing, (n, n, n))
+        reference = np.r_[fe["flap_torsion"][:3], fe["lag"][:2]]
+
+        def error(w, n):
+            modes = vacuum_modes(w, (n, n, n))
             ours = np.r_[np.sort(np.asarray(modes.frequency_hz))[:3],
                          np.asarray(modes.lag_frequency_hz)[:2]]
-            errors.append(ours / np.r_[fe["flap_torsion"][:3], fe["lag"][:2]] - 1)
-        assert np.all(errors[1] > 0), name  # Rayleigh–Ritz: upper bounds
-        assert np.all(errors[1] < errors[0]), name
-        assert np.max(errors[1]) < {"stepped": 4e-3, "tapered": 2.5e-3}[name], name
+            return ours / reference - 1
+
+        assert np.max(np.abs(error(wing, 12))) < 1e-5, name
+        if name == "stepped":
+            smooth = [error(wing.replace(divisions=0), n) for n in (10, 20)]
+            assert np.all(smooth[1] > 0) and np.all(smooth[1] < smooth[0])  # O(1/n) bounds
+            assert 1e-3 < np.max(smooth[1]) < 4e-3
 
 
 def _published(config, source):
@@ -130,7 +156,7 @@ def _published(config, source):
 def test_pazy_in_vacuo_frequencies_match_the_published_beam_model(te_mass, config):
     published = _published(config, "UM/NAST beam")
     assert {"OOP1", "OOP2", "T1", "OOP3", "IP1"} <= set(published)
-    ours = dict(vacuum_modes(pazy_wing(trailing_edge_mass=te_mass), (16, 12, 8)).labels())
+    ours = dict(vacuum_modes(pazy_wing(trailing_edge_mass=te_mass), (8, 6, 4)).labels())
     for label in ("OOP1", "OOP2", "T1", "OOP3", "IP1"):
         assert ours[label] == pytest.approx(published[label], rel=0.02), label
 
@@ -148,7 +174,7 @@ def test_pazy_strip_theory_flutter_matches_sol145_and_um_nast():
     for speed, freq in ((82.9041, 18.1703), (83.6168, 17.7247)):
         assert float(res.speed) == pytest.approx(speed, rel=0.03)
         assert hz == pytest.approx(freq, rel=0.05)
-    # divergence: 89.4 m/s against 85.49 (SOL145) and 83.60 (UM/NAST): +4.6 % / +7 %,
+    # divergence: 89.5 m/s against 85.49 (SOL145) and 83.60 (UM/NAST): +4.7 % / +7 %,
     # beyond the 3 % asked (docs/theory.md §11.4 discusses the gap); kept honest here
     div = float(aj.divergence(wing, PAZY_MODES).speed)
     assert div == pytest.approx(85.4947, rel=0.06)
@@ -163,25 +189,25 @@ def test_tang_dowell_wing_agrees_with_the_finite_element_reference():
     fe = ref.fe_frequencies(span, const(m), const(0.0), const(2.056e-5), const(0.4186),
                             const(0.9539), const(18.44), point_masses=[tip],
                             n_elements=600, n_modes=3)
-    modes = vacuum_modes(wing, (20, 20, 20))
-    labels = dict(modes.labels())
-    assert labels["OOP1"] == pytest.approx(fe["flap_torsion"][0], rel=1e-5)
-    assert labels["IP1"] == pytest.approx(fe["lag"][0], rel=1e-5)
-    # torsion with a tip inertia converges as O(1/n) (see the tip-inertia test)
-    assert labels["T1"] == pytest.approx(fe["flap_torsion"][2], rel=5e-3)
+    labels = dict(vacuum_modes(wing, (6, 4, 3)).labels())
+    assert labels["OOP1"] == pytest.approx(fe["flap_torsion"][0], rel=1e-6)
+    assert labels["IP1"] == pytest.approx(fe["lag"][0], rel=1e-6)
+    assert labels["T1"] == pytest.approx(fe["flap_torsion"][2], rel=1e-6)
 
 
 def test_spanwise_gradients_match_finite_differences():
-    """dU_F/dGJ per element and dU_F/d(the trailing-edge mass and its offset), exact (the
-    implicit function theorem through the table), against central differences."""
+    """dU_F/dGJ per element and dU_F/d(the trailing-edge mass, its offset and its
+    station), exact (the implicit function theorem through the table and the finite-element
+    modes), against central differences."""
     wing = pazy_wing(trailing_edge_mass=True)
 
     def speed(w):
-        return aj.flutter(w, (6, 3, 1)).speed  # quasi-steady: the torsion branch, 26 m/s
+        return aj.flutter(w, (6, 3, 1)).speed  # quasi-steady: the torsion branch, 35 m/s
 
     grad = jax.grad(speed)(wing)
     checks = [(lambda w: w.gj, 3, 1e-4), (lambda w: w.gj, 13, 1e-4),
-              (lambda w: w.masses.mass, 16, 1e-6), (lambda w: w.masses.chordwise, 16, 1e-6)]
+              (lambda w: w.masses.mass, 16, 1e-6), (lambda w: w.masses.chordwise, 16, 1e-6),
+              (lambda w: w.masses.station, 16, 1e-6)]
     for where, k, h in checks:
         def moved(step, where=where, k=k):
             return eqx.tree_at(where, wing, where(wing).at[k].add(step))
@@ -209,7 +235,9 @@ def test_spanwise_gradients_match_finite_differences():
     (lambda: PointMasses(station=[0.5, 1.0], mass=[1.0, 2.0, 3.0]), "masses.station has 2"),
     (lambda: PointMasses(station=[0.5], mass=[-1.0]), r"masses.mass\[0\] = -1.0"),
     (lambda: _uniform(chord=[0.1, 0.2]), "taper is not supported yet"),
-    (lambda: aj.flutter(pazy_wing(), (4, 20, 1)), "modes.torsion = 20"),
+    (lambda: aj.flutter(pazy_wing().replace(divisions=0), (4, 20, 1)), "modes.torsion = 20"),
+    (lambda: aj.flutter(_uniform(divisions=1), (4, 3, 1)), "modes.flap = 4.*2 degrees"),
+    (lambda: _uniform(divisions=-1), "divisions = -1"),
 ])
 def test_bad_tables_are_refused_naming_the_station_and_column(make, match):
     with pytest.raises(aj.AerojaxInputError, match=match):

@@ -129,15 +129,15 @@ def default_u_max(wing, u_max):
     return jnp.asarray(u_max, dtype=jnp.float64)
 
 
-def screen(wing, u_max, rtol):
+def screen(wing, u_max, rtol, modes):
     """``(wing, u_max, rtol, invalid)`` with invalid traced inputs (non-finite or out of
     range: ``wing.invalid_input()``, u_max ≤ 0, rtol outside (0, 1)) replaced by allowed
     stand-ins, so that the search runs on finite numbers; the caller marks the result
-    :attr:`Status.INVALID_INPUT`."""
+    :attr:`Status.INVALID_INPUT`. The wing comes back :meth:`prepared` for ``modes``."""
     u_max = default_u_max(wing, u_max)
     rtol = jnp.asarray(rtol, dtype=jnp.float64)
     bad_wing = wing.invalid_input()
-    wing = wing.neutralized(bad_wing)
+    wing = wing.neutralized(bad_wing).prepared(modes)
     bad_search = ~(jnp.isfinite(u_max) & (u_max > 0) & (rtol > 0) & (rtol < 1))
     u_max = jnp.where(bad_wing | bad_search, default_u_max(wing, None), u_max)
     rtol = jnp.where(bad_search, 1e-12, rtol)

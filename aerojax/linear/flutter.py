@@ -94,7 +94,7 @@ _ROUTH_CHECK = 1e-7
 
 @partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
 def _flutter(wing, modes, u_max, n_grid, rtol, aero=QuasiSteady(), method="grid"):
-    wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
+    wing, u_max, rtol, invalid = screen(wing, u_max, rtol, modes)
     state = partial(linear_state_matrix, aero=aero)
     if method == "routh":  # pure JAX from the search to the eigenpair
         search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
@@ -132,7 +132,7 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero=QuasiSteady(), method="grid"
 
 @partial(jit, static_argnames=("modes", "n_grid"))
 def _divergence(wing, modes, u_max, n_grid, rtol):
-    wing, u_max, rtol, invalid = screen(wing, u_max, rtol)
+    wing, u_max, rtol, invalid = screen(wing, u_max, rtol, modes)
     root, status, _ = implicit_boundary(_polynomial_divergence_search, divergence_margin,
                                 wing, modes, u_max, n_grid, rtol)
     status = mark_invalid(status, invalid)

@@ -243,7 +243,7 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     crossing continued to Theodorsen's matched point (:func:`homotopy_matched_point`),
     or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
     certifies a matched point in the search range."""
-    model, u_max, rtol, invalid = screen(model, u_max, rtol)
+    model, u_max, rtol, invalid = screen(model, u_max, rtol, modes)
     wagner = partial(linear_state_matrix, aero=Wagner())
 
     def search(params):  # traced values enter through params, never by closure

@@ -87,6 +87,7 @@ class EigenBranches(eqx.Module):
 
 @partial(jit, static_argnames=("modes", "track", "aero"))
 def _eigenvalues(wing, speeds, modes, track, aero):
+    wing = wing.prepared(modes)
     if not aero.has_state_matrix:
         return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
     values = jax.vmap(

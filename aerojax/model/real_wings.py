@@ -43,7 +43,9 @@ def pazy_wing(*, skin: bool = True, trailing_edge_mass: bool = False,
     condensed out), its mass lumped at the 16 nodes as concentrated masses (offsets and
     inertias as published), chord 0.0989 m, reference axis at 44 % chord. With
     ``trailing_edge_mass`` the 10 g mass of the "tip mass" cases, 0.066 m aft of and
-    4.8 mm outboard of the tip node. ``skin=False``: the wing without its skin.
+    4.8 mm outboard of the tip node. ``skin=False``: the wing without its skin. Galerkin
+    functions: the in-vacuo modes of one Hermite element per table element, exact for a
+    beam whose inertia is all at its nodes.
     """
     for name, value in (("skin", skin), ("trailing_edge_mass", trailing_edge_mass)):
         if not isinstance(value, bool):
@@ -72,7 +74,7 @@ def pazy_wing(*, skin: bool = True, trailing_edge_mass: bool = False,
         stations=stations, mass=np.zeros(n), inertia=np.zeros(n),
         ei_flap=k["K33_oop_bending_EIflap_Nm2"], ei_lag=ei_lag,
         gj=k["K22_torsion_GJ_Nm2"], chord=PAZY_CHORD, a_h=PAZY_A_H,
-        masses=PointMasses(**columns), rho=rho,
+        masses=PointMasses(**columns), rho=rho, divisions=1,
         name="Pazy wing" + (" with TE mass" if trailing_edge_mass else "")
         + ("" if skin else " (no skin)"))
 
@@ -92,4 +94,4 @@ def tang_dowell_wing(*, rho: float = 1.225) -> SpanwiseWing:
     return SpanwiseWing(
         stations=[0.0, span], mass=[m], inertia=[2.056e-5], ei_flap=[0.4186],
         ei_lag=[18.44], gj=[0.9539], chord=0.0508, a_h=0.0, masses=tip, rho=rho,
-        name="Tang-Dowell wing")
+        name="Tang-Dowell wing", divisions=16)

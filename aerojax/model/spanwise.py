@@ -27,6 +27,7 @@ uniform wing (its rotary inertia M d_z² is kept). The Hodges–Dowell term inte
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import ClassVar
 
@@ -48,6 +49,7 @@ from aerojax.core.errors import (
     to_label,
 )
 from aerojax.model.assembly import ModalSystem, Modes, check_modes, project, with_lag
+from aerojax.model.fe_basis import Basis, fe_basis, fe_field_rows
 from aerojax.model.modes import (
     MAX_MODES,
     QUADRATURE_POINTS,
@@ -118,6 +120,22 @@ def no_point_masses() -> PointMasses:
                        lag_inertia=empty)
 
 
+class WingModes(Modes):
+    """The coordinates of a wing whose Galerkin functions are its own in-vacuo modes
+    (:attr:`SpanwiseWing.divisions` ≥ 1): counts as :class:`Modes`, but the shapes
+    depend on the wing, so they come from the wing (``wing.field_shapes(modes, xi)``)."""
+
+    __slots__ = ()
+
+    def __str__(self) -> str:
+        return f"{self.flap}-{self.torsion}-{self.lag} in-vacuo modes"
+
+    def field_shapes(self, xi):
+        raise AerojaxInputError(
+            "the field shapes of these coordinates depend on the wing (its own in-vacuo "
+            "modes): ask the wing, wing.field_shapes(modes, xi), or pass wing= where offered")
+
+
 def _check_columns(table: str, obj, rules: dict[str, Bound], what: str) -> None:
     """Concrete columns: equal lengths, and each entry within its rule; errors name the
     column and the entry (``what`` index)."""
@@ -174,6 +192,12 @@ class SpanwiseWing(StructuralModel):
         chord: c [m] (constant).  a_h: elastic axis aft of mid-chord [semi-chords].
         masses: :class:`PointMasses`.
         rho: air density [kg/m³].  pitch_rate_moment, name: as for :class:`~aerojax.Wing`.
+        divisions: the Galerkin functions (static). k ≥ 1 (default 4): the lowest
+            uncoupled in-vacuo modes of a finite-element model with k sub-elements per
+            table element (:mod:`aerojax.model.fe_basis`), converged for any table;
+            ``modes`` counts those modes. 0: the clamped–free functions of the uniform
+            wing (the uniform model exactly; only O(1/n) across stiffness steps and tip
+            inertias, docs/theory.md §11.2).
     """
 
     stations: Table = eqx.field(converter=_table)
@@ -192,12 +216,18 @@ class SpanwiseWing(StructuralModel):
     rho: Float[Array, ""] = eqx.field(converter=to_f64, default=1.225)
     pitch_rate_moment: bool = eqx.field(static=True, default=False, converter=to_flag)
     name: str = eqx.field(static=True, default="spanwise wing", converter=to_label)
+    divisions: int = eqx.field(static=True, default=4)
 
     RULES: ClassVar = dict(chord=POSITIVE, a_h=INSIDE_UNIT, rho=NONNEGATIVE)
     runaway_limit: ClassVar[float] = Wing.runaway_limit
 
     def __check_init__(self):
         super().__check_init__()
+        if isinstance(self.divisions, bool) or not isinstance(self.divisions, int) or \
+                not 0 <= self.divisions <= 64:
+            raise AerojaxInputError(
+                f"divisions = {self.divisions!r} is not allowed: it must be an integer in "
+                "0..64 (0: the clamped–free functions; k: k finite elements per table element)")
         for name in ("chord", "a_h", "rho"):
             if jnp.ndim(getattr(self, name)) != 0:
                 raise AerojaxInputError(
@@ -338,6 +368,15 @@ class SpanwiseWing(StructuralModel):
         functions as there are masses that carry it off the root (more would make the
         mass matrix singular)."""
         modes = check_modes(modes)
+        if self.divisions:
+            limit = 2 * self.divisions * self.n_elements
+            for field in Modes._fields:
+                if getattr(modes, field) > limit:
+                    raise AerojaxInputError(
+                        f"modes.{field} = {getattr(modes, field)} is not allowed for "
+                        f"{self.name}: its finite-element model has {limit} degrees of "
+                        "freedom per field (raise divisions)")
+            modes = WingModes(*modes)
         p = self.masses
         if not all(map(is_concrete, (self.mass, self.inertia, p.station, p.mass,
                                      p.pitch_inertia, p.chordwise, p.vertical))):
@@ -364,81 +403,130 @@ class SpanwiseWing(StructuralModel):
     def reference_length(self) -> Float[Array, ""]:
         return self.span
 
-    def structural_system(self, modes, *, include_lag: bool = True) -> ModalSystem:
-        """Ritz M, C, K on the clamped–free functions (docs/theory.md §11.1)."""
-        nf, nt, nl = Modes(*modes)
-        span = self.span
-        x, wq, el = self._points()
-        xi = x / span
-        col = {k: self._column(k)[el] for k in ELEMENT_RULES}
-        psi, psi2 = _bending(xi, nf), _bending(xi, nf, 2) / span**2
-        phi, phi1 = _torsion(xi, nt), _torsion(xi, nt, 1) / span
+    def prepared(self, modes) -> SpanwiseWing:
+        """With finite-element Galerkin functions, the wing carrying its :class:`Basis`
+        for ``modes`` (computed once, not at every speed of a search)."""
+        if not self.divisions:
+            return self
+        return PreparedSpanwiseWing(**{f.name: getattr(self, f.name)
+                                       for f in dataclasses.fields(SpanwiseWing)},
+                                    basis=self._basis(modes), basis_modes=tuple(modes))
 
-        def inner(weight, a, b):
-            return jnp.einsum("q,qi,qj->ij", wq * weight, a, b)
+    def _basis(self, modes) -> Basis:
+        """The Galerkin functions at the quadrature points and at the masses: the
+        clamped–free functions (``divisions = 0``) or the finite-element in-vacuo modes."""
+        nf, nt, nl = modes
+        if self.divisions:
+            return fe_basis(self, Modes(*modes), self.divisions)
+        span = self.span
+        x, weight, element = self._points()
+        xi, xp = x / span, self.masses.station / span
+        return Basis(
+            x=x, weight=weight, element=element,
+            psi=_bending(xi, nf), psi2=_bending(xi, nf, 2) / span**2,
+            phi=_torsion(xi, nt), phi1=_torsion(xi, nt, 1) / span,
+            lag=_bending(xi, nl), lag2=_bending(xi, nl, 2) / span**2,
+            psi_p=_bending(xp, nf), psi1_p=_bending(xp, nf, 1) / span,
+            phi_p=_torsion(xp, nt), lag_p=_bending(xp, nl), lag1_p=_bending(xp, nl, 1) / span)
+
+    def structural_system(self, modes, *, include_lag: bool = True) -> ModalSystem:
+        """Ritz M, C, K on the Galerkin functions (docs/theory.md §11.1)."""
+        nf, nt, nl = modes
+        b = self._basis(modes)
+        col = {k: self._column(k)[b.element] for k in ELEMENT_RULES}
+
+        def inner(weight, f, g):
+            return jnp.einsum("q,qi,qj->ij", b.weight * weight, f, g)
 
         p = self.masses
-        xp = p.station / span
-        psi_p, dpsi_p = _bending(xp, nf), _bending(xp, nf, 1) / span
-        phi_p = _torsion(xp, nt)
-        down = jnp.concatenate([psi_p + p.spanwise[:, None] * dpsi_p,
-                                p.chordwise[:, None] * phi_p], axis=1)  # (P, nf+nt)
-        flap_rot = jnp.concatenate([dpsi_p, jnp.zeros_like(phi_p)], axis=1)
-        pitch = jnp.concatenate([jnp.zeros_like(psi_p), phi_p], axis=1)
+        down = jnp.concatenate([b.psi_p + p.spanwise[:, None] * b.psi1_p,
+                                p.chordwise[:, None] * b.phi_p], axis=1)  # (P, nf+nt)
+        flap_rot = jnp.concatenate([b.psi1_p, jnp.zeros_like(b.phi_p)], axis=1)
+        pitch = jnp.concatenate([jnp.zeros_like(b.psi_p), b.phi_p], axis=1)
         pitch_inertia = p.pitch_inertia + p.mass * p.vertical**2
 
         def points(weight, a):
             return jnp.einsum("p,pi,pj->ij", weight, a, a)
 
-        mass = (jnp.block([[inner(col["mass"], psi, psi),
-                            inner(col["mass"] * col["cg_offset"], psi, phi)],
-                           [inner(col["mass"] * col["cg_offset"], phi, psi),
-                            inner(col["inertia"], phi, phi)]])
+        static = col["mass"] * col["cg_offset"]
+        mass = (jnp.block([[inner(col["mass"], b.psi, b.psi), inner(static, b.psi, b.phi)],
+                           [inner(static, b.phi, b.psi), inner(col["inertia"], b.phi, b.phi)]])
                 + points(p.mass, down) + points(p.flap_inertia, flap_rot)
                 + points(pitch_inertia, pitch))
         zero = jnp.zeros((nf, nt))
-        damping = jnp.block([[inner(col["c_flap"], psi, psi), zero],
-                             [zero.T, inner(col["c_torsion"], phi, phi)]])
-        stiffness = jnp.block([[inner(col["ei_flap"], psi2, psi2), zero],
-                               [zero.T, inner(col["gj"], phi1, phi1)]])
+        damping = jnp.block([[inner(col["c_flap"], b.psi, b.psi), zero],
+                             [zero.T, inner(col["c_torsion"], b.phi, b.phi)]])
+        stiffness = jnp.block([[inner(col["ei_flap"], b.psi2, b.psi2), zero],
+                               [zero.T, inner(col["gj"], b.phi1, b.phi1)]])
         if not include_lag:
             return ModalSystem(mass, damping, stiffness)
-        lag, lag2 = _bending(xi, nl), _bending(xi, nl, 2) / span**2
-        lag_p = _bending(xp, nl) + p.spanwise[:, None] * _bending(xp, nl, 1) / span
-        lag_rot = _bending(xp, nl, 1) / span
+        lag_p = b.lag_p + p.spanwise[:, None] * b.lag1_p
         return ModalSystem(
-            with_lag(mass, inner(col["mass"], lag, lag) + points(p.mass, lag_p)
-                     + points(p.lag_inertia, lag_rot)),
-            with_lag(damping, inner(col["c_lag"], lag, lag)),
-            with_lag(stiffness, inner(col["ei_lag"], lag2, lag2)),
+            with_lag(mass, inner(col["mass"], b.lag, b.lag) + points(p.mass, lag_p)
+                     + points(p.lag_inertia, b.lag1_p)),
+            with_lag(damping, inner(col["c_lag"], b.lag, b.lag)),
+            with_lag(stiffness, inner(col["ei_lag"], b.lag2, b.lag2)),
         )
 
     def strip_projection(self, modes):
-        """Strip operators are uniform (constant chord and axis): their projection is the
-        uniform wing's (docs/theory.md §3.3)."""
-        from_uniform = Modes(*modes)
-        ints = mode_integrals(*from_uniform)
-        return lambda section: project(section, self.span, from_uniform, ints)
+        """Strip operators are uniform (constant chord and axis): on the clamped–free
+        functions their projection is the uniform wing's (docs/theory.md §3.3); on the
+        finite-element modes the same with their Gram matrices."""
+        if not self.divisions:
+            from_uniform = Modes(*modes)
+            ints = mode_integrals(*from_uniform)
+            return lambda section: project(section, self.span, from_uniform, ints)
+        b = self._basis(modes)
+        grams = [[jnp.einsum("q,qi,qj->ij", b.weight, f, g) for g in (b.psi, b.phi)]
+                 for f in (b.psi, b.phi)]
+        return lambda section: jnp.block([[section[i, j] * grams[i][j] for j in range(2)]
+                                          for i in range(2)])
 
     def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:
         """∫(EI_lag − EI_flap)(x) w'' θ v'' dx (docs/theory.md §3.5, §11.1) [J]."""
-        nf, nt, nl = Modes(*modes)
+        nf, nt, nl = modes
         w, t, v = jnp.split(q, [nf, nf + nt])
-        x, wq, el = self._points()
-        xi = x / self.span
-        delta = (self._column("ei_lag") - self._column("ei_flap"))[el]
-        w2 = _bending(xi, nf, 2) @ w / self.span**2
-        v2 = _bending(xi, nl, 2) @ v / self.span**2
-        return jnp.sum(wq * delta * w2 * (_torsion(xi, nt) @ t) * v2)
+        b = self._basis(modes)
+        delta = (self._column("ei_lag") - self._column("ei_flap"))[b.element]
+        return jnp.sum(b.weight * delta * (b.psi2 @ w) * (b.phi @ t) * (b.lag2 @ v))
+
+    def field_shapes(self, modes, xi) -> Float[Array, "3 k n"]:
+        """Rows mapping q to the flap [m], twist [rad] and lag [m] at span fractions ``xi``."""
+        if not self.divisions:
+            return Modes(*modes).field_shapes(xi)
+        return fe_field_rows(self, modes, self.divisions,
+                             jnp.asarray(xi, dtype=jnp.float64) * self.span)
 
     def rest_state(self, modes) -> Float[Array, " 2n"]:
         """At rest with 1 mm of tip flap in flap mode 1 (:func:`~aerojax.tip_flap_state`)."""
-        return tip_flap_state(modes)
+        if not self.divisions:
+            return tip_flap_state(modes)
+        tip = self.tip_shapes(modes)[0, 0]
+        return jnp.zeros(2 * Modes(*modes).total).at[0].set(1e-3 / tip)
+
+
+class PreparedSpanwiseWing(SpanwiseWing):
+    """A :class:`SpanwiseWing` with its finite-element Galerkin functions computed for
+    one set of mode counts (:meth:`SpanwiseWing.prepared`; internal to the solvers)."""
+
+    basis: Basis = None
+    basis_modes: tuple = eqx.field(static=True, default=())
+
+    def _basis(self, modes) -> Basis:
+        if tuple(modes) != self.basis_modes:
+            raise AerojaxInputError(
+                f"modes = {tuple(modes)!r} is not allowed here: this wing was prepared for "
+                f"{self.basis_modes!r}")
+        return self.basis
+
+    def prepared(self, modes) -> SpanwiseWing:
+        return self if tuple(modes) == self.basis_modes else super().prepared(modes)
 
 
 def uniform_as_spanwise(wing: Wing, n_elements: int = 1) -> SpanwiseWing:
     """A uniform :class:`~aerojax.Wing` as a station table of ``n_elements`` equal
-    elements (the same wing: its analyses agree to rounding)."""
+    elements on the uniform wing's Galerkin functions (``divisions = 0``): the same model,
+    its analyses agree to rounding."""
     if isinstance(n_elements, bool) or not isinstance(n_elements, int) or not \
             1 <= n_elements <= 10_000:
         raise AerojaxInputError(
@@ -451,7 +539,7 @@ def uniform_as_spanwise(wing: Wing, n_elements: int = 1) -> SpanwiseWing:
         ei_lag=wing.ei_lag * ones, gj=wing.gj * ones, c_flap=wing.c_flap * ones,
         c_lag=wing.c_lag * ones, c_torsion=wing.c_torsion * ones, chord=wing.chord,
         a_h=wing.a_h, rho=wing.rho, pitch_rate_moment=wing.pitch_rate_moment,
-        name=wing.name)
+        name=wing.name, divisions=0)
 
 
 __all__ = ["MAX_MODES", "PointMasses", "SpanwiseWing", "no_point_masses",

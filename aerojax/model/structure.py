@@ -20,6 +20,7 @@ import abc
 from typing import ClassVar
 
 import jax
+import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.core.errors import AerojaxInputError, Validated
@@ -79,6 +80,20 @@ class StructuralModel(ModelDescription):
     @abc.abstractmethod
     def rest_state(self, modes) -> Float[Array, " 2n"]:
         """The default initial state ``(q, q̇)`` of a time integration."""
+
+    def prepared(self, modes) -> StructuralModel:
+        """The model with whatever its Galerkin functions cost computed once, for a
+        solver's loops (by default itself)."""
+        return self
+
+    def field_shapes(self, modes, xi) -> Float[Array, "3 k n"]:
+        """``S[f, s, :] @ q`` is field f (flap [m], twist [rad], lag [m]) at the span
+        fractions ``xi``: by default the layout's (:meth:`Modes.field_shapes`)."""
+        return modes.field_shapes(xi)
+
+    def tip_shapes(self, modes) -> Float[Array, "3 n"]:
+        """Rows mapping ``q`` to the tip flap [m], twist [rad] and lag [m]."""
+        return self.field_shapes(modes, np.ones(1))[:, 0, :]
 
 
 def as_model(model) -> StructuralModel:

@@ -17,7 +17,9 @@ A wing file holds exactly one of three tables:
   per element, or one number for all) ``mass`` [kg/m], ``inertia`` [kg·m], ``ei_flap``,
   ``ei_lag``, ``gj`` [N·m²] and optionally ``cg_offset`` [m] (centre of mass aft of the
   axis), ``c_flap``, ``c_lag``, ``c_torsion``; one number each for ``chord`` [m], ``a_h``
-  and ``rho``. Concentrated masses follow as ``[[masses]]`` tables: ``station`` [m],
+  and ``rho``; optionally ``divisions`` (finite elements per table element of the
+  Galerkin basis, default 4; 0: the clamped–free functions). Concentrated masses follow
+  as ``[[masses]]`` tables: ``station`` [m],
   ``mass`` [kg] and optionally ``chordwise``, ``spanwise``, ``vertical`` [m],
   ``pitch_inertia``, ``flap_inertia``, ``lag_inertia`` [kg·m²] (see
   ``examples/stepped_wing.toml``).
@@ -61,7 +63,7 @@ _TABLES: dict[str, tuple[type, dict[str, bool]]] = {
     "stations": (SpanwiseWing, {
         "x": True, "mass": True, "inertia": True, "ei_flap": True, "ei_lag": True,
         "gj": True, "chord": True, "a_h": True, "rho": True, "cg_offset": False,
-        "c_flap": False, "c_lag": False, "c_torsion": False,
+        "c_flap": False, "c_lag": False, "c_torsion": False, "divisions": False,
     }),
 }
 #: Keys of a [[masses]] entry: name -> required?
@@ -145,7 +147,14 @@ def wing_from_dict(data: Mapping, *, source: str = "wing data"):
     if kind == "stations":
         kwargs = {("stations" if k == "x" else k): _column(source, f"[stations] {k}", v,
                                                            k in _SCALAR_STATION_KEYS)
-                  for k, v in table.items()}
+                  for k, v in table.items() if k != "divisions"}
+        if "divisions" in table:
+            value = table["divisions"]
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise AerojaxInputError(
+                    f"{source}: [stations] divisions = {value!r} is not allowed: it must be an "
+                    "integer (finite elements per table element; 0: clamped–free functions)")
+            kwargs["divisions"] = value
         kwargs["masses"] = _masses(source, data.get("masses", []))
     elif "masses" in data:
         raise AerojaxInputError(

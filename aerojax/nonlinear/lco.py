@@ -67,9 +67,9 @@ from aerojax.core.errors import (
 from aerojax.core.precision import require_x64
 from aerojax.core.status import StatusCode
 from aerojax.model.assembly import Modes
-from aerojax.model.structure import model_and_layout
+from aerojax.model.structure import as_model, model_and_layout
 from aerojax.model.typical_section import TypicalSection
-from aerojax.model.wing import AnyWing, as_wing
+from aerojax.model.wing import AnyWing
 from aerojax.nonlinear.response import (
     DEFAULT_ATOL,
     DEFAULT_MAX_STEPS,
@@ -169,20 +169,26 @@ class LCOResult(eqx.Module):
         """LCO frequency [Hz]: that of the tip flap."""
         return self.frequency_hz[..., 0, -1]
 
-    def window_fields(self, x) -> Float[Array, "... 3 p k"]:
+    def window_fields(self, x, wing=None) -> Float[Array, "... 3 p k"]:
         """Flap [m], twist [rad], lag [m] over the last window at span positions ``x`` [m]
-        (a typical section: h, α, 0 whatever ``x``)."""
+        (a typical section: h, α, 0 whatever ``x``). ``wing``: the wing solved, needed
+        where its Galerkin functions are its own (a :class:`~aerojax.SpanwiseWing` with
+        ``divisions``)."""
         xi = np.atleast_1d(np.asarray(x, dtype=np.float64))
         if self.modes.spanwise:
             xi = xi / float(np.asarray(self.stations).reshape(
                 -1, self.stations.shape[-1])[0, -1])
-        shapes = self.modes.field_shapes(xi)
+        shapes = (self.modes.field_shapes(xi) if wing is None else
+                  as_model(wing).field_shapes(self.modes, xi))
         q = self.window_y[..., : self.modes.total]
         return jnp.einsum("fkn,...pn->...fpk", shapes, q)
 
-    def window_tip_rate(self) -> Float[Array, "... 3 p"]:
-        """Tip flap, twist and lag rates over the last window (phase portraits)."""
-        return jnp.einsum("fn,...pn->...fp", self.modes.tip_shapes(),
+    def window_tip_rate(self, wing=None) -> Float[Array, "... 3 p"]:
+        """Tip flap, twist and lag rates over the last window (phase portraits); ``wing``
+        as for :meth:`window_fields`."""
+        tips = self.modes.tip_shapes() if wing is None else as_model(wing).tip_shapes(
+            self.modes)
+        return jnp.einsum("fn,...pn->...fp", tips,
                           self.window_y[..., self.modes.total:2 * self.modes.total])
 
 
@@ -260,14 +266,14 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
          invalid=False):
     span_given, speed_given = wing.reference_length, speed
     # invalid members run (as finished ones under vmap) on allowed stand-in values
-    wing = wing.neutralized(invalid)
+    wing = wing.neutralized(invalid).prepared(modes)
     speed, y0 = jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0)
     rtol, atol, runaway_limit, lco_rtol, decay_ratio = (
         jnp.where(invalid, safe, v) for v, safe in (
             (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, 1.0),
             (lco_rtol, DEFAULT_LCO_RTOL), (decay_ratio, DEFAULT_DECAY_RATIO)))
     rhs = first_order_rhs(wing, speed, modes, aero=aero)
-    tips = modes.tip_shapes()
+    tips = wing.tip_shapes(modes)
     n = modes.total
     span = wing.reference_length
     offsets = jnp.linspace(0.0, segment, n_per_segment)
@@ -311,7 +317,7 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
     c = jax.lax.while_loop(lambda c: ~c.done, body, init)
 
     xi = np.linspace(0.0, 1.0, n_stations) if modes.spanwise else np.zeros(1)
-    shapes = modes.field_shapes(xi)
+    shapes = wing.field_shapes(modes, xi)
     q = c.window[:, :n]
     fields = jnp.einsum("fkn,pn->pfk", shapes, q)  # (p, 3, k)
     window_t = c.t - segment + offsets
@@ -456,9 +462,9 @@ class NodalLine(eqx.Module):
 def nodal_line(result: LCOResult, wing: AnyWing) -> NodalLine:
     """The flap nodal line of ``result`` (see :class:`NodalLine`); vmapped results give
     one per member."""
-    wing = as_wing(wing)
+    wing = as_model(wing)
     x = result.stations
-    fields = jnp.einsum("fkn,...pn->...fpk", result.modes.field_shapes(np.linspace(
+    fields = jnp.einsum("fkn,...pn->...fpk", wing.field_shapes(result.modes, np.linspace(
         0.0, 1.0, x.shape[-1])), result.window_y[..., : result.modes.total])
     w = fields[..., 0, :, :] - result.mean[..., 0, None, :]
     th = fields[..., 1, :, :] - result.mean[..., 1, None, :]

@@ -177,7 +177,7 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: StructuralModel, solve
     """One diffrax solve of ``rhs`` from (t0, y0), saving at ``ts``; returns the solution
     and a :class:`ResponseStatus` code. Internal building block of :func:`simulate` and
     :func:`aerojax.nonlinear.lco.lco`."""
-    tips = modes.tip_shapes()
+    tips = wing.tip_shapes(modes)
     length = wing.reference_length
     scale = jnp.array([1.0 / length, 1.0, 1.0 / length])
     n = modes.total
@@ -211,7 +211,7 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
               max_steps, runaway_limit, nonlinear, aero=QuasiSteady(), invalid=False):
     ts_given, length = jnp.linspace(0.0, t_end, n_save), wing.reference_length
     # an invalid member runs at rest on allowed stand-in values, then is marked
-    wing = wing.neutralized(invalid)
+    wing = wing.neutralized(invalid).prepared(modes)
     speed, y0, t_end = (jnp.where(invalid, 0.0, speed), jnp.where(invalid, 0.0, y0),
                         jnp.where(invalid, 1.0, t_end))
     rtol, atol, runaway_limit = (jnp.where(invalid, safe, v) for v, safe in (
@@ -223,10 +223,11 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
                             runaway_limit=runaway_limit)
     ys = jnp.where(invalid, jnp.nan, sol.ys[:-1])
     q = ys[:, : modes.total]
-    tip = modes.tip_shapes() @ q.T
-    tip_rate = modes.tip_shapes() @ ys[:, modes.total:2 * modes.total].T
+    tips = wing.tip_shapes(modes)
+    tip = tips @ q.T
+    tip_rate = tips @ ys[:, modes.total:2 * modes.total].T
     xi = np.linspace(0.0, 1.0, n_stations)
-    fields = jnp.einsum("fkn,sn->fsk", modes.field_shapes(xi), q)
+    fields = jnp.einsum("fkn,sn->fsk", wing.field_shapes(modes, xi), q)
     t_stop = jnp.where(status == ResponseStatus.COMPLETED, t_end,
                        jnp.max(jnp.where(jnp.all(jnp.isfinite(ys), axis=1), ts, 0.0)))
     return TimeResponse(

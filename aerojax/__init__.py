@@ -47,6 +47,7 @@ _LAZY = {
     "nonlinear.lco": ("LCOResult", "LCOStatus", "flap_envelope_minimum", "lco", "nodal_line"),
     "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate"),
     "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
+    "studies.spanwise_sensitivity": ("SpanwiseSensitivity", "flutter_sensitivity"),
     "studies.tuning": ("TuningResult", "tune"),
     "studies.validation": ("format_table", "validation_table"),
 }
@@ -67,7 +68,7 @@ __all__ = [
     "AerodynamicModel", "ModelDescription", "QuasiSteady", "StructuralModel", "Theodorsen",
     "Wagner", "as_aero", "as_model",
     "PointMasses", "SpanwiseWing", "VacuumModes", "pazy_wing", "tang_dowell_wing",
-    "uniform_as_spanwise", "vacuum_modes",
+    "uniform_as_spanwise", "vacuum_modes", "SpanwiseSensitivity", "flutter_sensitivity",
 ]
 
 

@@ -5,6 +5,7 @@ and the aerodynamic models are objects whose parameters reach the searches."""
 import math
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -176,3 +177,25 @@ def test_aero_objects_are_accepted_by_every_analysis():
     b = aj.lco(cubic, 6.6, aero="wagner", **kw)
     assert int(a.status) == int(b.status) == int(aj.LCOStatus.LCO)
     np.testing.assert_array_equal(np.asarray(a.tip_amplitude), np.asarray(b.tip_amplitude))
+
+
+def test_a_fallback_answer_differentiates_cleanly():
+    """A concrete call whose fast search could not certify returns the fallback's answer;
+    under jax.grad its derivative must be the fallback's, not NaN from the discarded one
+    (regression: Pazy's Theodorsen flutter gave a finite speed with NaN gradients)."""
+    from aerojax.linear.boundary import replace_not_converged
+
+    class Result(eqx.Module):
+        speed: jnp.ndarray
+        status: jnp.ndarray
+
+    def speed(x):
+        uncertified = Result(x + jnp.sqrt(0.0 * x), jnp.asarray(aj.Status.NOT_CONVERGED))
+        fallback = Result(x**2, jnp.asarray(aj.Status.FOUND))
+        return replace_not_converged(uncertified, fallback).speed
+
+    assert float(jax.grad(speed)(3.0)) == 6.0
+    batch = replace_not_converged(
+        Result(jnp.array([1.0, 2.0]), jnp.array([0, 3])),
+        Result(jnp.array([5.0, 6.0]), jnp.array([0, 0])))
+    np.testing.assert_array_equal(np.asarray(batch.speed), [1.0, 6.0])

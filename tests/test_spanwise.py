@@ -2,6 +2,9 @@
 the uniform wing as a table, closed forms, an independent finite-element solution, the
 Pazy and Tang–Dowell wings against published data, exact spanwise gradients, bad tables."""
 
+import csv
+from pathlib import Path
+
 import beam_reference as ref
 import equinox as eqx
 import jax
@@ -242,3 +245,53 @@ def test_spanwise_gradients_match_finite_differences():
 def test_bad_tables_are_refused_naming_the_station_and_column(make, match):
     with pytest.raises(aj.AerojaxInputError, match=match):
         make()
+
+
+def test_flutter_sensitivity_is_the_gradient_per_element_and_per_mass(tmp_path, capsys,
+                                                                     monkeypatch):
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")  # no persistent cache for the session
+    wing = aj.load_wing(Path(__file__).resolve().parent.parent / "examples" /
+                        "stepped_wing.toml")
+    modes = (4, 2, 1)
+    sens = aj.flutter_sensitivity(wing, modes)
+    assert int(sens.status) == 0
+    # a single-entry column (cg_offset = 0.005 for all) still gets one derivative per element
+    assert sens.element["cg_offset"].shape == (3,)
+    h = 1e-4
+    for field, e in (("gj", 1), ("ei_flap", 0), ("cg_offset", 2)):
+        column = np.broadcast_to(np.asarray(getattr(wing, field)), (3,)).copy()
+
+        def speed(step, field=field, e=e, column=column):
+            moved = column.copy()
+            moved[e] += step
+            return float(aj.flutter(wing.replace(**{field: moved}), modes).speed)
+
+        fd = (speed(h) - speed(-h)) / (2 * h)
+        assert float(sens.element[field][e]) == pytest.approx(fd, rel=1e-5), field
+    np.testing.assert_allclose(np.asarray(sens.density("gj")),
+                               np.asarray(sens.element["gj"]) / np.diff(wing.stations))
+    # the command line writes the same numbers, a CSV per table and the figure
+    from aerojax.cli import main
+
+    out = tmp_path / "sens"
+    assert main(["sensitivity", "--wing", str(Path(__file__).resolve().parent.parent /
+                                              "examples" / "stepped_wing.toml"),
+                 "--modes", "4", "2", "1", "--out", str(out)]) == 0
+    assert "U_F = " in capsys.readouterr().out
+    rows = list(csv.DictReader(open(out / "sensitivity.csv")))
+    assert len(rows) == 3
+    assert float(rows[1]["dU_F/dgj"]) == pytest.approx(float(sens.element["gj"][1]), rel=1e-12)
+    masses = list(csv.DictReader(open(out / "masses.csv")))
+    assert float(masses[0]["dU_F/dmass"]) == pytest.approx(float(sens.masses["mass"][0]),
+                                                          rel=1e-12)
+    assert (out / "sensitivity.png").stat().st_size > 10_000
+
+
+def test_sensitivity_command_refuses_a_uniform_wing(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
+    from aerojax.cli import main
+
+    assert main(["sensitivity", "--case", "1", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "station-table wing" in err[0]
+    assert not (tmp_path / "x").exists()

@@ -144,6 +144,16 @@ def screen(wing, u_max, rtol, modes):
     return wing, u_max, rtol, bad_wing | bad_search
 
 
+def replace_not_converged(result, fallback):
+    """``result`` with its ``NOT_CONVERGED`` members replaced by ``fallback``'s. Where every
+    member is replaced, ``fallback`` itself: under ``jax.grad`` of a concrete call a
+    ``where`` would mix the NaN tangents of the uncertified answer into the derivative."""
+    redo = result.status == Status.NOT_CONVERGED
+    if bool(jnp.all(redo)):
+        return fallback
+    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, fallback)
+
+
 def mark_invalid(status, invalid):
     return jnp.where(invalid, Status.INVALID_INPUT, status).astype(jnp.int32)
 

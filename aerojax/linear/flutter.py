@@ -40,6 +40,7 @@ from aerojax.linear.boundary import (
     implicit_boundary,
     mark_invalid,
     not_found_speed,
+    replace_not_converged,
     screen,
     static_stiffness,
 )
@@ -230,8 +231,7 @@ def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):
         return result
     grid = _flutter(model, modes, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
                     QuasiSteady(), "grid")
-    redo = status == Status.NOT_CONVERGED
-    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, grid)
+    return replace_not_converged(result, grid)
 
 
 def divergence(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,

@@ -47,6 +47,7 @@ from aerojax.linear.boundary import (
     grid_speeds,
     mark_invalid,
     not_found_speed,
+    replace_not_converged,
     screen,
 )
 from aerojax.linear.results import FlutterResult, Status
@@ -301,5 +302,4 @@ def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
         return result
     march = _pk_jit(model, modes, aero, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
                     march=True)
-    redo = status == Status.NOT_CONVERGED
-    return jax.tree_util.tree_map(lambda a, b: jnp.where(redo, b, a), result, march)
+    return replace_not_converged(result, march)

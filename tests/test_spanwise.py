@@ -295,3 +295,21 @@ def test_sensitivity_command_refuses_a_uniform_wing(tmp_path, capsys, monkeypatc
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "station-table wing" in err[0]
     assert not (tmp_path / "x").exists()
+
+
+def test_time_response_of_a_station_table_wing_reads_its_own_mode_shapes():
+    """simulate on the finite-element modes: the tip history is the wing's own tip rows
+    (not the uniform wing's functions) applied to q, and starts at 1 mm of tip flap."""
+    wing = tang_dowell_wing()
+    modes = (4, 2, 1)
+    res = aj.simulate(wing, 5.0, modes, t_end=0.2, n_save=21, n_stations=3)
+    assert int(res.status) == 0
+    rows = wing.tip_shapes(aj.Modes(*modes))
+    q = np.asarray(res.y)[:, :7]
+    np.testing.assert_allclose(np.asarray(res.tip), np.asarray(rows) @ q.T, rtol=1e-12,
+                               atol=1e-15)
+    assert float(res.tip_flap[0]) == pytest.approx(1e-3, rel=1e-12)
+    np.testing.assert_allclose(np.asarray(res.fields)[:, :, -1], np.asarray(res.tip),
+                               rtol=1e-12, atol=1e-15)
+    with pytest.raises(aj.AerojaxInputError, match="depend on the wing"):
+        wing.layout(modes).field_shapes(np.ones(1))  # only the wing knows its shapes

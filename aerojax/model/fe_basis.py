@@ -35,7 +35,10 @@ class Basis(NamedTuple):
     """The Galerkin functions at the quadrature points (``x``, ``weight`` [m], ``element``
     index) and at the concentrated masses: ``psi``/``psi1``/``psi2`` the flap functions and
     their first and second x-derivatives, ``phi``/``phi1`` the torsion functions, ``lag``/
-    ``lag1``/``lag2`` the lag functions; ``*_p`` the same at the masses' stations."""
+    ``lag1``/``lag2`` the lag functions; ``*_p`` the same at the masses' stations. For the
+    finite-element modes also ``nodes`` (the mesh) and ``modal``, their (flap, torsion, lag)
+    matrices on the clamped degrees of freedom, to evaluate them anywhere
+    (:func:`fe_field_rows`); None for the clamped–free functions."""
 
     x: Array
     weight: Array
@@ -51,6 +54,8 @@ class Basis(NamedTuple):
     phi_p: Array
     lag_p: Array
     lag1_p: Array
+    nodes: Array | None = None
+    modal: tuple | None = None
 
 
 def _hermite(s, h):
@@ -212,18 +217,19 @@ def fe_basis(wing, modes, divisions: int) -> Basis:
         psi=bw @ fe.flap, psi2=bw2 @ fe.flap, phi=bt @ fe.twist, phi1=bt1 @ fe.twist,
         lag=bw @ fe.lag, lag2=bw2 @ fe.lag,
         psi_p=pw @ fe.flap, psi1_p=pw1 @ fe.flap, phi_p=pt @ fe.twist, lag_p=pw @ fe.lag,
-        lag1_p=pw1 @ fe.lag,
+        lag1_p=pw1 @ fe.lag, nodes=fe.mesh.nodes, modal=(fe.flap, fe.twist, fe.lag),
     )
 
 
-def fe_field_rows(wing, modes, divisions: int, x) -> Float[Array, "3 k n"]:
+def fe_field_rows(basis: Basis, x) -> Float[Array, "3 k n"]:
     """``S[f, s, :] @ q`` = field f (flap [m], twist [rad], lag [m]) at positions ``x`` [m]
-    on the :func:`fe_basis` coordinates."""
-    nf, nt, nl = modes
-    fe = _fe_model(wing, modes, divisions)
-    pw, _, _, pt, _ = _clamped(_at_points(fe.mesh, jnp.atleast_1d(
+    on the coordinates of a :func:`fe_basis` result."""
+    flap, twist, lag = basis.modal
+    nf, nt, nl = flap.shape[1], twist.shape[1], lag.shape[1]
+    mesh = _Mesh(basis.nodes, jnp.diff(basis.nodes), np.zeros(0, dtype=int))
+    pw, _, _, pt, _ = _clamped(_at_points(mesh, jnp.atleast_1d(
         jnp.asarray(x, dtype=jnp.float64))))
-    w, t, v = pw @ fe.flap, pt @ fe.twist, pw @ fe.lag
+    w, t, v = pw @ flap, pt @ twist, pw @ lag
     zeros = [jnp.zeros((w.shape[0], c)) for c in (nf, nt, nl)]
     return jnp.stack([jnp.concatenate([w, zeros[1], zeros[2]], axis=1),
                       jnp.concatenate([zeros[0], t, zeros[2]], axis=1),

@@ -494,8 +494,7 @@ class SpanwiseWing(StructuralModel):
         """Rows mapping q to the flap [m], twist [rad] and lag [m] at span fractions ``xi``."""
         if not self.divisions:
             return Modes(*modes).field_shapes(xi)
-        return fe_field_rows(self, modes, self.divisions,
-                             jnp.asarray(xi, dtype=jnp.float64) * self.span)
+        return fe_field_rows(self._basis(modes), jnp.asarray(xi, dtype=jnp.float64) * self.span)
 
     def rest_state(self, modes) -> Float[Array, " 2n"]:
         """At rest with 1 mm of tip flap in flap mode 1 (:func:`~aerojax.tip_flap_state`)."""

@@ -462,6 +462,10 @@ class NodalLine(eqx.Module):
 def nodal_line(result: LCOResult, wing: AnyWing) -> NodalLine:
     """The flap nodal line of ``result`` (see :class:`NodalLine`); vmapped results give
     one per member."""
+    if not result.modes.spanwise:
+        raise AerojaxInputError(
+            f"result.modes = {result.modes} is not allowed: a nodal line needs a wing's LCO "
+            "(stations along a span), not a typical section's")
     wing = as_model(wing)
     x = result.stations
     fields = jnp.einsum("fkn,...pn->...fpk", wing.field_shapes(result.modes, np.linspace(

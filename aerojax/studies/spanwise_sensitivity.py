@@ -17,7 +17,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
 from aerojax.core.errors import AerojaxInputError
-from aerojax.linear.flutter import DEFAULT_N_GRID, Status, flutter
+from aerojax.linear.flutter import DEFAULT_N_GRID, flutter
 from aerojax.model.spanwise import ELEMENT_RULES, SpanwiseWing
 
 #: The element columns differentiated (the damping columns do not move U_F at zero damping
@@ -59,10 +59,9 @@ def flutter_sensitivity(wing: SpanwiseWing, modes=(6, 3, 1), *, aero="quasi_stea
                         method: str = "auto", u_max=None,
                         n_grid: int = DEFAULT_N_GRID) -> SpanwiseSensitivity:
     """U_F of ``wing`` and its exact derivatives with respect to every table entry (see
-    the module docstring). Arguments as for :func:`aerojax.flutter`; where the default
-    search cannot certify its answer inside the derivative (``NOT_CONVERGED``, e.g. a
-    Theodorsen continuation), the eigenvalue grid or p-k march (``method="grid"``) is
-    differentiated instead."""
+    the module docstring). Arguments as for :func:`aerojax.flutter` (the call is concrete,
+    so a search that cannot certify its answer falls back as there, and the derivative is
+    the fallback's)."""
     if not isinstance(wing, SpanwiseWing):
         raise AerojaxInputError(
             f"wing = {wing!r} is not allowed: spanwise sensitivities need an "
@@ -73,19 +72,11 @@ def flutter_sensitivity(wing: SpanwiseWing, modes=(6, 3, 1), *, aero="quasi_stea
     wing = eqx.tree_at(lambda w: [getattr(w, k) for k in columns], wing,
                        [jnp.broadcast_to(getattr(wing, k), (wing.n_elements,)) for k in columns])
 
-    def run(how):
-        def speed(w):
-            res = flutter(w, modes, aero=aero, method=how, u_max=u_max, n_grid=n_grid)
-            return res.speed, res
+    def speed(w):
+        res = flutter(w, modes, aero=aero, method=method, u_max=u_max, n_grid=n_grid)
+        return res.speed, res
 
-        return jax.value_and_grad(speed, has_aux=True)(wing)
-
-    (value, result), grad = run(method)
-    finite = all(bool(jnp.all(jnp.isfinite(g))) for g in jax.tree_util.tree_leaves(grad))
-    uncertified = int(result.status) == Status.NOT_CONVERGED
-    if method == "auto" and (uncertified or (int(result.status) == Status.FOUND
-                                             and not finite)):
-        (value, result), grad = run("grid")
+    (value, result), grad = jax.value_and_grad(speed, has_aux=True)(wing)
     return SpanwiseSensitivity(
         speed=value, frequency_hz=result.frequency / (2 * jnp.pi), status=result.status,
         stations=wing.stations,

@@ -35,19 +35,26 @@ class VacuumModes(eqx.Module):
     lag_shapes: Float[Array, "l l"]
     flap_fraction: Float[Array, " n"]
 
+    def flap_torsion_labels(self) -> tuple[str, ...]:
+        """The label of each flap–torsion mode (column of ``shapes``), in their order:
+        "OOP" (flap share of the kinetic energy > ½) or "T", numbered by frequency
+        (concrete results only)."""
+        count: dict[str, int] = {}
+        named = []
+        for f in np.asarray(self.flap_fraction):
+            kind = "OOP" if f > 0.5 else "T"
+            count[kind] = count.get(kind, 0) + 1
+            named.append(f"{kind}{count[kind]}")
+        return tuple(named)
+
     def labels(self) -> list[tuple[str, float]]:
         """``[(label, frequency_hz), …]`` of all modes sorted by frequency: "OOP1", "T1",
         "IP1", … (concrete results only)."""
-        rows = [("OOP" if f > 0.5 else "T", float(hz)) for f, hz in
-                zip(np.asarray(self.flap_fraction), np.asarray(self.frequency_hz))]
-        rows += [("IP", float(hz)) for hz in np.asarray(self.lag_frequency_hz)]
+        rows = list(zip(self.flap_torsion_labels(), map(float, np.asarray(self.frequency_hz))))
+        rows += [(f"IP{i + 1}", float(hz)) for i, hz in
+                 enumerate(np.asarray(self.lag_frequency_hz))]
         rows.sort(key=lambda r: r[1])
-        count: dict[str, int] = {}
-        named = []
-        for kind, hz in rows:
-            count[kind] = count.get(kind, 0) + 1
-            named.append((f"{kind}{count[kind]}", hz))
-        return named
+        return rows
 
 
 def _generalized_eigh(stiffness, mass):

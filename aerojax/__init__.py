@@ -33,7 +33,7 @@ _LAZY = {
                               "hodges_pierce_section", "lee_price_wong_section"),
     "model.typical_section": ("TypicalSection", "typical_section"),
     "model.spanwise": ("PointMasses", "SpanwiseWing", "uniform_as_spanwise"),
-    "model.real_wings": ("pazy_wing", "tang_dowell_wing"),
+    "model.real_wings": ("pazy_published_vg", "pazy_wing", "tang_dowell_wing"),
     "model.vacuum": ("VacuumModes", "vacuum_modes"),
     "model.wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing",
                    "paper_wing_parameters", "tip_flap_state"),
@@ -44,6 +44,7 @@ _LAZY = {
     "linear.flutter": ("divergence", "flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
+    "linear.mode_tracking": ("LabelledBranches", "labelled_branches"),
     "nonlinear.lco": ("LCOResult", "LCOStatus", "flap_envelope_minimum", "lco", "nodal_line"),
     "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate"),
     "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
@@ -69,6 +70,7 @@ __all__ = [
     "Wagner", "as_aero", "as_model",
     "PointMasses", "SpanwiseWing", "VacuumModes", "pazy_wing", "tang_dowell_wing",
     "uniform_as_spanwise", "vacuum_modes", "SpanwiseSensitivity", "flutter_sensitivity",
+    "LabelledBranches", "labelled_branches", "pazy_published_vg",
 ]
 
 

@@ -79,6 +79,40 @@ def pazy_wing(*, skin: bool = True, trailing_edge_mass: bool = False,
         + ("" if skin else " (no skin)"))
 
 
+#: The in-vacuo mode each branch of ``pazy_vg_beam_2D.csv`` starts from (its README):
+#: branch 1 is the real root that becomes divergence.
+PAZY_VG_BRANCHES = {1: "real", 2: "OOP1", 3: "OOP2", 4: "T1", 5: "OOP3", 6: "IP1"}
+
+
+def pazy_published_vg(trailing_edge_mass: bool = False) -> dict[int, tuple[np.ndarray, ...]]:
+    """The published V-g / V-f curves of the Pazy wing (Riso & Cesnik 2023: UM/NAST
+    equivalent beam, 2-D strip aerodynamics, undeformed, ρ = 1.225 kg/m³), shipped as
+    ``aerojax/model/data/pazy_vg_beam_2D.csv``.
+
+    Returns ``{branch: (speed [m/s], damping Re λ [rad/s], frequency [Hz])}``, numpy
+    arrays by increasing speed; :data:`PAZY_VG_BRANCHES` names each branch by the mode it
+    starts from (1: the real root of divergence, 2–6: OOP1, OOP2, T1, OOP3, IP1).
+    Only the wing without the trailing-edge mass was published.
+    """
+    if not isinstance(trailing_edge_mass, bool):
+        raise AerojaxInputError(f"trailing_edge_mass = {trailing_edge_mass!r} is not "
+                                "allowed: it must be a bool")
+    table = read_table("pazy_vg_beam_2D.csv")
+    rows = table["te_mass_flag"] == float(trailing_edge_mass)
+    if not rows.any():
+        raise AerojaxInputError(
+            f"trailing_edge_mass = {trailing_edge_mass!r} is not allowed: the published "
+            "V-g curves (pazy_vg_beam_2D.csv) are of the wing without the trailing-edge "
+            "mass only")
+    out = {}
+    for branch in np.unique(table["branch"][rows]):
+        pick = rows & (table["branch"] == branch)
+        order = np.argsort(table["speed_m_s"][pick], kind="stable")
+        out[int(branch)] = tuple(table[key][pick][order].copy() for key in
+                                 ("speed_m_s", "damping_re_lambda_rad_s", "frequency_hz"))
+    return out
+
+
 def tang_dowell_wing(*, rho: float = 1.225) -> SpanwiseWing:
     """Tang & Dowell's (2001) wing with its slender tip body (AeroBeams' data,
     ``aerojax/model/data/tang_dowell_wing.md``): uniform, span 0.4508 m, chord 0.0508 m,

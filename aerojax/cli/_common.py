@@ -33,22 +33,26 @@ def add_wing_arguments(parser: argparse.ArgumentParser) -> None:
 AERO_MODELS = ("quasi_steady", "theodorsen", "wagner")
 
 
-def add_aero_argument(parser: argparse.ArgumentParser, *, time_domain=False) -> None:
+def add_aero_argument(parser: argparse.ArgumentParser, *, time_domain=False,
+                      default: str = "quasi_steady") -> None:
     """``--aero quasi_steady|theodorsen|wagner`` (default quasi_steady, the paper's);
     ``time_domain``: without theodorsen (a frequency-domain model)."""
     choices = AERO_MODELS[::2] if time_domain else AERO_MODELS
+    said = {"quasi_steady": "the paper's", "theodorsen": "exact C(k), p-k search",
+            "wagner": "R.T. Jones' two-lag state space"}
+    named = [f"{c} ({said[c]}{', default' if c == default else ''})" for c in choices]
     parser.add_argument("--aero", action=Checked, check=one_of(choices),
-                        metavar="{" + ",".join(choices) + "}", default="quasi_steady",
-                        help="aerodynamic model: quasi_steady (the paper's, default)"
-                        + ("" if time_domain else ", theodorsen (exact C(k), p-k search)")
-                        + " or wagner (R.T. Jones' two-lag state space)")
+                        metavar="{" + ",".join(choices) + "}", default=default,
+                        help="aerodynamic model: " + " or ".join(
+                            [", ".join(named[:-1]), named[-1]]))
 
 
-def add_modes_argument(parser: argparse.ArgumentParser) -> None:
+def add_modes_argument(parser: argparse.ArgumentParser, *, default=DEFAULT_MODES) -> None:
     """``--modes NF NT NL`` (flap, torsion, lag), default 4 2 2."""
     parser.add_argument("--modes", nargs=3, action=Checked, check=modes,
-                        metavar=("NF", "NT", "NL"), default=DEFAULT_MODES,
-                        help="mode counts flap, torsion, lag (default: 4 2 2)")
+                        metavar=("NF", "NT", "NL"), default=tuple(default),
+                        help="mode counts flap, torsion, lag (default: "
+                        + " ".join(map(str, default)) + ")")
 
 
 def wing_from_args(args):

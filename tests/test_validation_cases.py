@@ -141,6 +141,7 @@ def test_frequency_equations_match_the_scipy_reference():
 @pytest.mark.parametrize("call, match", [
     (lambda: tip_mass_flap_betas(-0.1), r"mass_ratio = -0.1 .*\[0, 1e\+06\]"),
     (lambda: tip_mass_flap_betas("0.5"), "mass_ratio = '0.5'"),
+    (lambda: tip_mass_flap_betas([0.5, 1.0]), "mass_ratio = .*one number"),
     (lambda: tip_mass_flap_betas(1e7), "mass_ratio = 10000000.0"),
     (lambda: tip_mass_flap_betas(0.5, 0), r"n = 0 .*\[1, 100\]"),
     (lambda: tip_inertia_torsion_betas(0.0), r"inertia_ratio = 0.0 .*> 0"),

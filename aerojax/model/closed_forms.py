@@ -15,13 +15,21 @@ import math
 
 import numpy as np
 
-from aerojax.core.errors import AerojaxInputError
+from aerojax.core.errors import AerojaxInputError, real_array
 
 #: Relative width of the final bracket of every root [-].
 ROOT_RTOL = 1e-14
 #: Largest tip-mass ratio M/(mL) accepted: beyond it the first root falls below the scan step.
 MAX_MASS_RATIO = 1e6
 _SCAN_STEP = math.pi / 400
+
+
+def _number(name: str, value) -> float:
+    """``value`` as a float (a real scalar), else :class:`AerojaxInputError` naming ``name``."""
+    arr = real_array(name, value)
+    if arr.ndim:
+        raise AerojaxInputError(f"{name} = {value!r} is not allowed: it must be one number")
+    return float(arr)
 
 
 def _count(n) -> int:
@@ -67,8 +75,7 @@ def tip_mass_flap_betas(mass_ratio: float, n: int = 2) -> np.ndarray:
         mass_ratio: M/(mL) [-], in [0, 1e6].
         n: number of roots, 1 to 100.
     """
-    r = float(mass_ratio) if isinstance(mass_ratio, (int, float, np.floating)) and \
-        not isinstance(mass_ratio, bool) else math.nan
+    r = _number("mass_ratio", mass_ratio)
     if not 0.0 <= r <= MAX_MASS_RATIO:
         raise AerojaxInputError(f"mass_ratio = {mass_ratio!r} is not allowed: it must be a "
                                 f"number in [0, {MAX_MASS_RATIO:g}] (M/(mL))")
@@ -88,8 +95,7 @@ def tip_inertia_torsion_betas(inertia_ratio: float, n: int = 2) -> np.ndarray:
         inertia_ratio: q = I_α L / I_tip [-], > 0.
         n: number of roots, 1 to 100.
     """
-    q = float(inertia_ratio) if isinstance(inertia_ratio, (int, float, np.floating)) and \
-        not isinstance(inertia_ratio, bool) else math.nan
+    q = _number("inertia_ratio", inertia_ratio)
     if not q > 0.0:
         raise AerojaxInputError(f"inertia_ratio = {inertia_ratio!r} is not allowed: it must "
                                 "be a number > 0 (I_alpha L / I_tip)")

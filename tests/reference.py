@@ -85,8 +85,9 @@ def _state_fn(modes, aero):
 
 
 def _split_parts(model, u, modes):
-    s = split_system(model, u, modes)
-    return s.mass, s.damping, s.stiffness, s.load @ s.rate, s.load @ s.displacement
+    s = split_system(model, u, modes)  # one strip part: a model of one section
+    return (s.mass, s.damping, s.stiffness, (s.load @ s.rate)[0],
+            (s.load @ s.displacement)[0])
 
 
 @functools.cache

@@ -237,7 +237,7 @@ def test_spanwise_gradients_match_finite_differences():
      "mass has 3 entries"),
     (lambda: PointMasses(station=[0.5, 1.0], mass=[1.0, 2.0, 3.0]), "masses.station has 2"),
     (lambda: PointMasses(station=[0.5], mass=[-1.0]), r"masses.mass\[0\] = -1.0"),
-    (lambda: _uniform(chord=[0.1, 0.2]), "taper is not supported yet"),
+    (lambda: _uniform(chord=[0.1, 0.2]), "chord has 2 entries"),
     (lambda: aj.flutter(pazy_wing().replace(divisions=0), (4, 20, 1)), "modes.torsion = 20"),
     (lambda: aj.flutter(_uniform(divisions=1), (4, 3, 1)), "modes.flap = 4.*2 degrees"),
     (lambda: _uniform(divisions=-1), "divisions = -1"),

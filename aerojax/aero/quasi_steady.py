@@ -30,9 +30,12 @@ class SectionAero(eqx.Module):
     stiffness: Float[Array, "2 2"]
 
 
-def quasi_steady_section(wing: StructuralModel, speed) -> SectionAero:
-    """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1)."""
-    b, a, rho, u = wing.semichord, wing.a_h, wing.rho, speed
+def quasi_steady_section(wing: StructuralModel, speed, strip=None) -> SectionAero:
+    """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1),
+    of the wing's reference section or of one of its :class:`~aerojax.model.structure.Strip`
+    parts (its semichord and elastic axis; air density and pitch-rate term the wing's)."""
+    b, a = (wing.semichord, wing.a_h) if strip is None else (strip.semichord, strip.a_h)
+    rho, u = wing.rho, speed
     q = jnp.pi * rho
     pitch = 0.5 if wing.pitch_rate_moment else 0.0
     mass = q * b**2 * jnp.array([[1.0, -b * a], [-b * a, b**2 * (1 / 8 + a**2)]])
@@ -46,13 +49,17 @@ def quasi_steady_section(wing: StructuralModel, speed) -> SectionAero:
     return SectionAero(mass, damping, stiffness)
 
 
-def aerodynamic_system(section: SectionAero, model: StructuralModel, modes, *,
+def aerodynamic_system(model: StructuralModel, speed, modes, *,
                        include_lag: bool = True) -> ModalSystem:
-    """Generalized aerodynamic mass, damping and stiffness of section matrices: their
-    Galerkin projection (docs/theory.md §3.3) on the model's coordinates ``modes``
-    (a layout), with zero rows and columns for lag (no lag aerodynamics)."""
-    strip = model.strip_projection(modes)
-    mats = [strip(x) for x in (section.mass, section.damping, section.stiffness)]
+    """Generalized quasi-steady aerodynamic mass, damping and stiffness: the section
+    matrices of each strip part Galerkin-projected (docs/theory.md §3.3) on the model's
+    coordinates ``modes`` (a layout) and summed, with zero rows and columns for lag (no
+    lag aerodynamics)."""
+    mats = None
+    for strip in model.strips(modes):
+        section = quasi_steady_section(model, speed, strip)
+        part = [strip.project(x) for x in (section.mass, section.damping, section.stiffness)]
+        mats = part if mats is None else [x + y for x, y in zip(mats, part)]
     if include_lag and modes.lag:
         zero_lag = jnp.zeros((modes.lag, modes.lag))
         mats = [with_lag(x, zero_lag) for x in mats]
@@ -68,8 +75,7 @@ def assemble(wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> Modal
     model = as_model(wing)
     modes = model.layout(modes)
     s = model.structural_system(modes, include_lag=include_lag)
-    a = aerodynamic_system(quasi_steady_section(model, speed), model, modes,
-                           include_lag=include_lag)
+    a = aerodynamic_system(model, speed, modes, include_lag=include_lag)
     return ModalSystem(s.mass + a.mass, s.damping + a.damping, s.stiffness + a.stiffness)
 
 

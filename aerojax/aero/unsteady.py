@@ -1,7 +1,8 @@
 """Linear aeroelastic operators split into a circulatory part and the rest, for every
 aerodynamic model and both structural models.
 
-The strip loads of docs/theory.md §5.1 are ``noncirculatory + 2πρUb·C·w₃/₄·(1, b(a_h+½))``:
+The strip loads of docs/theory.md §5.1 are ``noncirculatory + 2πρUb·C·w₃/₄·(1, b(a_h+½))``
+per unit span:
 the circulatory lift acts through the 3/4-chord downwash
 
     w₃/₄ = ẇ + Uθ + b(½−a_h)θ̇
@@ -18,7 +19,9 @@ where ``F = 2πρUb·E·G`` (E = diag(1…, −b(a_h+½)…), G the Gram matrix 
 maps the modal downwash coefficients to generalized loads, and ``D₁ = diag(1…, b(½−a_h)…)``,
 ``D₀ = diag(0…, U…)`` give the downwash coefficients on the same mode basis. With
 𝒞 = 1 this is exactly :func:`aerojax.assemble` (tested), so the noncirculatory part is
-not written twice: ``C₀ = C_qs − F D₁`` and ``K₀ = K_qs − F D₀``.
+not written twice: ``C₀ = C_qs − F D₁`` and ``K₀ = K_qs − F D₀``. A wing whose section
+varies along the span (docs/theory.md §11.1) has one such circulatory term per part of
+constant section, ``Σ_g F_g 𝒞(k_g)[D₁,g q̇ + D₀ q]`` with its own ``k_g = ωb_g/U``.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from aerojax.aero.quasi_steady import quasi_steady_section
+from aerojax.aero.quasi_steady import aerodynamic_system
 from aerojax.model.assembly import Modes
 from aerojax.model.structure import StructuralModel
 
@@ -51,51 +54,69 @@ def speed_degree(model: StructuralModel, modes) -> int:
 
 
 class SplitSystem(eqx.Module):
-    """``M q̈ + C₀ q̇ + K₀ q + F·𝒞[D₁ q̇ + D₀ q] = 0`` on the flap–torsion coordinates.
+    """``M q̈ + C₀ q̇ + K₀ q + Σ_g F_g·𝒞_g[D₁,g q̇ + D₀ q] = 0`` on the flap–torsion
+    coordinates, one term per strip part g of constant section
+    (:meth:`~aerojax.model.structure.StructuralModel.strips`; one for a uniform wing).
 
     Attributes:
         mass, damping, stiffness: M, C₀, K₀ (structure + noncirculatory aerodynamics).
-        load: F = 2πρUb·E·G [N·s/m or N·s per unit downwash coefficient].
-        rate, displacement: D₁ [-] and D₀ [m/s]; the downwash coefficients are
-            ``D₁ q̇ + D₀ q`` [m/s].
-        semichord, speed: b [m] and U [m/s] (so k = ωb/U).
+        load: F_g = 2πρUb_g·E_g·G_g, shape (G, n, n) [N·s/m or N·s per unit downwash
+            coefficient].
+        rate: D₁,g, shape (G, n, n) [-]; displacement: D₀ [m/s]; the downwash
+            coefficients of part g are ``D₁,g q̇ + D₀ q`` [m/s].
+        semichords: b_g [m], shape (G,), so that part g sees k_g = ωb_g/U.
+        semichord: the model's reference semichord b [m] (reported reduced frequencies).
+        speed: U [m/s].
     """
 
     mass: Float[Array, "n n"]
     damping: Float[Array, "n n"]
     stiffness: Float[Array, "n n"]
-    load: Float[Array, "n n"]
-    rate: Float[Array, "n n"]
+    load: Float[Array, "g n n"]
+    rate: Float[Array, "g n n"]
     displacement: Float[Array, "n n"]
+    semichords: Float[Array, " g"]
     semichord: Float[Array, ""]
     speed: Float[Array, ""]
 
+    def reduced_frequencies(self, omega) -> Float[Array, " g"]:
+        """``k_g = ω b_g / U`` of every strip part (U floored at 1e-300)."""
+        return omega * self.semichords / jnp.maximum(self.speed, 1e-300)
+
     def with_factor(self, factor):
-        """``(M, C, K)`` with the circulatory part multiplied by a (complex) factor 𝒞."""
-        return (self.mass, self.damping + factor * self.load @ self.rate,
-                self.stiffness + factor * self.load @ self.displacement)
+        """``(M, C, K)`` with the circulatory part of strip part g multiplied by the
+        (complex) factor 𝒞_g (one for all, or one per part)."""
+        factor = jnp.broadcast_to(factor, self.semichords.shape)
+        return (self.mass,
+                self.damping + jnp.einsum("g,gij->ij", factor, self.load @ self.rate),
+                self.stiffness + jnp.einsum("g,gij->ij", factor,
+                                            self.load @ self.displacement))
 
 
 def split_system(model: StructuralModel, speed, modes: Modes) -> SplitSystem:
     """The :class:`SplitSystem` of a structural model at ``speed`` [m/s]."""
     speed = jnp.asarray(speed, dtype=jnp.float64)
     modes = model.layout(modes)
-    project = model.strip_projection(modes)
     structure = model.structural_system(modes, include_lag=False)
-    qs = quasi_steady_section(model, speed)
-    b, a = model.semichord, model.a_h
+    qs = aerodynamic_system(model, speed, modes, include_lag=False)
     n_w, n_t = block_sizes(model, modes)
-    lift_arm = jnp.array([1.0, -b * (a + 0.5)])  # flap gets +L, torsion −M = −b(a+½)L
-    load = 2 * jnp.pi * model.rho * speed * b * project(jnp.outer(lift_arm, jnp.ones(2)))
     ones_w, ones_t = jnp.ones(n_w), jnp.ones(n_t)
-    rate = jnp.diag(jnp.concatenate([ones_w, b * (0.5 - a) * ones_t]))
+    loads, rates, semichords = [], [], []
+    for strip in model.strips(modes):
+        b, a = strip.semichord, strip.a_h
+        lift_arm = jnp.array([1.0, -b * (a + 0.5)])  # flap gets +L, torsion −M = −b(a+½)L
+        loads.append(2 * jnp.pi * model.rho * speed * b
+                     * strip.project(jnp.outer(lift_arm, jnp.ones(2))))
+        rates.append(jnp.diag(jnp.concatenate([ones_w, b * (0.5 - a) * ones_t])))
+        semichords.append(jnp.asarray(b, dtype=jnp.float64))
+    load, rate = jnp.stack(loads), jnp.stack(rates)
     displacement = jnp.diag(jnp.concatenate([0.0 * ones_w, speed * ones_t]))
     return SplitSystem(
-        mass=structure.mass + project(qs.mass),
-        damping=structure.damping + project(qs.damping) - load @ rate,
-        stiffness=structure.stiffness + project(qs.stiffness) - load @ displacement,
-        load=load, rate=rate, displacement=displacement,
-        semichord=jnp.asarray(b, dtype=jnp.float64), speed=speed,
+        mass=structure.mass + qs.mass,
+        damping=structure.damping + qs.damping - jnp.sum(load @ rate, axis=0),
+        stiffness=structure.stiffness + qs.stiffness - jnp.sum(load @ displacement, axis=0),
+        load=load, rate=rate, displacement=displacement, semichords=jnp.stack(semichords),
+        semichord=jnp.asarray(model.semichord, dtype=jnp.float64), speed=speed,
     )
 
 

@@ -19,6 +19,9 @@ the typical section). On ``x = (q, q̇, z₁, z₂)`` (notation of :mod:`aerojax
     M q̈ = −(C₀ + φ₀ F D₁) q̇ − (K₀ + φ₀ F D₀) q − Σ_j ψ_j ε_j (U/b) F z_j
     ż_j = D₀ q + D₁ q̇ − ε_j (U/b) z_j,            φ₀ = 1 − ψ₁ − ψ₂.
 
+A wing whose section varies along the span has these lag states per part of constant
+section g (its own rates ε_j U/b_g and loads F_g, :class:`~aerojax.aero.unsteady.SplitSystem`).
+
 In the frequency domain this is strip theory with C(k) = 1 − Σ ψ_j ik/(ik + ε_j)
 (:func:`aerojax.aero.theodorsen.jones_approximation`), which the tests check.
 """
@@ -38,30 +41,33 @@ __all__ = ["JONES_EPS", "JONES_PSI", "first_order_rhs", "full_state_matrix", "la
            "wagner_state_matrix"]
 
 
-def lag_rates(split, eps=JONES_EPS) -> Float[Array, " 2"]:
-    """The lag-state decay rates ε_j U/b [1/s]."""
-    return jnp.asarray(eps) * split.speed / split.semichord
+def lag_rates(split, eps=JONES_EPS) -> Float[Array, "2 g"]:
+    """The lag-state decay rates ε_j U/b_g [1/s] of every strip part g."""
+    return jnp.asarray(eps)[:, None] * split.speed / split.semichords[None, :]
 
 
-def wagner_state_matrix(split, psi=JONES_PSI, eps=JONES_EPS) -> Float[Array, "4n 4n"]:
+def wagner_state_matrix(split, psi=JONES_PSI, eps=JONES_EPS) -> Float[Array, "m m"]:
     """First-order matrix A on ``x = (q, q̇, z₁, z₂)`` of a :class:`SplitSystem`, with the
-    indicial coefficients ``psi`` = (ψ₁, ψ₂) and ``eps`` = (ε₁, ε₂) (default R.T. Jones')."""
+    indicial coefficients ``psi`` = (ψ₁, ψ₂) and ``eps`` = (ε₁, ε₂) (default R.T. Jones').
+
+    ``z_j`` holds the lag states of every strip part, part by part (G·n each, G = 1 for a
+    uniform wing): ``m = 2n + 2Gn``."""
 
     n = split.mass.shape[0]
+    parts = split.semichords.shape[0]
     phi0 = 1.0 - sum(psi)
-    structural = state_matrix(ModalSystem(
-        split.mass, split.damping + phi0 * split.load @ split.rate,
-        split.stiffness + phi0 * split.load @ split.displacement))
-    rates = lag_rates(split, eps)
+    structural = state_matrix(ModalSystem(*split.with_factor(phi0)))
+    rates = lag_rates(split, eps)  # (2, G)
     coupling = jnp.concatenate(
-        [-solve_matrix(split.mass, psi_j * rate * split.load)
-         for psi_j, rate in zip(psi, rates)], axis=1)  # n × 2n
+        [-solve_matrix(split.mass, psi_j * rates[j, g] * split.load[g])
+         for j, psi_j in enumerate(psi) for g in range(parts)], axis=1)  # n × 2Gn
     top = jnp.concatenate(
-        [structural, jnp.concatenate([jnp.zeros((n, 2 * n)), coupling], axis=0)], axis=1)
-    drive = jnp.concatenate([split.displacement, split.rate], axis=1)  # ż ← (q, q̇)
+        [structural, jnp.concatenate([jnp.zeros((n, 2 * parts * n)), coupling], axis=0)],
+        axis=1)
     lag_rows = jnp.concatenate(
-        [jnp.concatenate([drive, -rates[j] * _unit(n, 2, j)], axis=1) for j in range(2)],
-        axis=0)
+        [jnp.concatenate([split.displacement, split.rate[g],
+                          -rates[j, g] * _unit(n, 2 * parts, j * parts + g)], axis=1)
+         for j in range(2) for g in range(parts)], axis=0)  # ż ← (q, q̇)
     return jnp.concatenate([top, lag_rows], axis=0)
 
 
@@ -87,8 +93,8 @@ def full_state_matrix(model, speed, modes, psi=JONES_PSI,
     """Linear Wagner model on ALL coordinates, ``y = (q, q̇, z₁, z₂)``.
 
     ``q`` holds every generalized coordinate (flap, torsion and lag for a wing, N of
-    them; lag is structural only), ``z`` the 2n lag states of the flap–torsion modes:
-    ``m = 2N + 2n`` states. The typical section has ``q = (h, α)``.
+    them; lag is structural only), ``z`` the 2Gn lag states of the flap–torsion modes
+    (G strip parts): ``m = 2N + 2Gn`` states. The typical section has ``q = (h, α)``.
     """
 
     split = split_system(model, speed, modes)
@@ -97,9 +103,10 @@ def full_state_matrix(model, speed, modes, psi=JONES_PSI,
     n = split.mass.shape[0]
     if lag is None:
         return a_ft
-    ft = np.concatenate([np.arange(n), n_all + np.arange(n), 2 * n_all + np.arange(2 * n)])
+    n_lag = a_ft.shape[0] - 2 * n
+    ft = np.concatenate([np.arange(n), n_all + np.arange(n), 2 * n_all + np.arange(n_lag)])
     lg = np.concatenate([np.arange(n, n_all), n_all + np.arange(n, n_all)])
-    size = 2 * n_all + 2 * n
+    size = 2 * n_all + n_lag
     a = jnp.zeros((size, size))
     a = a.at[np.ix_(ft, ft)].set(a_ft)
     return a.at[np.ix_(lg, lg)].set(state_matrix(lag))

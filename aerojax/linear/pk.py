@@ -60,8 +60,10 @@ PK_ITERATIONS = 40
 PK_TOL = 1e-12
 
 
-def _matrix_at(split, aero, k):
-    return state_matrix(ModalSystem(*split.with_factor(aero.lift_deficiency(k))))
+def _matrix_at(split, aero, omega):
+    """The first-order matrix with 𝒞 evaluated at frequency ``omega`` [rad/s]."""
+    factor = aero.lift_deficiency(split.reduced_frequencies(omega))
+    return state_matrix(ModalSystem(*split.with_factor(factor)))
 
 
 def _pk_branch(split, aero, p, iterations):
@@ -79,7 +81,7 @@ def _pk_branch(split, aero, p, iterations):
     def body(carry):
         p, _, it = carry
         k = jnp.abs(p.imag) * b / u
-        lam = dense_eigvals(_matrix_at(split, aero, k))
+        lam = dense_eigvals(_matrix_at(split, aero, jnp.abs(p.imag)))
         new = lam[jnp.argmin(jnp.abs(lam - p))]
         change = jnp.abs(jnp.abs(new.imag) - jnp.abs(p.imag)) * b / u
         return new, change / jnp.maximum(k, 1e-3), it + 1
@@ -131,8 +133,7 @@ def matched_point_residual(model, modes, aero, y):
     """
     speed, omega = y[0], y[1]
     split = split_system(model, speed, modes)
-    k = omega * split.semichord / speed
-    z = frequency_matrix(split, omega, aero.lift_deficiency(k))
+    z = frequency_matrix(split, omega, aero.lift_deficiency(split.reduced_frequencies(omega)))
     scale = split_system(model, 0.0, modes).stiffness
     d = dense_det(dense_solve_matrix(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
@@ -187,7 +188,7 @@ def _path_residual(model, modes, aero, t, y):
     (pure JAX: no LAPACK)."""
     speed, omega = y[0], y[1]
     split = split_system(model, speed, modes)
-    z = frequency_matrix(split, omega, _factor_path(aero, t)(omega * split.semichord / speed))
+    z = frequency_matrix(split, omega, _factor_path(aero, t)(split.reduced_frequencies(omega)))
     scale = split_system(model, 0.0, modes).stiffness
     d = dense_det(dense_solve_matrix(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
@@ -231,7 +232,7 @@ def _null_shape(model, modes, aero, y):
     """The flutter shape on q: the null vector of Z(U_F, ω_F) by one inverse iteration
     (entry of largest modulus = 1)."""
     split = split_system(model, y[0], modes)
-    z = frequency_matrix(split, y[1], aero.lift_deficiency(y[1] * split.semichord / y[0]))
+    z = frequency_matrix(split, y[1], aero.lift_deficiency(split.reduced_frequencies(y[1])))
     n = z.shape[0]
     shift = 1e-12 * jnp.max(jnp.abs(z)) * jnp.eye(n)
     x = dense_solve(z + shift, jnp.ones(n, dtype=z.dtype))

@@ -4,15 +4,16 @@ aeroelasticians give them (the Pazy wing, the Tang–Dowell wing, wings with sto
 
 Properties are **piecewise constant per element** between ``stations`` (root at 0, tip at
 the span): mass per length, torsional inertia per length about the elastic axis, centre-of-
-mass offset, EI_flap, EI_lag, GJ and viscous damping per length. Chord and elastic-axis
-position are constant along the span (taper is not supported yet). Concentrated masses
+mass offset, EI_flap, EI_lag, GJ, viscous damping per length, and the section's chord and
+elastic-axis position (a tapered wing is a staircase of elements, each with its own strip
+aerodynamics, docs/theory.md §11.1). Concentrated masses
 sit at any station, each with a mass, a chordwise offset aft of the axis, a spanwise
 offset (a rigid arm outboard of its station), a vertical offset and pitch / flap-rotation /
 lag-rotation inertias about its own centre of mass.
 
-The Galerkin (Rayleigh–Ritz) coordinates are those of :class:`~aerojax.Wing` — the
-clamped–free beam and bar functions of :mod:`aerojax.model.modes`, ``modes`` per field —
-so every analysis, field and figure of a uniform wing applies unchanged. Energies
+The Galerkin (Rayleigh–Ritz) coordinates are the wing's own uncoupled in-vacuo modes
+(:mod:`aerojax.model.fe_basis`; ``divisions = 0``: the clamped–free functions of
+:class:`~aerojax.Wing`), so every analysis, field and figure applies unchanged. Energies
 (docs/theory.md §11.1) are integrated per element by Gauss–Legendre quadrature; point
 masses add
 
@@ -57,7 +58,8 @@ from aerojax.model.modes import (
     mode_integrals,
     torsion_modes,
 )
-from aerojax.model.structure import StructuralModel
+from aerojax.model.structure import Strip, StructuralModel
+from aerojax.model.vacuum import modal_damping
 from aerojax.model.wing import Wing, tip_flap_state
 
 Table = Float[Array, " n"]
@@ -68,6 +70,8 @@ ELEMENT_RULES = dict(
     ei_lag=POSITIVE, gj=POSITIVE, c_flap=NONNEGATIVE, c_lag=NONNEGATIVE,
     c_torsion=NONNEGATIVE,
 )
+#: Section columns (one number for the whole span, or one per element) and their values.
+SECTION_RULES = dict(chord=POSITIVE, a_h=INSIDE_UNIT)
 #: Columns of the concentrated-mass table and their allowed values.
 MASS_RULES = dict(
     station=FINITE, mass=POSITIVE, chordwise=FINITE, spanwise=FINITE,
@@ -80,6 +84,11 @@ def _table(x):
     """Field converter: a float64 1-D array (a scalar becomes one entry)."""
     value = to_f64(x)
     return jnp.atleast_1d(value) if isinstance(value, jnp.ndarray) else value
+
+
+def _length(value) -> int:
+    """Entries of a column (a number counts as one)."""
+    return int(jnp.shape(value)[-1]) if jnp.ndim(value) else 1
 
 
 class PointMasses(eqx.Module):
@@ -139,7 +148,7 @@ class WingModes(Modes):
 def _check_columns(table: str, obj, rules: dict[str, Bound], what: str) -> None:
     """Concrete columns: equal lengths, and each entry within its rule; errors name the
     column and the entry (``what`` index)."""
-    lengths = {name: jnp.shape(getattr(obj, name))[-1] for name in rules
+    lengths = {name: _length(getattr(obj, name)) for name in rules
                if not isinstance(getattr(obj, name), str | bytes)}
     for name in rules:
         value = getattr(obj, name)
@@ -189,8 +198,14 @@ class SpanwiseWing(StructuralModel):
             one for all): mass per length [kg/m], torsional inertia per length about the
             elastic axis [kg·m], centre of mass aft of the axis [m], stiffnesses [N·m²].
         c_flap, c_lag, c_torsion: viscous damping per length [N·s/m², N·s/m², N·s].
-        chord: c [m] (constant).  a_h: elastic axis aft of mid-chord [semi-chords].
+        chord: c [m] and a_h: elastic axis aft of mid-chord [semi-chords]: one number
+            for the span, or one per element (taper; each element's strips then have
+            their own aerodynamics, and Wagner's lag states are per element).
         masses: :class:`PointMasses`.
+        modal_damping: damping ratios ζ of the in-vacuo modes, lowest first (as
+            :func:`~aerojax.vacuum_modes` lists them, lag modes included), in [0, 1);
+            modes beyond the list undamped; added to the viscous ``c_*`` (docs/theory.md
+            §11.1). Default: none.
         rho: air density [kg/m³].  pitch_rate_moment, name: as for :class:`~aerojax.Wing`.
         divisions: the Galerkin functions (static). k ≥ 1 (default 4): the lowest
             uncoupled in-vacuo modes of a finite-element model with k sub-elements per
@@ -206,19 +221,20 @@ class SpanwiseWing(StructuralModel):
     ei_flap: Table = eqx.field(converter=_table)
     ei_lag: Table = eqx.field(converter=_table)
     gj: Table = eqx.field(converter=_table)
-    chord: Float[Array, ""] = eqx.field(converter=to_f64)
-    a_h: Float[Array, ""] = eqx.field(converter=to_f64)
+    chord: Float[Array, ...] = eqx.field(converter=to_f64)
+    a_h: Float[Array, ...] = eqx.field(converter=to_f64)
     cg_offset: Table = eqx.field(converter=_table, default=0.0)
     c_flap: Table = eqx.field(converter=_table, default=0.0)
     c_lag: Table = eqx.field(converter=_table, default=0.0)
     c_torsion: Table = eqx.field(converter=_table, default=0.0)
     masses: PointMasses = eqx.field(default_factory=no_point_masses)
+    modal_damping: Table = eqx.field(converter=_table, default_factory=lambda: np.zeros(0))
     rho: Float[Array, ""] = eqx.field(converter=to_f64, default=1.225)
     pitch_rate_moment: bool = eqx.field(static=True, default=False, converter=to_flag)
     name: str = eqx.field(static=True, default="spanwise wing", converter=to_label)
     divisions: int = eqx.field(static=True, default=4)
 
-    RULES: ClassVar = dict(chord=POSITIVE, a_h=INSIDE_UNIT, rho=NONNEGATIVE)
+    RULES: ClassVar = dict(rho=NONNEGATIVE)
     runaway_limit: ClassVar[float] = Wing.runaway_limit
 
     def __check_init__(self):
@@ -228,12 +244,14 @@ class SpanwiseWing(StructuralModel):
             raise AerojaxInputError(
                 f"divisions = {self.divisions!r} is not allowed: it must be an integer in "
                 "0..64 (0: the clamped–free functions; k: k finite elements per table element)")
-        for name in ("chord", "a_h", "rho"):
-            if jnp.ndim(getattr(self, name)) != 0:
+        if jnp.ndim(self.rho) != 0:
+            raise AerojaxInputError(
+                f"rho = {self.rho!r} is not allowed: it must be one number [kg/m³]")
+        for name in SECTION_RULES:
+            if jnp.ndim(getattr(self, name)) > 1:
                 raise AerojaxInputError(
                     f"{name} = {getattr(self, name)!r} is not allowed: it must be one number "
-                    "(chord and elastic axis are constant along the span; taper is not "
-                    "supported yet)")
+                    "or one per element")
         x = self.stations
         if is_concrete(x):
             x = np.asarray(x)
@@ -248,13 +266,13 @@ class SpanwiseWing(StructuralModel):
                     f"stations[{i}] = {float(x[i])!r} is not allowed: stations must increase "
                     f"strictly (stations[{i - 1}] = {float(x[i - 1])!r})")
         n = self.n_elements
-        for name in ELEMENT_RULES:
+        for name in ELEMENT_RULES | SECTION_RULES:
             value = getattr(self, name)
-            if isinstance(value, jnp.ndarray) and jnp.shape(value)[-1] not in (1, n):
+            if isinstance(value, jnp.ndarray) and _length(value) not in (1, n):
                 raise AerojaxInputError(
-                    f"{name} has {jnp.shape(value)[-1]} entries, which is not allowed: it "
+                    f"{name} has {_length(value)} entries, which is not allowed: it "
                     f"needs one per element ({n}, between {n + 1} stations) or one")
-        _check_columns("elements", self, ELEMENT_RULES, "element")
+        _check_columns("elements", self, ELEMENT_RULES | SECTION_RULES, "element")
         if all(map(is_concrete, (self.mass, self.inertia, self.cg_offset))):
             m, i_t, e = (np.asarray(getattr(self, k)) for k in ("mass", "inertia", "cg_offset"))
             about_cg = np.broadcast_to(i_t - m * e**2, (n,))
@@ -264,6 +282,18 @@ class SpanwiseWing(StructuralModel):
                     f"elements.inertia[{k}] = {float(np.broadcast_to(i_t, (n,))[k])!r} "
                     f"(element {k}) is not allowed: the inertia about the centre of mass, "
                     f"I − m e² = {float(about_cg[k])!r}, must be >= 0")
+        zeta = self.modal_damping
+        if jnp.ndim(zeta) != 1:
+            raise AerojaxInputError(
+                f"modal_damping = {zeta!r} is not allowed: it must be a list of damping "
+                "ratios, one per in-vacuo mode (lowest first)")
+        if is_concrete(zeta):
+            bad = ~((np.asarray(zeta) >= 0) & (np.asarray(zeta) < 1))
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise AerojaxInputError(
+                    f"modal_damping[{i}] = {float(np.asarray(zeta)[i])!r} (mode {i + 1}) is "
+                    "not allowed: a damping ratio must be in [0, 1)")
         p = self.masses
         if is_concrete(p.station) and is_concrete(self.stations) and p.count:
             span = float(np.asarray(self.stations)[-1])
@@ -292,7 +322,24 @@ class SpanwiseWing(StructuralModel):
 
     @property
     def semichord(self) -> Float[Array, ""]:
-        return self.chord / 2
+        """b [m]; of a tapered wing the mean, span-weighted (reported reduced frequencies
+        and speed scales; the aerodynamics use each element's own)."""
+        if jnp.ndim(self.chord) == 0:
+            return self.chord / 2
+        return jnp.sum(self._column("chord") * self.lengths) / (2 * self.span)
+
+    @property
+    def strip_count(self) -> int:
+        """One strip part per element where chord or elastic axis varies, else one."""
+        tapered = any(_length(getattr(self, k)) > 1 for k in SECTION_RULES)
+        return self.n_elements if tapered else 1
+
+    def section_geometry(self, xi):
+        """``(b, a_h)`` of the element at each span fraction ``xi`` (docs/theory.md §11.1)."""
+        x = jnp.asarray(xi, dtype=jnp.float64) * self.span
+        element = jnp.clip(jnp.searchsorted(self.stations, x, side="right") - 1, 0,
+                           self.n_elements - 1)
+        return self._column("chord")[element] / 2, self._column("a_h")[element]
 
     @property
     def lengths(self) -> Table:
@@ -327,17 +374,18 @@ class SpanwiseWing(StructuralModel):
     # validation inside jit/vmap -------------------------------------------------------
     def invalid_input(self):
         bad = super().invalid_input()
-        for name, bound in ELEMENT_RULES.items():
+        for name, bound in (ELEMENT_RULES | SECTION_RULES).items():
             bad = bad | ~jnp.all(bound.holds(getattr(self, name), jnp))
         for name, bound in MASS_RULES.items():
             bad = bad | ~jnp.all(bound.holds(getattr(self.masses, name), jnp))
-        return bad
+        zeta = self.modal_damping
+        return bad | ~jnp.all((zeta >= 0) & (zeta < 1))
 
     def neutralized(self, where) -> SpanwiseWing:
         """Invalid members get a uniform stand-in table (masses removed from play)."""
         model = super().neutralized(where)
         changes = {name: jnp.where(where, bound.neutral, getattr(self, name))
-                   for name, bound in ELEMENT_RULES.items()}
+                   for name, bound in (ELEMENT_RULES | SECTION_RULES).items()}
         changes["mass"] = jnp.where(where, 1.0, self.mass)
         changes["inertia"] = jnp.where(where, 1.0, self.inertia)
         changes["cg_offset"] = jnp.where(where, 0.0, self.cg_offset)
@@ -458,29 +506,53 @@ class SpanwiseWing(StructuralModel):
                              [zero.T, inner(col["c_torsion"], b.phi, b.phi)]])
         stiffness = jnp.block([[inner(col["ei_flap"], b.psi2, b.psi2), zero],
                                [zero.T, inner(col["gj"], b.phi1, b.phi1)]])
-        if not include_lag:
-            return ModalSystem(mass, damping, stiffness)
         lag_p = b.lag_p + p.spanwise[:, None] * b.lag1_p
-        return ModalSystem(
+        full = ModalSystem(
             with_lag(mass, inner(col["mass"], b.lag, b.lag) + points(p.mass, lag_p)
                      + points(p.lag_inertia, b.lag1_p)),
             with_lag(damping, inner(col["c_lag"], b.lag, b.lag)),
             with_lag(stiffness, inner(col["ei_lag"], b.lag2, b.lag2)),
         )
+        if self.modal_damping.shape[0]:
+            full = ModalSystem(full.mass, full.damping + modal_damping(
+                full, nf + nt, self.modal_damping), full.stiffness)
+        if include_lag:
+            return full
+        n = nf + nt
+        return ModalSystem(full.mass[:n, :n], full.damping[:n, :n], full.stiffness[:n, :n])
 
     def strip_projection(self, modes):
-        """Strip operators are uniform (constant chord and axis): on the clamped–free
-        functions their projection is the uniform wing's (docs/theory.md §3.3); on the
-        finite-element modes the same with their Gram matrices."""
+        """The projection of a strip operator the same along the span: on the clamped–free
+        functions the uniform wing's (docs/theory.md §3.3), on the finite-element modes
+        the same with their Gram matrices."""
         if not self.divisions:
             from_uniform = Modes(*modes)
             ints = mode_integrals(*from_uniform)
             return lambda section: project(section, self.span, from_uniform, ints)
+        return _projection(self._grams(modes))
+
+    def strips(self, modes):
+        """One :class:`~aerojax.model.structure.Strip` per element of a tapered wing
+        (Gram matrices over the element's quadrature points), else one for the span."""
+        if self.strip_count == 1:
+            b, a = (jnp.reshape(getattr(self, k), (-1,))[0] for k in ("chord", "a_h"))
+            return (Strip(b / 2, a, self.strip_projection(modes)),)
+        grams = self._grams(modes, per_element=True)
+        chord, a_h = self._column("chord"), self._column("a_h")
+        return tuple(Strip(chord[e] / 2, a_h[e],
+                           _projection([[g[e] for g in row] for row in grams]))
+                     for e in range(self.n_elements))
+
+    def _grams(self, modes, *, per_element: bool = False):
+        """Gram matrices ∫ f g dx of the flap and torsion functions [m], as 2×2 nested
+        lists of blocks; ``per_element``: each block has a leading element axis."""
         b = self._basis(modes)
-        grams = [[jnp.einsum("q,qi,qj->ij", b.weight, f, g) for g in (b.psi, b.phi)]
-                 for f in (b.psi, b.phi)]
-        return lambda section: jnp.block([[section[i, j] * grams[i][j] for j in range(2)]
-                                          for i in range(2)])
+        if per_element:
+            part = jnp.asarray(b.element)[:, None] == jnp.arange(self.n_elements)[None, :]
+            return [[jnp.einsum("q,qe,qi,qj->eij", b.weight, part, f, g) for g in (b.psi, b.phi)]
+                    for f in (b.psi, b.phi)]
+        return [[jnp.einsum("q,qi,qj->ij", b.weight, f, g) for g in (b.psi, b.phi)]
+                for f in (b.psi, b.phi)]
 
     def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:
         """∫(EI_lag − EI_flap)(x) w'' θ v'' dx (docs/theory.md §3.5, §11.1) [J]."""
@@ -520,6 +592,12 @@ class PreparedSpanwiseWing(SpanwiseWing):
 
     def prepared(self, modes) -> SpanwiseWing:
         return self if tuple(modes) == self.basis_modes else super().prepared(modes)
+
+
+def _projection(grams):
+    """The projection of a 2×2 strip operator with the Gram blocks ``grams``."""
+    return lambda section: jnp.block([[section[i, j] * grams[i][j] for j in range(2)]
+                                      for i in range(2)])
 
 
 def uniform_as_spanwise(wing: Wing, n_elements: int = 1) -> SpanwiseWing:

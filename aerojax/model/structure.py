@@ -17,14 +17,26 @@ model, or a description that converts to one (:class:`~aerojax.NondimensionalWin
 from __future__ import annotations
 
 import abc
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.core.errors import AerojaxInputError, Validated
 from aerojax.model.assembly import ModalSystem, Modes
+
+
+class Strip(NamedTuple):
+    """A part of the span whose section has one semichord ``b`` [m] and elastic axis
+    ``a_h`` [semi-chords]; ``project`` maps a 2×2 strip operator on (w, θ), per unit
+    span, to the flap–torsion coordinates integrated over that part (docs/theory.md §3.3,
+    §11.1)."""
+
+    semichord: Float[Array, ""]
+    a_h: Float[Array, ""]
+    project: object
 
 
 class ModelDescription(Validated):
@@ -66,8 +78,20 @@ class StructuralModel(ModelDescription):
 
     @abc.abstractmethod
     def strip_projection(self, modes):
-        """The function projecting a 2×2 strip operator on (w, θ) onto the flap–torsion
-        coordinates (docs/theory.md §3.3)."""
+        """The function projecting a 2×2 strip operator on (w, θ), the same along the
+        span, onto the flap–torsion coordinates (docs/theory.md §3.3)."""
+
+    @property
+    def strip_count(self) -> int:
+        """How many :class:`Strip` parts :meth:`strips` returns (static): one where the
+        section is the same along the span."""
+        return 1
+
+    def strips(self, modes) -> tuple[Strip, ...]:
+        """The span as parts of constant section (:class:`Strip`), :attr:`strip_count` of
+        them; by default one, the model's ``semichord`` and ``a_h`` with
+        :meth:`strip_projection`."""
+        return (Strip(self.semichord, self.a_h, self.strip_projection(modes)),)
 
     @abc.abstractmethod
     def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:
@@ -85,6 +109,12 @@ class StructuralModel(ModelDescription):
         """The model with whatever its Galerkin functions cost computed once, for a
         solver's loops (by default itself)."""
         return self
+
+    def section_geometry(self, xi) -> tuple[Float[Array, " k"], Float[Array, " k"]]:
+        """``(semichord b [m], elastic axis a_h)`` at the span fractions ``xi``: by default
+        the model's one section."""
+        ones = jnp.ones(jnp.shape(xi))
+        return self.semichord * ones, self.a_h * ones
 
     def field_shapes(self, modes, xi) -> Float[Array, "3 k n"]:
         """``S[f, s, :] @ q`` is field f (flap [m], twist [rad], lag [m]) at the span

@@ -58,6 +58,29 @@ def _generalized_eigh(stiffness, mass):
     return values, inv.T @ vectors
 
 
+def modal_damping(system, linear: int, ratios) -> Float[Array, "N N"]:
+    """The viscous damping matrix that gives the in-vacuo modes of ``system`` (all N
+    coordinates, the first ``linear`` flap–torsion, the rest lag) the damping ratios
+    ``ratios``, lowest mode first (modes beyond them undamped; docs/theory.md §11.1):
+    ``C = M Φ diag(2ζ_r ω_r) Φᵀ M`` over the M-orthonormal modes Φ of each block."""
+    total = system.mass.shape[0]
+    blocks = [slice(0, linear)] + ([slice(linear, total)] if total > linear else [])
+    pairs = [_generalized_eigh(system.stiffness[b, b], system.mass[b, b]) for b in blocks]
+    omega = jnp.sqrt(jnp.maximum(jnp.concatenate([v for v, _ in pairs]), 0.0))
+    ratios = jnp.asarray(ratios, dtype=jnp.float64)[:total]
+    ranked = jnp.zeros(total).at[: ratios.shape[0]].set(ratios)
+    zeta = jnp.zeros(total).at[jnp.argsort(omega)].set(ranked)
+    damping = jnp.zeros((total, total))
+    start = 0
+    for b, (_, shapes) in zip(blocks, pairs):
+        k = shapes.shape[1]
+        mp = system.mass[b, b] @ shapes
+        rates = 2 * zeta[start:start + k] * omega[start:start + k]
+        damping = damping.at[b, b].set(jnp.einsum("ir,r,jr->ij", mp, rates, mp))
+        start += k
+    return damping
+
+
 def vacuum_modes(wing, modes=(4, 2, 2)) -> VacuumModes:
     """In-vacuo natural modes of ``wing`` (any structural model) on ``modes`` Galerkin
     coordinates per field (docs/theory.md §11.2)."""

@@ -16,8 +16,10 @@ A wing file holds exactly one of three tables:
   element boundaries [m] from 0 (root) to the span; per element (a list with one entry
   per element, or one number for all) ``mass`` [kg/m], ``inertia`` [kg·m], ``ei_flap``,
   ``ei_lag``, ``gj`` [N·m²] and optionally ``cg_offset`` [m] (centre of mass aft of the
-  axis), ``c_flap``, ``c_lag``, ``c_torsion``; one number each for ``chord`` [m], ``a_h``
-  and ``rho``; optionally ``divisions`` (finite elements per table element of the
+  axis), ``c_flap``, ``c_lag``, ``c_torsion``, and ``chord`` [m] and ``a_h`` (a list:
+  a tapered wing, piecewise constant per element); one number for ``rho``; optionally
+  ``modal_damping`` (damping ratios of the in-vacuo modes, lowest first) and
+  ``divisions`` (finite elements per table element of the
   Galerkin basis, default 4; 0: the clamped–free functions). Concentrated masses follow
   as ``[[masses]]`` tables: ``station`` [m],
   ``mass`` [kg] and optionally ``chordwise``, ``spanwise``, ``vertical`` [m],
@@ -63,13 +65,14 @@ _TABLES: dict[str, tuple[type, dict[str, bool]]] = {
     "stations": (SpanwiseWing, {
         "x": True, "mass": True, "inertia": True, "ei_flap": True, "ei_lag": True,
         "gj": True, "chord": True, "a_h": True, "rho": True, "cg_offset": False,
-        "c_flap": False, "c_lag": False, "c_torsion": False, "divisions": False,
+        "c_flap": False, "c_lag": False, "c_torsion": False, "modal_damping": False,
+        "divisions": False,
     }),
 }
 #: Keys of a [[masses]] entry: name -> required?
 _MASS_KEYS = {name: name in ("station", "mass") for name in MASS_RULES}
 #: [stations] keys that take one number (the others: one per element, or one for all).
-_SCALAR_STATION_KEYS = ("chord", "a_h", "rho")
+_SCALAR_STATION_KEYS = ("rho",)
 _TOP_LEVEL = ("name", "dimensional", "nondimensional", "stations", "masses", "aerodynamics")
 _AERODYNAMICS = ("pitch_rate_moment",)
 

@@ -475,7 +475,8 @@ def nodal_line(result: LCOResult, wing: AnyWing) -> NodalLine:
     ww, tt, wt = (jnp.mean(a * b, axis=-2) for a, b in ((w, w), (th, th), (w, th)))
     coherence = wt**2 / jnp.maximum(ww * tt, 1e-300)
     d_star = -wt / jnp.maximum(tt, 1e-300)
-    ea = wing.semichord * (1 + wing.a_h)
+    b, a_h = wing.section_geometry(x / wing.reference_length)
+    ea = b * (1 + a_h)  # the elastic axis aft of the leading edge at each station [m]
     k = x.shape[-1]
     i = jnp.argmax(coherence[..., 1:-1], axis=-1) + 1
     take = lambda a, o: jnp.take_along_axis(a, (i + o)[..., None], -1)[..., 0]  # noqa: E731
@@ -488,11 +489,12 @@ def nodal_line(result: LCOResult, wing: AnyWing) -> NodalLine:
     # d* interpolated linearly to the refined station
     lo = jnp.clip(jnp.floor(i + off).astype(int), 0, k - 2)
     frac = i + off - lo
-    d = (1 - frac) * take(d_star, lo - i) + frac * take(d_star, lo + 1 - i)
+    node = ea + d_star
+    d = (1 - frac) * take(node, lo - i) + frac * take(node, lo + 1 - i)
     ok = result.status == LCOStatus.LCO
     return NodalLine(
-        station=jnp.where(ok, station, jnp.nan), chord_position=jnp.where(ok, ea + d, jnp.nan),
-        coherence=coherence, node_chord=ea + d_star,
+        station=jnp.where(ok, station, jnp.nan), chord_position=jnp.where(ok, d, jnp.nan),
+        coherence=coherence, node_chord=node,
     )
 
 

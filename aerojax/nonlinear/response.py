@@ -262,10 +262,10 @@ def initial_state(y0, model: StructuralModel, modes: Modes, aero=QuasiSteady()):
     (:func:`tip_flap_state`; a section: :func:`section_pitch_state`,
     ``(h, α, ḣ, α̇) = (0, 1°, 0, 0)``).
 
-    With Wagner aerodynamics the 2·(flap+torsion) aerodynamic lag states follow, zero (wake
-    at rest) unless ``y0`` already holds them.
+    With Wagner aerodynamics the 2·(flap+torsion) aerodynamic lag states per strip part
+    follow, zero (wake at rest) unless ``y0`` already holds them.
     """
-    n_lag = as_aero(aero).lag_states * modes.linear
+    n_lag = as_aero(aero).lag_states * model.strip_count * modes.linear
     if y0 is None:
         y0 = model.rest_state(modes)
     elif is_concrete(y0):

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from aerojax.model.structure import as_model
 from aerojax.nonlinear.lco import FIELDS, LCOResult, LCOStatus
 from aerojax.nonlinear.response import TimeResponse
 
@@ -204,12 +205,14 @@ def cross_section_figure(result: LCOResult, wing, stations, *, n_instants: int =
     fields = _np(result.window_fields(stations))  # (3, p, k)
     idx = _one_cycle(result)
     pick = idx[np.linspace(0, len(idx) - 1, n_instants).astype(int)]
-    b = float(wing.semichord)
-    ea = b * (1 + float(wing.a_h))  # EA aft of the leading edge
-    chord = np.linspace(0.0, 2 * b, 21)
+    semichords, axes_ah = (np.asarray(v) for v in as_model(wing).section_geometry(
+        stations / float(as_model(wing).reference_length)))
     fig = Figure(figsize=(4 * len(stations), 3.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(stations)))
     for k, ax in enumerate(axes):
+        b = float(semichords[k])
+        ea = b * (1 + float(axes_ah[k]))  # EA aft of the leading edge
+        chord = np.linspace(0.0, 2 * b, 21)
         for p in pick:
             w, th = fields[0, p, k], fields[1, p, k]
             ax.plot(chord * 1e3, -(w + (chord - ea) * th) * 1e3, color="tab:blue",

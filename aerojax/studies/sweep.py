@@ -40,6 +40,7 @@ from aerojax.linear.boundary import FALLBACK_N_GRID
 from aerojax.linear.flutter import DEFAULT_N_GRID, Status, check_search, divergence, flutter
 from aerojax.model.assembly import check_modes
 from aerojax.model.structure import ModelDescription
+from aerojax.studies import parameters
 
 #: Points per jitted call (bounded memory); rounded up to a multiple of the device count.
 DEFAULT_CHUNK = 2048
@@ -97,30 +98,22 @@ class SweepResult(eqx.Module):
         return dict(zip(self.names, mesh))
 
 
-def _fields(base) -> tuple[str, ...]:
-    return tuple(f for f in base.__dataclass_fields__ if f not in ("pitch_rate_moment", "name"))
-
-
 def _check_names(base, names: Sequence[str], what: str) -> None:
-    allowed = _fields(base)
     for n in names:
-        if n not in allowed:
-            raise AerojaxInputError(
-                f"{what} = {n!r} is not allowed: it must be a field of {type(base).__name__} "
-                f"({', '.join(allowed)})")
+        parameters.check_name(base, n, what)
 
 
 def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values,
                    method="auto"):
     """Flutter and its sensitivities at one grid point (a vector of values)."""
-    wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
+    wing = parameters.with_values(base, {n: values[i] for i, n in enumerate(names)})
 
     def speed(p):
-        res = flutter(wing.replace(**p), modes, u_max=u_max, n_grid=n_grid, rtol=rtol,
+        res = flutter(parameters.with_values(wing, p), modes, u_max=u_max, n_grid=n_grid, rtol=rtol,
                       aero=aero, method=method)
         return res.speed, res
 
-    start = {n: getattr(wing, n) for n in sens}
+    start = {n: parameters.get(wing, n) for n in sens}
     if sens:
         grads, res = jax.jacfwd(speed, has_aux=True)(start)
     else:
@@ -129,7 +122,7 @@ def _flutter_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values,
 
 
 def _divergence_point(base, names, sens, modes, n_grid, u_max, rtol, aero, values):
-    wing = base.replace(**{n: values[i] for i, n in enumerate(names)})
+    wing = parameters.with_values(base, {n: values[i] for i, n in enumerate(names)})
     div = divergence(wing, modes, u_max=u_max, n_grid=n_grid, rtol=rtol)
     return div.speed, div.status
 
@@ -172,7 +165,7 @@ def _validate_grid(base, grid: Mapping[str, np.ndarray]) -> None:
     """Every corner of the box is a valid wing (each constraint is monotone per field)."""
     names = list(grid)
     for corner in itertools.product(*[(a.min(), a.max()) for a in grid.values()]):
-        base.replace(**{n: float(v) for n, v in zip(names, corner)})
+        parameters.with_values(base, {n: float(v) for n, v in zip(names, corner)})
 
 
 #: Environment variables read by :func:`initialize_distributed` for arguments not given.
@@ -358,10 +351,13 @@ def sweep(base: ModelDescription, grid: Mapping[str, Sequence[float]],
             :class:`~aerojax.NondimensionalWing` (the paper's Fig. 33 convention,
             docs/theory.md §2.2) the stiffnesses follow the mass as μ varies. A
             :class:`~aerojax.TypicalSection` sweeps its own fields (modes ignored).
-        grid: ``{field: 1-D values}``, e.g. ``{"mu": np.linspace(20, 60, 41),
+        grid: ``{parameter: 1-D values}``, e.g. ``{"mu": np.linspace(20, 60, 41),
             "a_h": np.linspace(-0.5, 0.5, 41)}``; the sweep covers their tensor product.
+            A parameter is a field or, of a station table, one entry: ``"gj[3]"``,
+            ``"masses.mass[0]"`` (:mod:`aerojax.studies.parameters`).
         modes: (flap, torsion, lag) mode counts.
-        sensitivities: fields ``p`` of ``base`` for which ``∂U_F/∂p`` is returned at
+        sensitivities: parameters ``p`` of ``base`` (as in ``grid``) for which
+            ``∂U_F/∂p`` is returned at
             every point (exact, implicit function theorem).
         u_max: upper end of every search [m/s]; default 2 × each point's
             ``reference_speed()``.

@@ -40,6 +40,7 @@ from aerojax.core.errors import (
 from aerojax.linear.flutter import Status, flutter
 from aerojax.model.assembly import check_modes
 from aerojax.model.wing import NondimensionalWing, Wing
+from aerojax.studies import parameters
 
 
 class TuningResult(eqx.Module):
@@ -84,7 +85,8 @@ def tune(base: NondimensionalWing | Wing, vary: Sequence[str],
 
     Args:
         base: starting wing; the other fields stay fixed.
-        vary: field names to tune (e.g. ``("x_alpha", "a_h")``).
+        vary: parameters to tune (e.g. ``("x_alpha", "a_h")``; of a station table also
+            entries, ``("gj[3]", "masses.chordwise[0]")``, :mod:`aerojax.studies.parameters`).
         bounds: ``{field: (lo, hi)}`` for every tuned field (the start must lie inside).
         modes: mode counts.
         target_speed: reach this flutter speed [m/s] instead of maximizing.
@@ -119,7 +121,7 @@ def tune(base: NondimensionalWing | Wing, vary: Sequence[str],
 
     def design(z):
         p = to_params(z)
-        return base.replace(**{n: p[i] for i, n in enumerate(names)}), p
+        return parameters.with_values(base, {n: p[i] for i, n in enumerate(names)}), p
 
     u_ref = float(flutter(base, modes).speed)
     if not np.isfinite(u_ref):
@@ -143,7 +145,7 @@ def tune(base: NondimensionalWing | Wing, vary: Sequence[str],
     step_fn = jit(jax.value_and_grad(objective, has_aux=True))
     default = optax.adam(optax.cosine_decay_schedule(learning_rate, max(steps, 1), 0.01))
     opt = optax.apply_if_finite(optimizer or default, 20)
-    x0 = (jnp.array([float(getattr(base, n)) for n in names]) - lo) / (hi - lo)
+    x0 = (jnp.array([float(parameters.get(base, n)) for n in names]) - lo) / (hi - lo)
     z = jnp.log(x0 / (1 - x0))
     state = opt.init(z)
     hist_p, hist_u, hist_o, hist_s = [], [], [], []
@@ -190,12 +192,9 @@ def _check_design_space(base, vary, bounds):
     if not isinstance(bounds, Mapping):
         raise AerojaxInputError(f"bounds = {bounds!r} is not allowed: it must be a mapping "
                                 "{field: (lo, hi)}")
-    allowed = list(base.RULES)
     lo, hi = [], []
     for n in names:
-        if n not in allowed:
-            raise AerojaxInputError(f"vary = {n!r} is not allowed: it must be a field of "
-                                    f"{type(base).__name__} ({', '.join(allowed)})")
+        parameters.check_name(base, n, "vary")
         if n not in bounds:
             raise AerojaxInputError(f"bounds[{n!r}] is missing: give (lo, hi) for every "
                                     "tuned field")
@@ -204,16 +203,18 @@ def _check_design_space(base, vary, bounds):
             raise AerojaxInputError(f"bounds[{n!r}] = {bounds[n]!r} is not allowed: it must "
                                     "be two finite numbers (lo, hi) with lo < hi")
         a, b = map(float, pair)
-        if np.ndim(getattr(base, n)) != 0:
-            raise AerojaxInputError(f"{n} has shape {np.shape(getattr(base, n))}, which is not "
-                                    "allowed: a tuned field must be a single number")
-        x = float(getattr(base, n))
+        value = parameters.get(base, n)
+        if np.ndim(value) != 0:
+            raise AerojaxInputError(f"{n} has shape {np.shape(value)}, which is not "
+                                    f"allowed: a tuned parameter must be a single number "
+                                    f"(tune one entry, e.g. {n}[0])")
+        x = float(value)
         if not a < x < b:
             raise AerojaxInputError(f"{n} = {x!r} is not allowed: the start must lie inside "
                                     f"its bounds ({a!r}, {b!r})")
         for end in (a, b):  # both ends must be valid wings
             try:
-                base.replace(**{n: end})
+                parameters.with_values(base, {n: end})
             except AerojaxInputError as err:
                 raise AerojaxInputError(f"bounds[{n!r}] = ({a!r}, {b!r}) is not allowed: "
                                         f"at the bound, {err}") from None

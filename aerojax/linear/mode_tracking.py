@@ -40,11 +40,9 @@ from aerojax.core.compile import jit
 from aerojax.core.errors import NONNEGATIVE, AerojaxInputError, is_concrete, real_array
 from aerojax.core.precision import require_x64
 from aerojax.linear.boundary import OSCILLATORY
-from aerojax.linear.pk import pk_branches
+from aerojax.linear.pk import pk_branches, pk_state_matrix
 from aerojax.linear.state_space import linear_state_matrix
-from aerojax.model.assembly import ModalSystem, state_matrix
 from aerojax.model.structure import model_and_layout
-from aerojax.model.typical_section import TypicalSection
 from aerojax.model.vacuum import vacuum_modes
 
 #: Names of a typical section's two in-vacuo modes, by the field that dominates them.
@@ -167,7 +165,7 @@ def _state_eigenpairs(model, speeds, modes, aero):
 def _pk_eigenpairs(model, speeds, modes, aero):
     """The p-k roots (s, n) continued along ``speeds`` and their shapes (s, n, n): the
     eigenvector, at the eigenvalue nearest the converged p, of the first-order matrix
-    with C(k) at that root's k = |Im p| b/U."""
+    with C(k) at that root's frequency |Im p| (each strip part's own k)."""
     model = model.prepared(modes)
     roots = pk_branches(model, speeds, modes, aero)
     n = modes.linear
@@ -176,9 +174,7 @@ def _pk_eigenpairs(model, speeds, modes, aero):
         split = split_system(model, speed, modes)
 
         def shape(p):
-            k = jnp.abs(p.imag) * split.semichord / jnp.maximum(speed, 1e-300)
-            a = state_matrix(ModalSystem(*split.with_factor(aero.lift_deficiency(k))))
-            lam, vec = dense.eig(a)
+            lam, vec = dense.eig(pk_state_matrix(split, aero, jnp.abs(p.imag)))
             return vec[:n, jnp.argmin(jnp.abs(lam - p))]
 
         return jax.vmap(shape, out_axes=1)(row)
@@ -288,7 +284,7 @@ def labelled_branches(wing, speeds, modes=(8, 4, 1), *,
 
     # Labels: each branch's shape at speeds[0] against the in-vacuo modes (one-to-one).
     names = vacuum.flap_torsion_labels()
-    if isinstance(model, TypicalSection):
+    if not layout.spanwise:  # a typical section: plunge and pitch
         names = _section_names(names)
     start = mac_matrix(shapes[0], np.asarray(vacuum.shapes), mass)
     mode_of = _assign(start)  # branch -> in-vacuo mode

@@ -60,7 +60,7 @@ PK_ITERATIONS = 40
 PK_TOL = 1e-12
 
 
-def _matrix_at(split, aero, omega):
+def pk_state_matrix(split, aero, omega):
     """The first-order matrix with 𝒞 evaluated at frequency ``omega`` [rad/s]."""
     factor = aero.lift_deficiency(split.reduced_frequencies(omega))
     return state_matrix(ModalSystem(*split.with_factor(factor)))
@@ -81,7 +81,7 @@ def _pk_branch(split, aero, p, iterations):
     def body(carry):
         p, _, it = carry
         k = jnp.abs(p.imag) * b / u
-        lam = dense_eigvals(_matrix_at(split, aero, jnp.abs(p.imag)))
+        lam = dense_eigvals(pk_state_matrix(split, aero, jnp.abs(p.imag)))
         new = lam[jnp.argmin(jnp.abs(lam - p))]
         change = jnp.abs(jnp.abs(new.imag) - jnp.abs(p.imag)) * b / u
         return new, change / jnp.maximum(k, 1e-3), it + 1
@@ -103,7 +103,7 @@ def pk_eigenvalues(model, speed, modes: Modes, aero, guess, iterations=PK_ITERAT
 def _initial_branches(model, speed, modes, n):
     """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0)."""
     split = split_system(model, speed, modes)
-    lam = dense_eigvals(_matrix_at(split, QuasiSteady(), 0.0))
+    lam = dense_eigvals(pk_state_matrix(split, QuasiSteady(), 0.0))
     return lam[jnp.argsort(-lam.imag)[:n]]
 
 

@@ -29,7 +29,8 @@ the package), so the baseline runs as a process without JAX.
   matrix built with C(k) at its own frequency, by fixed-point iteration), branches
   continued along the grid from the quasi-steady roots, the crossing refined by brentq.
 * Gradients: central finite differences over the same table entries as
-  ``aerojax.flutter_sensitivity`` (:func:`flutter_gradient`).
+  ``aerojax.flutter_sensitivity``, each perturbed search started from the nominal
+  bracket (:func:`flutter_gradient`).
 
 SI units throughout. Run ``python benchmarks/baseline_spanwise.py [--aero NAME] [--no-grad]``
 for the Pazy wing's flutter speed (and its finite-difference gradient).
@@ -313,10 +314,10 @@ class ModalModel:
         def blocks(ww, wt, tt):
             return np.block([[Fw.T @ ww @ Fw, Fw.T @ wt @ Ft], [Ft.T @ wt.T @ Fw, Ft.T @ tt @ Ft]])
 
-        zw, zt = np.zeros_like(fe["Mwt"]), np.zeros_like(fe["Mwt"])
+        uncoupled = np.zeros_like(fe["Mwt"])
         self.M = blocks(fe["Mw"], fe["Mwt"], fe["Mt"])
-        self.C = blocks(fe["Cw"], zw, fe["Ct"])
-        self.K = blocks(fe["Kw"], zt, fe["Kt"])
+        self.C = blocks(fe["Cw"], uncoupled, fe["Ct"])
+        self.K = blocks(fe["Kw"], uncoupled, fe["Kt"])
         grams = (Fw.T @ fe["Gww"] @ Fw, Fw.T @ fe["Gwt"] @ Ft, Ft.T @ fe["Gtt"] @ Ft)
         b, a, rho = t["chord"] / 2, t["a_h"], t["rho"]
         self.semichord = b
@@ -374,9 +375,8 @@ def _margin(lam: np.ndarray) -> float:
 
 
 def _first_crossing(f, grid):
-    """(lo, hi, f_lo) of the first sign change of f from ≤ 0 to > 0 on ``grid``, or None."""
-    f_prev = f(grid[0])
-    if f_prev > 0:
+    """(lo, hi) of the first sign change of f from ≤ 0 to > 0 on ``grid``, or None."""
+    if f(grid[0]) > 0:
         raise RuntimeError(f"unstable at the first grid speed {grid[0]:.4g} m/s")
     for u_lo, u_hi in zip(grid[:-1], grid[1:]):
         f_hi = f(u_hi)

@@ -1,4 +1,4 @@
-"""Benchmark: Pazy-wing flutter and its spanwise gradient, aerojax vs numpy/scipy (issue 13).
+"""Benchmark: Pazy-wing flutter and its spanwise gradient, aerojax vs numpy/scipy.
 
 Both solve the same model — ``aerojax.pazy_wing()`` (15-element station table, 16 lumped
 masses, finite-element in-vacuo modes as the Ritz basis, docs/theory.md §11), modes

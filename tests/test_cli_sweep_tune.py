@@ -70,3 +70,40 @@ def test_tune_command_reaches_target(capsys):
     wing = aj.paper_wing_parameters(1).replace(**{k: report["values"][k]
                                                   for k in ("x_alpha", "a_h")})
     assert float(aj.flutter(wing).speed) == pytest.approx(report["flutter_speed"], rel=1e-10)
+
+
+STEPPED = str(__import__("pathlib").Path(__file__).resolve().parent.parent / "examples"
+              / "stepped_wing.toml")
+
+
+def test_sweep_and_tune_take_station_table_entries(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
+    out = tmp_path / "sweep"
+    assert main(["sweep", "--wing", STEPPED, "--modes", "3", "2", "1", "--param",
+                 "gj[1]=40:50:2", "--out", str(out)]) == 0
+    import csv
+
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    assert len(rows) == 2 and float(rows[1]["gj[1]"]) == 50.0
+    wing = aj.load_wing(STEPPED)
+    direct = float(aj.flutter(wing.replace(gj=[wing.gj[0], 50.0, wing.gj[2]]), (3, 2, 1)).speed)
+    assert float(rows[1]["flutter_speed"]) == pytest.approx(direct, rel=1e-10)
+    capsys.readouterr()
+    assert main(["tune", "--wing", STEPPED, "--modes", "3", "2", "1", "--vary", "gj[2]",
+                 "--bound", "gj[2]=20:60", "--steps", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "found"
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["sweep", "--param", "gj[7]=40:50:3"], ["--param", "gj[7]", "3 entries"]),
+    (["tune", "--vary", "masses.mass[4]"], ["--vary", "masses.mass[4]", "1 entries"]),
+    (["sweep", "--param", "gj[1]=-5:50:3"], ["--param", "gj[1] = -5.0", "element 1"]),
+])
+def test_bad_station_table_entries_are_one_line_exit_2(tmp_path, capsys, argv, words):
+    argv = argv[:1] + ["--wing", STEPPED] + argv[1:]
+    if argv[0] == "sweep":
+        argv += ["--out", str(tmp_path / "x")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and all(w in err for w in words), err
+    assert not (tmp_path / "x").exists()

@@ -425,20 +425,15 @@ def _check_writable(option, text, path: Path, *, folder: bool) -> None:
         raise refuse(option, text, f"{ancestor} is not writable")
 
 
-def model_fields(model) -> tuple[str, ...]:
-    """The numeric (non-static) fields of a wing or typical section."""
-    import dataclasses
-
-    return tuple(f.name for f in dataclasses.fields(model) if not f.metadata.get("static"))
-
-
 def check_fields(option: str, text: str, fields, model) -> None:
-    """Refuse a name in ``fields`` that is not a numeric field of ``model``."""
-    allowed = model_fields(model)
+    """Refuse a name in ``fields`` that is not a parameter of ``model`` (a numeric field,
+    or a station-table entry such as ``gj[3]``, :mod:`aerojax.studies.parameters`)."""
+    from aerojax.studies import parameters
+
     for n in fields:
-        if n not in allowed:
-            raise refuse(option, text, f"{n} is not a field of {type(model).__name__} "
-                         f"({', '.join(allowed)})")
+        reason = parameters.problem(model, n)
+        if reason:
+            raise refuse(option, text, f"{n}: {reason}")
 
 
 def check_values(option: str, text: str, model, values: dict) -> None:
@@ -446,9 +441,10 @@ def check_values(option: str, text: str, model, values: dict) -> None:
     import itertools
 
     from aerojax import AerojaxInputError
+    from aerojax.studies import parameters
 
     for corner in itertools.product(*values.values()):
         try:
-            model.replace(**dict(zip(values, map(float, corner))))
+            parameters.with_values(model, dict(zip(values, map(float, corner))))
         except AerojaxInputError as err:
             raise refuse(option, text, str(err)) from None

@@ -3,7 +3,8 @@
     aerojax sweep --case 1 --param mu=20:60:41 --param a_h=-0.5:0.5:41 --out DIR
 
 ``--param FIELD=START:STOP:N`` (N evenly spaced values, ends included; repeat for a tensor
-grid) over NondimensionalWing fields. Writes ``DIR/sweep.csv`` (one row per point: the
+grid) over the wing's parameters: NondimensionalWing fields, or a station table's fields
+and entries (``gj[3]``, ``masses.mass[0]``). Writes ``DIR/sweep.csv`` (one row per point: the
 swept fields, flutter speed [m/s] and frequency [Hz] — empty where not found —, status,
 divergence speed, divergence_first, and ``dU_F/d<p>`` columns for ``--sensitivities``)
 and ``DIR/sweep.png``. ``--aero`` picks the aerodynamic model (default quasi_steady).

@@ -42,6 +42,8 @@ def register(subparsers) -> None:
 def tuning_bounds(args, nd) -> dict:
     """``{field: (lo, hi)}`` for ``--vary``: the defaults or ``--bound``, each checked to
     hold the start strictly inside and to give valid wings at both ends."""
+    from aerojax.studies import parameters
+
     vary = ",".join(args.vary)
     _common.check_fields("--vary", vary, args.vary, nd)
     given, texts = dict(args.bound), _common.given_texts(args, "--bound")
@@ -52,7 +54,7 @@ def tuning_bounds(args, nd) -> dict:
                                  f"--vary {vary}")
     bounds = {}
     for n in args.vary:
-        x = float(getattr(nd, n))
+        x = float(parameters.get(nd, n))
         if n in given:
             (lo, hi), option, text = given[n], "--bound", texts[n]
         else:

@@ -54,21 +54,26 @@ def describe(model) -> str:
 
 def _parse(model, name: str, what: str):
     """``(owner module name or None, field, index or None)`` of a valid name."""
+    reason = problem(model, name)
+    if reason:
+        raise AerojaxInputError(f"{what} = {name!r} is not allowed: {reason}")
+    match = _NAME.match(name)
+    index = None if match["index"] is None else int(match["index"])
+    return match["owner"], match["field"], index
+
+
+def problem(model, name) -> str | None:
+    """Why ``name`` is not a parameter of ``model`` (None if it is)."""
     match = _NAME.match(name) if isinstance(name, str) else None
     owner = match and match["owner"]
     target = _tables(model).get(owner) if owner else model
     if not match or target is None or match["field"] not in _numeric_fields(target):
-        raise AerojaxInputError(
-            f"{what} = {name!r} is not allowed: it must be a parameter of "
-            f"{type(model).__name__} ({describe(model)})")
-    index = None if match["index"] is None else int(match["index"])
-    if index is not None:
+        return f"it must be a parameter of {type(model).__name__} ({describe(model)})"
+    if match["index"] is not None:
         size = _column_length(model, target, match["field"])
-        if jnp.ndim(getattr(target, match["field"])) == 0 or index >= size:
-            raise AerojaxInputError(
-                f"{what} = {name!r} is not allowed: {match['field']} has {size} entries "
-                f"(indices 0..{size - 1})")
-    return owner, match["field"], index
+        if jnp.ndim(getattr(target, match["field"])) == 0 or int(match["index"]) >= size:
+            return f"{match['field']} has {size} entries (indices 0..{size - 1})"
+    return None
 
 
 def _column_length(model, target, field: str) -> int:

@@ -41,6 +41,7 @@ from aerojax.core.errors import NONNEGATIVE, AerojaxInputError, is_concrete, rea
 from aerojax.core.precision import require_x64
 from aerojax.linear.boundary import OSCILLATORY
 from aerojax.linear.pk import pk_branches, pk_state_matrix
+from aerojax.linear.stability import EigenBranches
 from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.structure import model_and_layout
 from aerojax.model.vacuum import vacuum_modes
@@ -49,7 +50,7 @@ from aerojax.model.vacuum import vacuum_modes
 SECTION_LABELS = {"OOP": "plunge", "T": "pitch"}
 
 
-class LabelledBranches(eqx.Module):
+class LabelledBranches(EigenBranches):
     """The structural aeroelastic branches over a speed grid, each named after the
     in-vacuo mode it starts from (docs/theory.md §11.6).
 
@@ -69,23 +70,11 @@ class LabelledBranches(eqx.Module):
             which weights the MAC (:func:`mac_matrix`).
     """
 
-    speeds: Float[Array, " s"]
-    values: Complex[Array, "s k"]
     shapes: Complex[Array, "s n k"]
     start_mac: Float[Array, " k"]
     vacuum_frequency_hz: Float[Array, " k"]
     mass: Float[Array, "n n"]
     labels: tuple[str, ...] = eqx.field(static=True)
-
-    @property
-    def damping(self) -> Float[Array, "s k"]:
-        """Re λ [1/s]."""
-        return self.values.real
-
-    @property
-    def frequency_hz(self) -> Float[Array, "s k"]:
-        """Im λ / 2π [Hz]."""
-        return self.values.imag / (2 * jnp.pi)
 
     @property
     def g(self) -> Float[Array, "s k"]:

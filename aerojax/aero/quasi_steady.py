@@ -30,22 +30,25 @@ class SectionAero(eqx.Module):
     stiffness: Float[Array, "2 2"]
 
 
-def quasi_steady_section(wing: StructuralModel, speed, strip=None) -> SectionAero:
-    """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1),
-    of the wing's reference section or of one of its :class:`~aerojax.model.structure.Strip`
-    parts (its semichord and elastic axis; air density and pitch-rate term the wing's)."""
-    b, a = (wing.semichord, wing.a_h) if strip is None else (strip.semichord, strip.a_h)
+def _matrix(a11, a12, a21, a22):
+    """2×2 matrices from broadcast entries: shape (..., 2, 2)."""
+    a11, a12, a21, a22 = jnp.broadcast_arrays(a11, a12, a21, a22)
+    return jnp.stack([jnp.stack([a11, a12], -1), jnp.stack([a21, a22], -1)], -2)
+
+
+def quasi_steady_section(wing: StructuralModel, speed, strips=None) -> SectionAero:
+    """Quasi-steady section matrices at freestream ``speed`` [m/s] (docs/theory.md §5.1):
+    of the wing's reference section (2×2), or of each part of its
+    :class:`~aerojax.model.structure.StripParts` (G×2×2: their semichords and elastic
+    axes; air density and pitch-rate term the wing's)."""
+    b, a = (wing.semichord, wing.a_h) if strips is None else (strips.semichord, strips.a_h)
     rho, u = wing.rho, speed
     q = jnp.pi * rho
     pitch = 0.5 if wing.pitch_rate_moment else 0.0
-    mass = q * b**2 * jnp.array([[1.0, -b * a], [-b * a, b**2 * (1 / 8 + a**2)]])
-    damping = q * b * u * jnp.array(
-        [
-            [2.0, 2 * b * (1 - a)],
-            [-2 * b * (a + 0.5), b**2 * (-2 * a * (0.5 - a) + pitch)],
-        ]
-    )
-    stiffness = q * b * u**2 * jnp.array([[0.0, 2.0], [0.0, -2 * b * (a + 0.5)]])
+    mass = (q * b**2)[..., None, None] * _matrix(1.0, -b * a, -b * a, b**2 * (1 / 8 + a**2))
+    damping = (q * b * u)[..., None, None] * _matrix(
+        2.0, 2 * b * (1 - a), -2 * b * (a + 0.5), b**2 * (-2 * a * (0.5 - a) + pitch))
+    stiffness = (q * b * u**2)[..., None, None] * _matrix(0.0, 2.0, 0.0, -2 * b * (a + 0.5))
     return SectionAero(mass, damping, stiffness)
 
 
@@ -55,11 +58,10 @@ def aerodynamic_system(model: StructuralModel, speed, modes, *,
     matrices of each strip part Galerkin-projected (docs/theory.md §3.3) on the model's
     coordinates ``modes`` (a layout) and summed, with zero rows and columns for lag (no
     lag aerodynamics)."""
-    mats = None
-    for strip in model.strips(modes):
-        section = quasi_steady_section(model, speed, strip)
-        part = [strip.project(x) for x in (section.mass, section.damping, section.stiffness)]
-        mats = part if mats is None else [x + y for x, y in zip(mats, part)]
+    strips = model.strips(modes)
+    section = quasi_steady_section(model, speed, strips)
+    mats = [jnp.sum(strips.project(x), axis=0)
+            for x in (section.mass, section.damping, section.stiffness)]
     if include_lag and modes.lag:
         zero_lag = jnp.zeros((modes.lag, modes.lag))
         mats = [with_lag(x, zero_lag) for x in mats]

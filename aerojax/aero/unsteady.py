@@ -27,6 +27,7 @@ constant section, ``Σ_g F_g 𝒞(k_g)[D₁,g q̇ + D₀ q]`` with its own ``k_g
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
@@ -101,21 +102,21 @@ def split_system(model: StructuralModel, speed, modes: Modes) -> SplitSystem:
     qs = aerodynamic_system(model, speed, modes, include_lag=False)
     n_w, n_t = block_sizes(model, modes)
     ones_w, ones_t = jnp.ones(n_w), jnp.ones(n_t)
-    loads, rates, semichords = [], [], []
-    for strip in model.strips(modes):
-        b, a = strip.semichord, strip.a_h
-        lift_arm = jnp.array([1.0, -b * (a + 0.5)])  # flap gets +L, torsion −M = −b(a+½)L
-        loads.append(2 * jnp.pi * model.rho * speed * b
-                     * strip.project(jnp.outer(lift_arm, jnp.ones(2))))
-        rates.append(jnp.diag(jnp.concatenate([ones_w, b * (0.5 - a) * ones_t])))
-        semichords.append(jnp.asarray(b, dtype=jnp.float64))
-    load, rate = jnp.stack(loads), jnp.stack(rates)
+    strips = model.strips(modes)
+    b, a = strips.semichord, strips.a_h  # (G,)
+    arm = jnp.stack([jnp.ones_like(b), -b * (a + 0.5)], -1)  # flap +L, torsion −M = −b(a+½)L
+    load = (2 * jnp.pi * model.rho * speed * b)[:, None, None] * strips.project(
+        arm[:, :, None] * jnp.ones(2))
+    rate = jax.vmap(jnp.diag)(jnp.concatenate(
+        [jnp.broadcast_to(ones_w, (b.shape[0], n_w)), (b * (0.5 - a))[:, None] * ones_t],
+        axis=1))
     displacement = jnp.diag(jnp.concatenate([0.0 * ones_w, speed * ones_t]))
     return SplitSystem(
         mass=structure.mass + qs.mass,
         damping=structure.damping + qs.damping - jnp.sum(load @ rate, axis=0),
         stiffness=structure.stiffness + qs.stiffness - jnp.sum(load @ displacement, axis=0),
-        load=load, rate=rate, displacement=displacement, semichords=jnp.stack(semichords),
+        load=load, rate=rate, displacement=displacement,
+        semichords=jnp.asarray(b, dtype=jnp.float64),
         semichord=jnp.asarray(model.semichord, dtype=jnp.float64), speed=speed,
     )
 

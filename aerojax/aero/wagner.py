@@ -58,23 +58,20 @@ def wagner_state_matrix(split, psi=JONES_PSI, eps=JONES_EPS) -> Float[Array, "m 
     phi0 = 1.0 - sum(psi)
     structural = state_matrix(ModalSystem(*split.with_factor(phi0)))
     rates = lag_rates(split, eps)  # (2, G)
-    coupling = jnp.concatenate(
-        [-solve_matrix(split.mass, psi_j * rates[j, g] * split.load[g])
-         for j, psi_j in enumerate(psi) for g in range(parts)], axis=1)  # n × 2Gn
+    # q̈ ← z_{j,g}: −M⁻¹ ψ_j (ε_j U/b_g) F_g, blocks ordered j-major, then g
+    per_part = solve_matrix(split.mass, jnp.concatenate(list(split.load), axis=1))
+    coupling = -jnp.einsum("jg,igk->ijgk", jnp.asarray(psi)[:, None] * rates,
+                           per_part.reshape(n, parts, n)).reshape(n, 2 * parts * n)
     top = jnp.concatenate(
         [structural, jnp.concatenate([jnp.zeros((n, 2 * parts * n)), coupling], axis=0)],
         axis=1)
+    # ż_{j,g} = D₀ q + D₁,g q̇ − (ε_j U/b_g) z_{j,g}
+    drive = jnp.concatenate([jnp.broadcast_to(split.displacement, (2, parts, n, n)),
+                             jnp.broadcast_to(split.rate, (2, parts, n, n))], axis=-1)
     lag_rows = jnp.concatenate(
-        [jnp.concatenate([split.displacement, split.rate[g],
-                          -rates[j, g] * _unit(n, 2 * parts, j * parts + g)], axis=1)
-         for j in range(2) for g in range(parts)], axis=0)  # ż ← (q, q̇)
+        [drive.reshape(2 * parts * n, 2 * n), -jnp.diag(jnp.repeat(rates.reshape(-1), n))],
+        axis=1)
     return jnp.concatenate([top, lag_rows], axis=0)
-
-
-def _unit(n: int, blocks: int, j: int) -> Array:
-    """The n × (blocks·n) row of identity blocks with only block j = I."""
-    return jnp.concatenate([jnp.eye(n) if i == j else jnp.zeros((n, n))
-                            for i in range(blocks)], axis=1)
 
 
 def _full_structure(model, modes):

@@ -58,7 +58,7 @@ from aerojax.model.modes import (
     mode_integrals,
     torsion_modes,
 )
-from aerojax.model.structure import Strip, StructuralModel
+from aerojax.model.structure import StripParts, StructuralModel
 from aerojax.model.vacuum import modal_damping
 from aerojax.model.wing import Wing, tip_flap_state
 
@@ -531,17 +531,15 @@ class SpanwiseWing(StructuralModel):
             return lambda section: project(section, self.span, from_uniform, ints)
         return _projection(self._grams(modes))
 
-    def strips(self, modes):
-        """One :class:`~aerojax.model.structure.Strip` per element of a tapered wing
-        (Gram matrices over the element's quadrature points), else one for the span."""
+    def strips(self, modes) -> StripParts:
+        """One part per element of a tapered wing (Gram matrices over the element's
+        quadrature points), else one for the span (docs/theory.md §11.1)."""
         if self.strip_count == 1:
-            b, a = (jnp.reshape(getattr(self, k), (-1,))[0] for k in ("chord", "a_h"))
-            return (Strip(b / 2, a, self.strip_projection(modes)),)
-        grams = self._grams(modes, per_element=True)
-        chord, a_h = self._column("chord"), self._column("a_h")
-        return tuple(Strip(chord[e] / 2, a_h[e],
-                           _projection([[g[e] for g in row] for row in grams]))
-                     for e in range(self.n_elements))
+            project = self.strip_projection(modes)
+            b, a = (jnp.reshape(getattr(self, k), (-1,))[:1] for k in ("chord", "a_h"))
+            return StripParts(b / 2, a, lambda sections: project(sections[0])[None])
+        return StripParts(self._column("chord") / 2, self._column("a_h"),
+                          _projection(self._grams(modes, per_element=True), batched=True))
 
     def _grams(self, modes, *, per_element: bool = False):
         """Gram matrices ∫ f g dx of the flap and torsion functions [m], as 2×2 nested
@@ -594,10 +592,15 @@ class PreparedSpanwiseWing(SpanwiseWing):
         return self if tuple(modes) == self.basis_modes else super().prepared(modes)
 
 
-def _projection(grams):
-    """The projection of a 2×2 strip operator with the Gram blocks ``grams``."""
-    return lambda section: jnp.block([[section[i, j] * grams[i][j] for j in range(2)]
-                                      for i in range(2)])
+def _projection(grams, *, batched: bool = False):
+    """The projection of a 2×2 strip operator with the Gram blocks ``grams``; ``batched``:
+    of one operator per part, (G, 2, 2), with blocks (G, ·, ·) → (G, n, n)."""
+    if not batched:
+        return lambda section: jnp.block([[section[i, j] * grams[i][j] for j in range(2)]
+                                          for i in range(2)])
+    return lambda sections: jnp.concatenate(
+        [jnp.concatenate([sections[:, i, j, None, None] * grams[i][j] for j in range(2)],
+                         axis=-1) for i in range(2)], axis=-2)
 
 
 def uniform_as_spanwise(wing: Wing, n_elements: int = 1) -> SpanwiseWing:

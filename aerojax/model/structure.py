@@ -28,14 +28,14 @@ from aerojax.core.errors import AerojaxInputError, Validated
 from aerojax.model.assembly import ModalSystem, Modes
 
 
-class Strip(NamedTuple):
-    """A part of the span whose section has one semichord ``b`` [m] and elastic axis
-    ``a_h`` [semi-chords]; ``project`` maps a 2×2 strip operator on (w, θ), per unit
-    span, to the flap–torsion coordinates integrated over that part (docs/theory.md §3.3,
-    §11.1)."""
+class StripParts(NamedTuple):
+    """The span as G parts of constant section (docs/theory.md §3.3, §11.1): part g has
+    semichord ``semichord[g]`` [m] and elastic axis ``a_h[g]`` [semi-chords]; ``project``
+    maps strip operators on (w, θ) per unit span, one per part, shape (G, 2, 2), to the
+    flap–torsion coordinates integrated over each part, shape (G, n, n)."""
 
-    semichord: Float[Array, ""]
-    a_h: Float[Array, ""]
+    semichord: Float[Array, " g"]
+    a_h: Float[Array, " g"]
     project: object
 
 
@@ -83,15 +83,17 @@ class StructuralModel(ModelDescription):
 
     @property
     def strip_count(self) -> int:
-        """How many :class:`Strip` parts :meth:`strips` returns (static): one where the
+        """How many parts :meth:`strips` returns (static): one where the
         section is the same along the span."""
         return 1
 
-    def strips(self, modes) -> tuple[Strip, ...]:
-        """The span as parts of constant section (:class:`Strip`), :attr:`strip_count` of
-        them; by default one, the model's ``semichord`` and ``a_h`` with
+    def strips(self, modes) -> StripParts:
+        """The span as :attr:`strip_count` parts of constant section
+        (:class:`StripParts`); by default one, the model's ``semichord`` and ``a_h`` with
         :meth:`strip_projection`."""
-        return (Strip(self.semichord, self.a_h, self.strip_projection(modes)),)
+        project = self.strip_projection(modes)
+        return StripParts(jnp.reshape(self.semichord, (1,)), jnp.reshape(self.a_h, (1,)),
+                          lambda sections: project(sections[0])[None])
 
     @abc.abstractmethod
     def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:

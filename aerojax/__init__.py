@@ -46,7 +46,9 @@ _LAZY = {
     "linear.stability": ("EigenBranches", "eigenvalues"),
     "linear.mode_tracking": ("LabelledBranches", "labelled_branches"),
     "nonlinear.lco": ("LCOResult", "LCOStatus", "flap_envelope_minimum", "lco", "nodal_line"),
+    "nonlinear.periodic": ("OrbitStatus", "PeriodicOrbit", "periodic_orbit"),
     "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate"),
+    "studies.lco_branch": ("LCOBranch", "lco_branch"),
     "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
     "studies.spanwise_sensitivity": ("SpanwiseSensitivity", "flutter_sensitivity"),
     "studies.tuning": ("TuningResult", "tune"),
@@ -71,6 +73,7 @@ __all__ = [
     "PointMasses", "SpanwiseWing", "VacuumModes", "pazy_wing", "tang_dowell_wing",
     "uniform_as_spanwise", "vacuum_modes", "SpanwiseSensitivity", "flutter_sensitivity",
     "LabelledBranches", "labelled_branches", "pazy_published_vg",
+    "OrbitStatus", "PeriodicOrbit", "periodic_orbit", "LCOBranch", "lco_branch",
 ]
 
 

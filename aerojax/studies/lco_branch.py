@@ -1,0 +1,436 @@
+"""LCO branches by pseudo-arclength continuation from the Hopf point (docs/theory.md §12.3).
+
+The branch of limit cycles born at the flutter speed U_F (a Hopf bifurcation of the
+equilibrium) is followed through the orbit equations of :mod:`aerojax.nonlinear.periodic`
+(Fourier collocation) with the continuation parameter p as one more unknown. Unknowns are
+scaled (samples by the size of the flutter mode's unit orbit, ω by ω_F, p by its Hopf
+value) and each step solves
+
+    ω D Y − F(Y; p) = 0,   Σ⟨Y, D Y_prev⟩ = 0 (phase),   ⟨x − x_prev, τ_prev⟩ = Δs,
+
+by Newton from the predictor ``x_prev + Δs τ_prev``; the new tangent τ solves the bordered
+system ``[∂G/∂x; τ_prevᵀ] τ = [0; 1]``. Folds (turning points in p) are passed like any
+other point. The step grows after easy corrections and halves after failed ones.
+
+The first point is the flutter mode itself at a tiny amplitude ε₀: with
+``x_prev = (0, ω_F, U_F)`` and ``τ_prev`` the flutter mode's unit orbit, the arclength
+equation anchors the amplitude, and Newton finds the speed and frequency of the smallest
+orbit (U_F + O(ε₀²)). Each point is certified and its Floquet multipliers computed by one
+integrated period (:func:`aerojax.nonlinear.periodic.certify`).
+
+Events between consecutive points: ``"fold"`` where dp/ds changes sign (a real multiplier
+through +1), ``"period_doubling"`` where one crosses −1, ``"neimark_sacker"`` where a
+complex pair crosses the unit circle. The Hopf bifurcation is ``supercritical`` when the
+orbits are born above U_F (stable, growing with U) and ``subcritical`` when below.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+from collections.abc import Callable
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optimistix as optx
+
+from aerojax.aero.models import as_time_domain_aero
+from aerojax.core.compile import THROUGHPUT, jit
+from aerojax.core.errors import AerojaxInputError, check_scalar, check_static_number
+from aerojax.core.precision import require_x64
+from aerojax.core.root import Bracket, illinois
+from aerojax.linear.flutter import flutter
+from aerojax.model.structure import model_and_layout
+from aerojax.nonlinear.periodic import (
+    DEFAULT_CLOSURE_TOL,
+    DEFAULT_HARMONICS,
+    OrbitStatus,
+    PeriodicOrbit,
+    block_sizes,
+    certify,
+    collocation_residual,
+    fourier_derivative_matrix,
+    nontrivial,
+    orbit_field,
+)
+
+#: Event labels of a branch point (None: a regular point).
+EVENTS = ("hopf", "fold", "period_doubling", "neimark_sacker")
+DEFAULT_START_AMPLITUDE = 1e-5  #: ε₀: the first orbit's size in units of the unit orbit
+DEFAULT_STEP = 0.01  #: first arclength step (unit orbit ≈ tip |w|/L + |θ| = 1)
+DEFAULT_MAX_STEP = 0.1
+DEFAULT_MIN_STEP = 1e-6
+DEFAULT_MAX_POINTS = 120
+NEWTON_STEPS = 12  #: corrector iterations before a step is halved
+
+
+@dataclasses.dataclass(frozen=True)
+class LCOBranch:
+    """A branch of limit cycles (docs/theory.md §12.3); arrays have one entry per point.
+
+    Attributes:
+        speed: U [m/s].    speed_ratio: U/U_F.
+        tip_amplitude: tip flap [m], twist [rad], lag [m] half peak-to-peak, (p, 3).
+        tip_mean: their means over a period, (p, 3).
+        frequency_hz: orbit frequency [Hz].
+        max_multiplier: largest |μ| of the Floquet multipliers but the phase's.
+        stable: orbit stability (all those multipliers inside the unit circle).
+        status: :class:`~aerojax.nonlinear.periodic.OrbitStatus` code of each point.
+        closure: relative miss of one integrated period.
+        events: None or one of :data:`EVENTS` per point (the Hopf point first).
+        orbits: the :class:`~aerojax.nonlinear.periodic.PeriodicOrbit` of each point (a
+            ``guess`` for :func:`aerojax.periodic_orbit`).
+        hopf_speed, hopf_frequency_hz: the linear flutter point the branch starts from.
+        criticality: ``"supercritical"`` or ``"subcritical"``.
+        stop: why the continuation ended.
+    """
+
+    speed: np.ndarray
+    speed_ratio: np.ndarray
+    tip_amplitude: np.ndarray
+    tip_mean: np.ndarray
+    frequency_hz: np.ndarray
+    max_multiplier: np.ndarray
+    stable: np.ndarray
+    status: np.ndarray
+    closure: np.ndarray
+    events: tuple
+    orbits: tuple
+    hopf_speed: float
+    hopf_frequency_hz: float
+    criticality: str
+    stop: str
+
+    @property
+    def folds(self) -> np.ndarray:
+        """Indices of the fold points."""
+        return np.array([i for i, e in enumerate(self.events) if e == "fold"], dtype=int)
+
+    @property
+    def fold_speeds(self) -> np.ndarray:
+        """Speeds [m/s] of the folds (the branch point nearest each turning point)."""
+        return self.speed[self.folds]
+
+    def rows(self) -> list[dict]:
+        """One dict per point (the keys of ``aerojax branch --json``)."""
+        return [dict(
+            speed=float(self.speed[i]), speed_ratio=float(self.speed_ratio[i]),
+            tip_flap_amplitude_m=float(self.tip_amplitude[i, 0]),
+            tip_twist_amplitude_deg=float(np.degrees(self.tip_amplitude[i, 1])),
+            tip_lag_amplitude_m=float(self.tip_amplitude[i, 2]),
+            tip_lag_mean_m=float(self.tip_mean[i, 2]),
+            frequency_hz=float(self.frequency_hz[i]),
+            max_multiplier=float(self.max_multiplier[i]), stable=bool(self.stable[i]),
+            event=self.events[i], status=OrbitStatus.label_of(self.status[i]),
+        ) for i in range(len(self.speed))]
+
+    def write_csv(self, path) -> None:
+        rows = self.rows()
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+
+    def summary(self) -> dict:
+        """Hopf point, criticality, folds and why it stopped (JSON-ready)."""
+        return dict(hopf_speed=self.hopf_speed, hopf_frequency_hz=self.hopf_frequency_hz,
+                    criticality=self.criticality,
+                    fold_speeds=[float(u) for u in self.fold_speeds], stop=self.stop,
+                    points=len(self.speed))
+
+    def to_json(self) -> str:
+        return json.dumps(dict(self.summary(), rows=self.rows()), indent=2)
+
+
+def hopf_orbit(model, speed, omega, modes, aero, harmonics):
+    """The flutter mode at (U_F, ω_F) as a unit orbit: samples (N, m) of
+    ``Re(v e^{iθ_j})``, v the eigenvector of the linearized equations ∂f/∂y at rest with
+    the eigenvalue nearest iω_F, scaled so that its tip |w|/L + |θ| amplitude is 1."""
+    rhs, _ = aero.first_order_rhs(model, speed, modes)
+    size = 2 * modes.total + aero.lag_states * model.strip_count * modes.linear
+    jac = np.asarray(jax.jacfwd(lambda y: rhs(0.0, y))(jnp.zeros(size)))
+    lam, vec = np.linalg.eig(jac)
+    i = int(np.argmin(np.abs(lam - 1j * omega)))
+    n = 2 * harmonics + 1
+    theta = 2 * np.pi * np.arange(n) / n
+    v = vec[:, i]
+    orbit = np.real(np.exp(1j * theta)[:, None] * v[None, :])
+    tips = np.asarray(model.tip_shapes(modes))
+    tip = orbit[:, : modes.total] @ tips.T
+    amp = 0.5 * (tip.max(0) - tip.min(0))
+    size = amp[0] / float(model.reference_length) + amp[1]
+    return orbit / size, lam[i]
+
+
+def block_scale(orbit, sizes) -> np.ndarray:
+    """One scale per block (q, q̇, lag states): the block's largest |sample|."""
+    out, start = [], 0
+    for s in sizes:
+        peak = float(np.max(np.abs(orbit[:, start:start + s])))
+        out.append(np.full(s, peak if peak > 0 else 1.0))
+        start += s
+    return np.concatenate(out)
+
+
+def _corrector(model, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref,
+               modes, aero, harmonics, max_steps):
+    """Newton on the orbit, phase and arclength equations from ``x_guess``, then the new
+    tangent (bordered solve, oriented along ``tangent``). Unknowns
+    ``x = (Y/S flattened, ω/ω_ref, U/U_ref)``: ``(x, ok, Newton steps, tangent)``."""
+    n = 2 * harmonics + 1
+    m = scale.shape[0]
+    derivative = jnp.asarray(fourier_derivative_matrix(n))
+    weights = _weights(n, m)
+
+    def orbit_equations(x, model_):
+        y, omega, speed = _unpack(x, n, scale, omega_ref, speed_ref)
+        field = orbit_field(model_, speed, modes, aero)
+        residual = collocation_residual(y, omega, field, derivative) / (omega_ref * scale)
+        phase = jnp.sum(x[: n * m].reshape(n, m) * phase_ref) / n
+        return jnp.concatenate([residual.ravel(), phase[None]])
+
+    def equations(x, args):
+        model_, = args
+        arclength = jnp.sum(weights * (x - x_prev) * tangent) - ds
+        return jnp.concatenate([orbit_equations(x, model_), arclength[None]])
+
+    sol = optx.root_find(equations, optx.Newton(rtol=1e-10, atol=1e-13), x_guess,
+                         args=(model,), max_steps=max_steps, throw=False)
+    x = sol.value
+    ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(x))
+    jac = jax.jacfwd(orbit_equations)(x, model)
+    bordered = jnp.concatenate([jac, (weights * tangent)[None]], axis=0)
+    new_tangent = jnp.linalg.solve(bordered, jnp.zeros(x.shape[0]).at[-1].set(1.0))
+    new_tangent = new_tangent / jnp.sqrt(jnp.sum(weights * new_tangent**2))
+    return x, ok, sol.stats["num_steps"], new_tangent
+
+
+def _weights(n, m):
+    """Weights of the arclength inner product: samples averaged over the period."""
+    return jnp.concatenate([jnp.full(n * m, 1.0 / n), jnp.ones(2)])
+
+
+def _unpack(x, n, scale, omega_ref, speed_ref):
+    m = scale.shape[0]
+    return x[: n * m].reshape(n, m) * scale, x[n * m] * omega_ref, x[n * m + 1] * speed_ref
+
+
+def _point(model, x, ok, steps, tangent, scale, omega_ref, speed_ref, modes, aero, harmonics,
+           closure_tol, runaway_limit):
+    """A branch point: the corrector's answer with its certificate and measurements."""
+    y, omega, speed = _unpack(x, 2 * harmonics + 1, scale, omega_ref, speed_ref)
+    status, multipliers, closure, amplitude, mean = certify(
+        model, speed, modes, aero, y, omega, closure_tol=closure_tol,
+        runaway_limit=runaway_limit, newton_ok=ok, scale_ref=scale)
+    return dict(x=x, ok=ok, steps=steps, tangent=tangent, status=status,
+                multipliers=multipliers, closure=closure, amplitude=amplitude, mean=mean,
+                states=y, omega=omega, speed=speed)
+
+
+_STATIC = ("modes", "aero", "harmonics", "max_steps")
+
+
+@partial(jit, profile=THROUGHPUT, static_argnames=_STATIC)
+def _step(model, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref,
+          modes, aero, harmonics, max_steps, closure_tol, runaway_limit):
+    """One continuation step: predictor ``x_guess``, corrector, certificate."""
+    x, ok, steps, new_tangent = _corrector(model, x_guess, x_prev, tangent, ds, phase_ref,
+                                           scale, omega_ref, speed_ref, modes, aero,
+                                           harmonics, max_steps)
+    return _point(model, x, ok, steps, new_tangent, scale, omega_ref, speed_ref, modes, aero,
+                  harmonics, closure_tol, runaway_limit)
+
+
+@partial(jit, profile=THROUGHPUT, static_argnames=_STATIC)
+def _fold(model, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref, modes, aero,
+          harmonics, max_steps, closure_tol, runaway_limit):
+    """The turning point between ``x_prev`` (arclength 0) and the point ``ds`` along
+    ``tangent``: the arclength where dU/ds = 0 (Illinois on the tangent's speed part)."""
+    def solve(s):
+        return _corrector(model, x_prev + s * tangent, x_prev, tangent, s, phase_ref, scale,
+                          omega_ref, speed_ref, modes, aero, harmonics, max_steps)
+
+    def speed_slope(s):
+        return solve(s)[3][-1]
+
+    f_lo, f_hi = tangent[-1], speed_slope(ds)
+    refined = illinois(speed_slope, Bracket(jnp.asarray(0.0), ds, f_lo, f_hi,
+                                            jnp.asarray(True), jnp.asarray(False)),
+                       rtol=1e-7, max_iter=40)
+    x, ok, steps, new_tangent = solve(refined.root)
+    return _point(model, x, ok & refined.converged, steps, new_tangent, scale, omega_ref,
+                  speed_ref, modes, aero, harmonics, closure_tol, runaway_limit)
+
+
+def _classify(previous: dict, current: dict) -> str | None:
+    """The event between two consecutive converged points, or None."""
+    i_p, i_c = previous["tangent"][-1], current["tangent"][-1]
+    if np.sign(i_p) != np.sign(i_c):
+        return "fold"
+    count = lambda r: int(np.sum(np.abs(np.asarray(nontrivial(  # noqa: E731
+        jnp.asarray(r["multipliers"])))) > 1.0))
+    if count(previous) == count(current):
+        return None
+    mu = np.asarray(nontrivial(jnp.asarray(current["multipliers"])))
+    crossing = mu[np.argmin(np.abs(np.abs(mu) - 1.0))]
+    if abs(crossing.imag) > 1e-6 * abs(crossing):
+        return "neimark_sacker"
+    return "fold" if crossing.real > 0 else "period_doubling"
+
+
+def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
+               DEFAULT_HARMONICS, speed_range=None, max_points: int = DEFAULT_MAX_POINTS,
+               step=DEFAULT_STEP, max_step=DEFAULT_MAX_STEP,
+               start_amplitude=DEFAULT_START_AMPLITUDE, closure_tol=DEFAULT_CLOSURE_TOL,
+               runaway_limit=None, hopf=None,
+               progress: Callable[[str], None] | None = None) -> LCOBranch:
+    """The branch of limit cycles born at the flutter speed, followed in speed through
+    folds (docs/theory.md §12.3).
+
+    Args:
+        wing: a wing (any structural model with a time-domain form) or a typical section.
+        modes: (flap, torsion, lag) mode counts; ignored for a typical section.
+        aero: ``"quasi_steady"`` or ``"wagner"``.
+        harmonics: H of the orbits (N = 2H + 1 collocation phases).
+        speed_range: ``(low, high)`` [m/s]; the branch stops when it leaves it. Default
+            (0.5 U_F, 2 U_F).
+        max_points: the most branch points.
+        step, max_step: first and largest arclength step (in units of the flutter mode's
+            unit orbit, tip |w|/L + |θ| amplitude 1, and of U_F, ω_F).
+        start_amplitude: ε₀, the size of the first orbit (in the same unit).
+        closure_tol: as in :func:`aerojax.periodic_orbit`.
+        runaway_limit: stop when the tip |w|/L, |θ| or |v|/L passes it (default the
+            model's).
+        hopf: a concrete :class:`~aerojax.FlutterResult` to start from (default
+            ``aerojax.flutter(wing, modes, aero=aero)``).
+        progress: called with one line per branch point (e.g. ``print``).
+
+    Returns:
+        :class:`LCOBranch`.
+    """
+    require_x64()
+    aero = as_time_domain_aero(aero)
+    model, layout = model_and_layout(wing, modes)
+    check_static_number("harmonics", harmonics, integer=True, minimum=2)
+    check_static_number("max_points", max_points, integer=True, minimum=2)
+    for name, value in (("step", step), ("max_step", max_step),
+                        ("start_amplitude", start_amplitude), ("closure_tol", closure_tol)):
+        check_scalar(name, value, positive=True, scalar=True)
+    runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
+    check_scalar("runaway_limit", runaway_limit, positive=True, scalar=True)
+    if hopf is None:
+        hopf = flutter(wing, modes, aero=aero)
+    if not bool(np.asarray(hopf.found)):
+        raise AerojaxInputError(
+            f"the wing has no flutter point to start an LCO branch from (flutter status "
+            f"{int(np.asarray(hopf.status))}): a branch starts at a Hopf bifurcation")
+    u_f, omega_f = float(hopf.speed), float(hopf.frequency)
+    low, high = (0.5 * u_f, 2.0 * u_f) if speed_range is None else speed_range
+    check_scalar("speed_range", np.array([low, high]), positive=True)
+    if not low < u_f < high:
+        raise AerojaxInputError(
+            f"speed_range = ({low}, {high}) is not allowed: it must hold the flutter speed "
+            f"{u_f:.6g} m/s")
+    model = model.prepared(layout)
+    unit, eigenvalue = hopf_orbit(model, u_f, omega_f, layout, aero, harmonics)
+    scale = block_scale(unit, block_sizes(layout, unit.shape[1]))
+    n, m = unit.shape
+    derivative = fourier_derivative_matrix(n)
+    weights = np.concatenate([np.full(n * m, 1.0 / n), np.ones(2)])
+    unit_x = np.concatenate([(unit / scale).ravel(), [0.0, 0.0]])
+    tangent = unit_x / np.sqrt(np.sum(weights * unit_x**2))
+    x_prev = np.concatenate([np.zeros(n * m), [1.0, 1.0]])
+    phase_ref = derivative @ (unit / scale)
+    omega_ref, ds = float(eigenvalue.imag), float(start_amplitude) * math.sqrt(
+        np.sum(weights * unit_x**2))
+    step_args = dict(scale=jnp.asarray(scale), omega_ref=omega_ref, speed_ref=u_f,
+                     modes=layout, aero=aero, harmonics=harmonics, max_steps=NEWTON_STEPS,
+                     closure_tol=closure_tol, runaway_limit=runaway_limit)
+    points: list[dict] = []
+    events: list = []
+    stop = f"max_points = {max_points} reached"
+
+    def record(r, event):
+        events.append(event)
+        points.append(r)
+        if progress is not None:
+            progress(f"point {len(points)}: U = {float(r['speed']):.6g} m/s, tip twist "
+                     f"{math.degrees(float(r['amplitude'][1])):.4g} deg, "
+                     f"{OrbitStatus.label_of(r['status'])}" + (f", {event}" if event else ""))
+
+    while len(points) < max_points:
+        r = jax.device_get(_step(model, jnp.asarray(x_prev + ds * tangent), x_prev,
+                                 tangent, ds, jnp.asarray(phase_ref), **step_args))
+        status = int(r["status"])
+        if bool(r["ok"]) and status == OrbitStatus.DIVERGED:
+            stop = "the orbit passed runaway_limit"
+            break
+        if not (bool(r["ok"]) and status in (OrbitStatus.CONVERGED, OrbitStatus.UNRESOLVED)):
+            if not points:
+                stop = f"no orbit at the Hopf point (status {OrbitStatus.label_of(status)})"
+                break
+            ds *= 0.5
+            if ds < DEFAULT_MIN_STEP:
+                stop = "the step size fell below its minimum (the corrector fails here)"
+                break
+            continue
+        if status == OrbitStatus.UNRESOLVED:
+            stop = (f"at U = {float(r['speed']):.6g} m/s the orbit needs more than "
+                    f"{harmonics} harmonics (closure {float(r['closure']):.2g}): rerun with "
+                    "more harmonics to go on")
+            break
+        event = "hopf" if not points else (
+            _classify(points[-1], r) if len(points) > 1 else None)
+        if event == "fold":  # refine the turning point, then go on from r
+            f = jax.device_get(_fold(model, x_prev, tangent, ds, jnp.asarray(phase_ref),
+                                     **step_args))
+            if bool(f["ok"]) and int(f["status"]) == OrbitStatus.CONVERGED:
+                record(f, "fold")
+                event = None
+        record(r, event)
+        u = float(r["speed"])
+        if not low <= u <= high:
+            stop = f"the branch left speed_range at U = {u:.6g} m/s"
+            break
+        if len(points) > 2 and float(np.max(np.abs(r["x"][: n * m]))) < 10 * float(
+                start_amplitude) * float(np.max(np.abs(unit_x))):
+            stop = "the branch returned to zero amplitude"
+            break
+        x_prev, tangent = np.asarray(r["x"]), np.asarray(r["tangent"])
+        phase_ref = derivative @ np.asarray(r["x"][: n * m]).reshape(n, m)
+        if len(points) == 1:
+            ds = float(step)
+        elif int(r["steps"]) <= 4:
+            ds = min(1.5 * ds, float(max_step))
+    if not points:
+        raise AerojaxInputError(f"no LCO branch could be started: {stop}")
+    return _assemble(points, events, layout, u_f, omega_f, stop)
+
+
+def _assemble(points, events, layout, u_f, omega_f, stop) -> LCOBranch:
+    stack = lambda key: np.stack([np.asarray(p[key]) for p in points])  # noqa: E731
+    speed = stack("speed")
+    multipliers = stack("multipliers")
+    max_mult = np.array([float(np.max(np.abs(np.asarray(nontrivial(jnp.asarray(mu))))))
+                         for mu in multipliers])
+    status = stack("status")
+    orbits = tuple(PeriodicOrbit(
+        speed=jnp.asarray(p["speed"]), status=jnp.asarray(p["status"]),
+        frequency=jnp.asarray(p["omega"]), states=jnp.asarray(p["states"]),
+        tip_amplitude=jnp.asarray(p["amplitude"]), tip_mean=jnp.asarray(p["mean"]),
+        multipliers=jnp.asarray(p["multipliers"]), closure=jnp.asarray(p["closure"]),
+        newton_steps=jnp.asarray(p["steps"]), modes=layout) for p in points)
+    later = speed[1:] if len(speed) > 1 else speed
+    criticality = "supercritical" if later[0] >= u_f else "subcritical"
+    return LCOBranch(
+        speed=speed, speed_ratio=speed / u_f, tip_amplitude=stack("amplitude"),
+        tip_mean=stack("mean"), frequency_hz=stack("omega") / (2 * np.pi),
+        max_multiplier=max_mult,
+        stable=(max_mult < 1.0) & (status == OrbitStatus.CONVERGED), status=status,
+        closure=stack("closure"), events=tuple(events), orbits=orbits,
+        hopf_speed=u_f, hopf_frequency_hz=omega_f / (2 * np.pi), criticality=criticality,
+        stop=stop)

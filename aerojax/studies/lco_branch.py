@@ -87,6 +87,8 @@ class LCOBranch:
         hopf_speed, hopf_frequency_hz: the linear flutter point the branch starts from.
         criticality: ``"supercritical"`` or ``"subcritical"``.
         stop: why the continuation ended.
+        continuation: the scaled unknowns ``x`` and tangents of each point and their
+            scales (what :func:`aerojax.fold_speed` re-solves from).
     """
 
     speed: np.ndarray
@@ -104,6 +106,7 @@ class LCOBranch:
     hopf_frequency_hz: float
     criticality: str
     stop: str
+    continuation: dict = dataclasses.field(default_factory=dict, repr=False)
 
     @property
     def folds(self) -> np.ndarray:
@@ -408,10 +411,14 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
             ds = min(1.5 * ds, float(max_step))
     if not points:
         raise AerojaxInputError(f"no LCO branch could be started: {stop}")
-    return _assemble(points, events, layout, u_f, omega_f, stop)
+    continuation = dict(
+        x=np.stack([np.asarray(p["x"]) for p in points]),
+        tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
+        derivative=derivative, **step_args)
+    return _assemble(points, events, layout, u_f, omega_f, stop, continuation)
 
 
-def _assemble(points, events, layout, u_f, omega_f, stop) -> LCOBranch:
+def _assemble(points, events, layout, u_f, omega_f, stop, continuation) -> LCOBranch:
     stack = lambda key: np.stack([np.asarray(p[key]) for p in points])  # noqa: E731
     speed = stack("speed")
     multipliers = stack("multipliers")
@@ -433,4 +440,4 @@ def _assemble(points, events, layout, u_f, omega_f, stop) -> LCOBranch:
         stable=(max_mult < 1.0) & (status == OrbitStatus.CONVERGED), status=status,
         closure=stack("closure"), events=tuple(events), orbits=orbits,
         hopf_speed=u_f, hopf_frequency_hz=omega_f / (2 * np.pi), criticality=criticality,
-        stop=stop)
+        stop=stop, continuation=continuation)

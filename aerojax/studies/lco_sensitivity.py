@@ -1,0 +1,194 @@
+"""Exact derivatives of limit cycles: the LCO amplitude at a speed and the fold speed
+(docs/theory.md §12.4).
+
+Both are implicit-function-theorem derivatives of the orbit equations, taken in reverse
+mode through optimistix's implicit adjoint (no differentiation through Newton's
+iterations):
+
+* the amplitude at a fixed speed U: the orbit ``Y(p)`` solves ``ω D Y − F(Y; U, p) = 0``
+  with its phase condition; the tip amplitude is a smooth function of Y (the extrema of
+  its trigonometric interpolant);
+* the fold speed U_fold (the largest speed of the stable branch, where bounded LCOs end):
+  along the branch parametrized by an anchor c (the arclength equation held at the fold's
+  point and tangent), ``U_fold(p) = max_c U(c; p)``, so by the envelope theorem
+  ``dU_fold/dp = ∂U/∂p`` at fixed c — the derivative of the speed of the anchored orbit
+  equations at the fold. The fold itself is re-located for each design by the same
+  Illinois search as :func:`aerojax.lco_branch` (between the branch points around it).
+
+Parameter names are those of :mod:`aerojax.studies.parameters` (``"mu"``, ``"a_h"``,
+``"x_alpha"``, ``"gj[3]"``, …).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float
+
+from aerojax.core.errors import AerojaxInputError
+from aerojax.model.structure import as_model, model_and_layout
+from aerojax.nonlinear.periodic import DEFAULT_HARMONICS, OrbitStatus, periodic_orbit
+from aerojax.studies import parameters
+from aerojax.studies.lco_branch import LCOBranch, _corrector, _fold, _weights
+
+
+def _names(wing, names) -> tuple[str, ...]:
+    if isinstance(names, str) or not isinstance(names, Sequence) or not names:
+        raise AerojaxInputError(
+            f"names = {names!r} is not allowed: it must be a non-empty sequence of parameter "
+            "names, e.g. ('mu', 'x_alpha')")
+    for name in names:
+        parameters.check_name(wing, name, "names")
+    return tuple(names)
+
+
+def _values(wing, names):
+    return jnp.array([float(parameters.get(wing, n)) for n in names])
+
+
+class LCOSensitivity(eqx.Module):
+    """The LCO at one speed and its derivatives with respect to ``names``.
+
+    Attributes:
+        names: the parameters (static).
+        tip_amplitude: tip flap [m], twist [rad], lag [m] amplitudes, (3,).
+        frequency_hz: LCO frequency [Hz].
+        amplitude_gradient: d tip_amplitude / d p, shape (3, k) (per unit of each
+            parameter).
+        frequency_gradient: d frequency_hz / d p, shape (k,).
+        status: the orbit's :class:`~aerojax.OrbitStatus` (derivatives are nan unless
+            ``CONVERGED``).
+    """
+
+    names: tuple[str, ...] = eqx.field(static=True)
+    tip_amplitude: Float[Array, " 3"]
+    frequency_hz: Float[Array, ""]
+    amplitude_gradient: Float[Array, "3 k"]
+    frequency_gradient: Float[Array, " k"]
+    status: Array
+
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """``{name: d(flap, twist, lag amplitude)/d name}``."""
+        return {n: np.asarray(self.amplitude_gradient[:, i]) for i, n in enumerate(self.names)}
+
+
+def lco_sensitivity(wing, speed, names, modes=(4, 2, 2), *, guess=None,
+                    aero="quasi_steady", harmonics: int = DEFAULT_HARMONICS) -> LCOSensitivity:
+    """The LCO at ``speed`` and the exact derivatives of its tip amplitudes and frequency
+    with respect to the parameters ``names`` (docs/theory.md §12.4).
+
+    ``guess`` as in :func:`aerojax.periodic_orbit` (default: a time march at ``speed``);
+    the derivatives hold on the orbit it leads to.
+    """
+    names = _names(wing, names)
+    base = periodic_orbit(wing, speed, modes, guess=guess, aero=aero, harmonics=harmonics)
+    if int(base.status) != OrbitStatus.CONVERGED:
+        raise AerojaxInputError(
+            f"no converged LCO at speed = {float(speed)!r} near the guess (status "
+            f"{OrbitStatus.label_of(base.status)}): derivatives need a converged orbit")
+
+    def outputs(values):
+        design = parameters.with_values(wing, dict(zip(names, values)))
+        orbit = periodic_orbit(design, speed, modes, guess=base, aero=aero,
+                               harmonics=harmonics)
+        return jnp.concatenate([orbit.tip_amplitude, orbit.frequency_hz[None]])
+
+    values = _values(wing, names)
+    jac = jax.jacrev(outputs)(values)
+    return LCOSensitivity(names=names, tip_amplitude=base.tip_amplitude,
+                          frequency_hz=base.frequency_hz, amplitude_gradient=jac[:3],
+                          frequency_gradient=jac[3], status=base.status)
+
+
+class FoldSensitivity(eqx.Module):
+    """The fold speed of an LCO branch and its derivatives.
+
+    Attributes:
+        names: the parameters (static).
+        speed: U_fold [m/s], where the branch turns (bounded LCOs end there when it is the
+            stable branch's upper end).
+        gradient: dU_fold/dp [m/s per unit of each parameter], shape (k,).
+        tip_amplitude: the fold orbit's tip amplitudes, (3,).
+        converged: the fold was re-located and certified.
+    """
+
+    names: tuple[str, ...] = eqx.field(static=True)
+    speed: Float[Array, ""]
+    gradient: Float[Array, " k"]
+    tip_amplitude: Float[Array, " 3"]
+    converged: Array
+
+    def as_dict(self) -> dict[str, float]:
+        return {n: float(self.gradient[i]) for i, n in enumerate(self.names)}
+
+
+def _bracket(branch: LCOBranch, fold: int):
+    """``(x_a, τ_a, Δs)``: the point before fold number ``fold`` and the arclength from it
+    to the point after."""
+    folds = branch.folds
+    if not isinstance(fold, int) or isinstance(fold, bool) or not 0 <= fold < folds.size:
+        raise AerojaxInputError(
+            f"fold = {fold!r} is not allowed: the branch has {folds.size} fold(s), so it "
+            f"must be an integer in [0, {folds.size})")
+    i = int(folds[fold])
+    if not 0 < i < len(branch.speed) - 1:
+        raise AerojaxInputError(
+            f"fold {fold} is the branch's last point: continue the branch past it first")
+    c = branch.continuation
+    x_a, tangent, x_b = c["x"][i - 1], c["tangent"][i - 1], c["x"][i + 1]
+    n = 2 * c["harmonics"] + 1
+    weights = np.asarray(_weights(n, c["scale"].shape[0]))
+    return x_a, tangent, float(np.sum(weights * (x_b - x_a) * tangent)), c
+
+
+def fold_speed(wing, branch: LCOBranch, names=None, *, fold: int = 0,
+               modes=(4, 2, 2)) -> FoldSensitivity:
+    """The speed of fold number ``fold`` of ``branch`` for ``wing`` (the branch's wing or a
+    nearby design: the fold is re-located between the branch points around it) and its
+    exact derivatives with respect to ``names`` (docs/theory.md §12.4).
+
+    For the paper's wings the first fold above U_F is where the bounded LCOs end; use
+    ``branch.events`` / ``branch.fold_speeds`` to pick one.
+    """
+    if not isinstance(branch, LCOBranch):
+        raise AerojaxInputError(
+            f"branch = {type(branch).__name__} is not allowed: it must be an LCOBranch "
+            "(aerojax.lco_branch)")
+    names = () if names is None else _names(wing, names)
+    x_a, tangent, ds, c = _bracket(branch, fold)
+    model, layout = model_and_layout(wing, modes)
+    if layout != c["modes"]:
+        raise AerojaxInputError(
+            f"modes = {modes!r} is not allowed: the branch was computed with {c['modes']}")
+    keys = ("scale", "omega_ref", "speed_ref", "modes", "aero", "harmonics", "max_steps",
+            "closure_tol", "runaway_limit")
+    args = {k: c[k] for k in keys}
+    phase = jnp.asarray(c["derivative"]) @ jnp.asarray(x_a[: -2]).reshape(
+        2 * c["harmonics"] + 1, -1)
+    point = jax.device_get(_fold(model.prepared(layout), jnp.asarray(x_a), jnp.asarray(tangent),
+                                 ds, phase, **args))
+    converged = bool(point["ok"]) and int(point["status"]) == OrbitStatus.CONVERGED
+    x_star, t_star = jnp.asarray(point["x"]), jnp.asarray(point["tangent"])
+    n = 2 * c["harmonics"] + 1
+    phase_star = jnp.asarray(c["derivative"]) @ x_star[:-2].reshape(n, -1)
+    corrector_args = {k: args[k] for k in ("scale", "omega_ref", "speed_ref", "modes",
+                                           "aero", "harmonics", "max_steps")}
+
+    def anchored_speed(values):
+        design = parameters.with_values(wing, dict(zip(names, values))) if names else wing
+        m = as_model(design).prepared(layout)
+        x, *_ = _corrector(m, x_star, x_star, t_star, 0.0, phase_star, **corrector_args)
+        return x[-1] * c["speed_ref"]
+
+    if names:
+        gradient = jax.grad(anchored_speed)(_values(wing, names))
+    else:
+        gradient = jnp.zeros(0)
+    return FoldSensitivity(names=names, speed=jnp.asarray(point["speed"]),
+                           gradient=jnp.where(converged, gradient, jnp.nan),
+                           tip_amplitude=jnp.asarray(point["amplitude"]),
+                           converged=jnp.asarray(converged))

@@ -49,6 +49,8 @@ _LAZY = {
     "nonlinear.periodic": ("OrbitStatus", "PeriodicOrbit", "periodic_orbit"),
     "nonlinear.response": ("ResponseStatus", "TimeResponse", "energy", "simulate"),
     "studies.lco_branch": ("LCOBranch", "lco_branch"),
+    "studies.lco_sensitivity": ("FoldSensitivity", "LCOSensitivity", "fold_speed",
+                                "lco_sensitivity"),
     "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
     "studies.spanwise_sensitivity": ("SpanwiseSensitivity", "flutter_sensitivity"),
     "studies.tuning": ("TuningResult", "tune"),
@@ -74,6 +76,7 @@ __all__ = [
     "uniform_as_spanwise", "vacuum_modes", "SpanwiseSensitivity", "flutter_sensitivity",
     "LabelledBranches", "labelled_branches", "pazy_published_vg",
     "OrbitStatus", "PeriodicOrbit", "periodic_orbit", "LCOBranch", "lco_branch",
+    "FoldSensitivity", "LCOSensitivity", "fold_speed", "lco_sensitivity",
 ]
 
 

@@ -40,13 +40,14 @@ def hale_wing() -> Wing:
                 ei_flap=2e4, ei_lag=4e6, gj=1e4, rho=0.0889, name="HALE wing")
 
 
-def lee_price_wong_section(cubic_pitch: float = 0.0) -> TypicalSection:
+def lee_price_wong_section(cubic_pitch: float = 0.0,
+                           quintic_pitch: float = 0.0) -> TypicalSection:
     """Lee, Price & Wong (1999) typical section: μ = 100, a_h = −½, x_α = ¼, r_α = ½,
-    ω_h/ω_α = 0.2, undamped; optional cubic pitch stiffness β_α (their LCO studies).
-    Wagner/Jones linear flutter U* = 6.2851."""
+    ω_h/ω_α = 0.2, undamped; optional cubic pitch stiffness β_α (their LCO studies) and
+    quintic β₅. Wagner/Jones linear flutter U* = 6.2851."""
     return typical_section(mu=100.0, a_h=-0.5, x_alpha=0.25, r_alpha=0.5,
                            frequency_ratio=0.2, cubic_pitch=cubic_pitch,
-                           name="Lee-Price-Wong section")
+                           quintic_pitch=quintic_pitch, name="Lee-Price-Wong section")
 
 
 def hodges_pierce_section() -> TypicalSection:

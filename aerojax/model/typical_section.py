@@ -85,7 +85,10 @@ class TypicalSection(StructuralModel):
         inertia: I_α about the elastic axis [kg·m].
         k_plunge: K_h [N/m²].   k_pitch: K_α [N·m/m/rad].
         c_plunge: c_h [N·s/m²].   c_pitch: c_α [N·s].
-        cubic_pitch: β_α, pitch stiffness K_α(α + β_α α³) [1/rad²] (0 = linear).
+        cubic_pitch: β_α, pitch stiffness K_α(α + β_α α³ + β₅ α⁵) [1/rad²] (0 = linear).
+        quintic_pitch: β₅ [1/rad⁴] (0 = none): a softening cubic with a hardening quintic
+            gives a subcritical Hopf bifurcation whose branch folds back (docs/theory.md
+            §12.5).
         rho: air density [kg/m³].
         pitch_rate_moment: the paper's extra pitch-rate moment (docs/theory.md §5.1); static,
             off by default (it is not part of the published typical-section cases).
@@ -102,6 +105,7 @@ class TypicalSection(StructuralModel):
     c_plunge: Scalar = eqx.field(converter=as_float64, default=0.0)
     c_pitch: Scalar = eqx.field(converter=as_float64, default=0.0)
     cubic_pitch: Scalar = eqx.field(converter=as_float64, default=0.0)
+    quintic_pitch: Scalar = eqx.field(converter=as_float64, default=0.0)
     rho: Scalar = eqx.field(converter=as_float64, default=1.225)
     pitch_rate_moment: bool = eqx.field(static=True, default=False, converter=to_flag)
     name: str = eqx.field(static=True, default="typical section", converter=to_label)
@@ -109,7 +113,7 @@ class TypicalSection(StructuralModel):
     RULES: ClassVar = dict(
         semichord=POSITIVE, a_h=INSIDE_UNIT, x_alpha=FINITE, mass=POSITIVE,
         inertia=POSITIVE, k_plunge=POSITIVE, k_pitch=POSITIVE, c_plunge=NONNEGATIVE,
-        c_pitch=NONNEGATIVE, cubic_pitch=FINITE, rho=NONNEGATIVE,
+        c_pitch=NONNEGATIVE, cubic_pitch=FINITE, quintic_pitch=FINITE, rho=NONNEGATIVE,
     )
     COUPLED: ClassVar = (Coupled(
         ("inertia", "mass", "x_alpha", "semichord"),
@@ -176,11 +180,14 @@ class TypicalSection(StructuralModel):
         return lambda section: section
 
     def nonlinear_potential(self, q: Float[Array, " 2"], modes=None) -> Float[Array, ""]:
-        """Potential of the cubic pitch stiffness beyond the linear one: ¼ K_α β_α α⁴ [J/m]."""
-        return 0.25 * self.k_pitch * self.cubic_pitch * q[1] ** 4
+        """Potential of the pitch stiffness beyond the linear one:
+        K_α (¼ β_α α⁴ + ⅙ β₅ α⁶) [J/m]."""
+        a2 = q[1] ** 2
+        return self.k_pitch * a2 * a2 * (0.25 * self.cubic_pitch
+                                         + self.quintic_pitch * a2 / 6.0)
 
     def nonlinear_force(self, q: Float[Array, " 2"], modes=None) -> Float[Array, " 2"]:
-        """Cubic pitch restoring force beyond the linear stiffness: (0, K_α β_α α³), the
+        """Pitch restoring force beyond the linear stiffness: (0, K_α (β_α α³ + β₅ α⁵)), the
         gradient of :meth:`nonlinear_potential` (as the wing's f_nl is of its V_nl)."""
         return super().nonlinear_force(q, modes)
 
@@ -194,12 +201,14 @@ _FACTORY_RULES = dict(
     mu=POSITIVE, r_alpha=POSITIVE, frequency_ratio=POSITIVE, semichord=POSITIVE,
     omega_pitch=POSITIVE, rho=POSITIVE, a_h=INSIDE_UNIT, x_alpha=FINITE,
     zeta_plunge=NONNEGATIVE, zeta_pitch=NONNEGATIVE, cubic_pitch=FINITE,
+    quintic_pitch=FINITE,
 )
 
 
 def typical_section(*, mu, a_h, x_alpha, r_alpha, frequency_ratio, semichord=1.0,
                     omega_pitch=1.0, rho=1.0, zeta_plunge=0.0, zeta_pitch=0.0,
-                    cubic_pitch=0.0, name="typical section") -> TypicalSection:
+                    cubic_pitch=0.0, quintic_pitch=0.0,
+                    name="typical section") -> TypicalSection:
     """A :class:`TypicalSection` from the usual nondimensional parameters.
 
     ``frequency_ratio`` = ω_h/ω_α (Lee–Price–Wong's ω̄, Hodges–Pierce's σ). With the
@@ -211,7 +220,7 @@ def typical_section(*, mu, a_h, x_alpha, r_alpha, frequency_ratio, semichord=1.0
     args = dict(mu=mu, r_alpha=r_alpha, frequency_ratio=frequency_ratio,
                 semichord=semichord, omega_pitch=omega_pitch, rho=rho, a_h=a_h,
                 x_alpha=x_alpha, zeta_plunge=zeta_plunge, zeta_pitch=zeta_pitch,
-                cubic_pitch=cubic_pitch)
+                cubic_pitch=cubic_pitch, quintic_pitch=quintic_pitch)
     for name_, bound in _FACTORY_RULES.items():
         bound.check(name_, args[name_])
     mu, r_alpha, frequency_ratio, omega_pitch, rho, zeta_plunge, zeta_pitch = (
@@ -225,5 +234,5 @@ def typical_section(*, mu, a_h, x_alpha, r_alpha, frequency_ratio, semichord=1.0
         semichord=b, a_h=a_h, x_alpha=x_alpha, mass=m, inertia=inertia,
         k_plunge=m * omega_h**2, k_pitch=inertia * omega_pitch**2,
         c_plunge=2 * zeta_plunge * omega_h * m, c_pitch=2 * zeta_pitch * omega_pitch * inertia,
-        cubic_pitch=cubic_pitch, rho=rho, name=name,
+        cubic_pitch=cubic_pitch, quintic_pitch=quintic_pitch, rho=rho, name=name,
     )

@@ -62,6 +62,8 @@ DEFAULT_CLOSURE_TOL = 1e-6  #: largest closure defect of a CONVERGED orbit
 DEFAULT_MAX_STEPS = 40  #: Newton iterations
 #: Tolerances and step budget of the one-period certifying integration.
 FLOQUET_RTOL, FLOQUET_ATOL, FLOQUET_MAX_STEPS = 1e-11, 1e-14, 100_000
+#: Samples per period taken from a time march used as a guess.
+GUESS_SAMPLES = 64
 #: An orbit smaller than this fraction of its guess has collapsed onto the equilibrium.
 EQUILIBRIUM_RATIO = 1e-8
 
@@ -298,7 +300,7 @@ def orbit_from_guess(guess, state_size: int, what: str = "guess"):
                 f"{int(np.asarray(guess.status))}): it must be a settled limit cycle")
         t, y = np.asarray(guess.window_t), np.asarray(guess.window_y)
         period = 1.0 / float(f)
-        p = max(64, int(round(period / (t[1] - t[0]))))
+        p = GUESS_SAMPLES  # a fixed count: guesses from any march share compiled code
         ts = t[-1] - period + period * np.arange(p) / p
         states = np.stack([np.interp(ts, t, y[:, i]) for i in range(y.shape[1])], axis=1)
         omega = 2 * math.pi / period

@@ -22,6 +22,7 @@ Parameter names are those of :mod:`aerojax.studies.parameters` (``"mu"``, ``"a_h
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 
 import equinox as eqx
 import jax
@@ -29,6 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
+from aerojax.core.compile import jit
 from aerojax.core.errors import AerojaxInputError
 from aerojax.model.structure import as_model, model_and_layout
 from aerojax.nonlinear.periodic import DEFAULT_HARMONICS, OrbitStatus, periodic_orbit
@@ -145,6 +147,21 @@ def _bracket(branch: LCOBranch, fold: int):
     return x_a, tangent, float(np.sum(weights * (x_b - x_a) * tangent)), c
 
 
+@partial(jit, static_argnames=("names", "modes", "aero", "harmonics", "max_steps"))
+def _anchored_speed_gradient(wing, values, x_star, t_star, phase_star, *, names, scale,
+                             omega_ref, speed_ref, modes, aero, harmonics, max_steps):
+    """dU/dp of the orbit equations anchored at the fold (x*, τ*): the fold speed's
+    derivative by the envelope theorem."""
+    def anchored_speed(values_):
+        design = parameters.with_values(wing, dict(zip(names, values_)))
+        model = as_model(design).prepared(modes)
+        x, *_ = _corrector(model, x_star, x_star, t_star, 0.0, phase_star, scale, omega_ref,
+                           speed_ref, modes, aero, harmonics, max_steps)
+        return x[-1] * speed_ref
+
+    return jax.grad(anchored_speed)(values)
+
+
 def fold_speed(wing, branch: LCOBranch, names=None, *, fold: int = 0,
                modes=(4, 2, 2)) -> FoldSensitivity:
     """The speed of fold number ``fold`` of ``branch`` for ``wing`` (the branch's wing or a
@@ -175,17 +192,11 @@ def fold_speed(wing, branch: LCOBranch, names=None, *, fold: int = 0,
     x_star, t_star = jnp.asarray(point["x"]), jnp.asarray(point["tangent"])
     n = 2 * c["harmonics"] + 1
     phase_star = jnp.asarray(c["derivative"]) @ x_star[:-2].reshape(n, -1)
-    corrector_args = {k: args[k] for k in ("scale", "omega_ref", "speed_ref", "modes",
-                                           "aero", "harmonics", "max_steps")}
-
-    def anchored_speed(values):
-        design = parameters.with_values(wing, dict(zip(names, values))) if names else wing
-        m = as_model(design).prepared(layout)
-        x, *_ = _corrector(m, x_star, x_star, t_star, 0.0, phase_star, **corrector_args)
-        return x[-1] * c["speed_ref"]
-
     if names:
-        gradient = jax.grad(anchored_speed)(_values(wing, names))
+        gradient = _anchored_speed_gradient(
+            wing, _values(wing, names), x_star, t_star, phase_star, names=names,
+            **{k: args[k] for k in ("scale", "omega_ref", "speed_ref", "modes", "aero",
+                                    "harmonics", "max_steps")})
     else:
         gradient = jnp.zeros(0)
     return FoldSensitivity(names=names, speed=jnp.asarray(point["speed"]),

@@ -221,3 +221,28 @@ def test_bad_input_is_refused(case1_branch):
         fold_speed(aerojax.paper_wing_parameters(1), case1_branch, fold=5)
     with pytest.raises(AerojaxInputError, match="speed_range"):
         aerojax.lco_branch(wing, MODES, speed_range=(200.0, 300.0))
+
+
+@pytest.mark.slow
+def test_tune_lco_raises_the_fold_speed():
+    """Gradient steps on x_α raise the speed where bounded LCOs end (case 1)."""
+    from aerojax.studies.lco_tuning import tune_lco
+
+    res = tune_lco(aerojax.paper_wing_parameters(1), ("x_alpha",), {"x_alpha": (-0.2, 0.3)},
+                   MODES, steps=2, learning_rate=0.2, verbose=False)
+    assert res["status"] == "converged"
+    assert res["history_value"][-1] > res["history_value"][0] + 1.0
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["--objective", "lco-amplitude"], "--objective"),
+    (["--lco-speed", "110"], "--lco-speed"),
+    (["--objective", "fold", "--target-flutter-speed", "120"], "--target-flutter-speed"),
+])
+def test_tune_lco_objective_cli_errors(argv, option, capsys, monkeypatch):
+    from aerojax.cli import main
+
+    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
+    assert main(["tune", "--case", "1", "--vary", "x_alpha", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"aerojax: error: {option} = "), err

@@ -35,6 +35,14 @@ def register(subparsers) -> None:
                         help="optimizer steps (default 100)", **checked)
     parser.add_argument("--learning-rate", default=0.1, check=_common.numeric(above=0),
                         help="Adam learning rate (default 0.1)", **checked)
+    parser.add_argument("--objective", default="flutter",
+                        choices=("flutter", "fold", "lco-amplitude"),
+                        help="flutter: the flutter speed (default); fold: raise the fold speed "
+                        "where bounded LCOs end; lco-amplitude: lower the tip twist LCO "
+                        "amplitude at --lco-speed (docs/theory.md §12.4)")
+    parser.add_argument("--lco-speed", default=None, metavar="M/S",
+                        check=_common.numeric(above=0),
+                        help="speed [m/s] of --objective lco-amplitude", **checked)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
 
@@ -78,6 +86,11 @@ def run(args) -> int:
     wing = _common.wing_from_args(args)
     nd = _common.parameters_of(wing)
     bounds = tuning_bounds(args, nd)
+    if args.objective != "flutter":
+        return _run_lco(args, wing, nd, bounds)
+    if args.lco_speed is not None:
+        raise _common.refuse("--lco-speed", str(args.lco_speed),
+                             "it needs --objective lco-amplitude")
     res = aerojax.tune(nd, args.vary, bounds, _common.modes_from_args(args),
                        target_speed=args.target_flutter_speed, steps=args.steps,
                        learning_rate=args.learning_rate,
@@ -94,4 +107,36 @@ def run(args) -> int:
         vals = ", ".join(f"{k} = {v:.6g}" for k, v in report["values"].items())
         print(f"aerojax tune: {vals}; U_F = {report['flutter_speed']} m/s "
               f"({report['status']}) after {report['steps']} steps")
+    return 0
+
+
+def _run_lco(args, wing, nd, bounds) -> int:
+    """``--objective fold`` / ``lco-amplitude``: :func:`aerojax.studies.lco_tuning.tune_lco`."""
+    import math
+
+    from aerojax.studies.lco_tuning import tune_lco
+
+    objective = args.objective.replace("-", "_")
+    if objective == "lco_amplitude" and args.lco_speed is None:
+        raise _common.refuse("--objective", args.objective, "it needs --lco-speed M/S")
+    if objective == "fold" and args.target_flutter_speed is not None:
+        raise _common.refuse("--target-flutter-speed", str(args.target_flutter_speed),
+                             "it applies to --objective flutter only")
+    res = tune_lco(nd, args.vary, bounds, _common.modes_from_args(args), objective=objective,
+                   speed=args.lco_speed, steps=args.steps, learning_rate=args.learning_rate,
+                   verbose=not args.json)
+    value_key = "fold_speed" if objective == "fold" else "tip_twist_amplitude_deg"
+    value = res["value"] if objective == "fold" else math.degrees(res["value"])
+    report = {"wing": _common.wing_label(args, wing), "objective": args.objective,
+              "values": res["values"], value_key: value, "status": res["status"],
+              "start": float(res["history_value"][0]) if objective == "fold" else
+              math.degrees(float(res["history_value"][0])),
+              "steps": len(res["history_value"]) - 1}
+    if args.json:
+        print(_common.dump_json(report))
+    else:
+        vals = ", ".join(f"{k} = {v:.6g}" for k, v in report["values"].items())
+        unit = "m/s" if objective == "fold" else "deg"
+        print(f"aerojax tune: {vals}; {value_key} = {value:.6g} {unit} (from "
+              f"{report['start']:.6g}; {res['status']}) after {report['steps']} steps")
     return 0

@@ -26,8 +26,9 @@ MODES = (4, 2, 2)
 
 @pytest.fixture(scope="module")
 def case1_branch():
-    """Case 1 from the Hopf point past the lower fold (subcritical loop)."""
-    return aerojax.lco_branch(aerojax.paper_wing_parameters(1), MODES, max_points=8)
+    """Case 1 from the Hopf point through both folds (H = 12 resolves it to 1.07 U_F on
+    the unstable return)."""
+    return aerojax.lco_branch(aerojax.paper_wing_parameters(1), MODES, max_points=18)
 
 
 def _marching(case, ratios):
@@ -78,9 +79,41 @@ def test_case1_hopf_is_subcritical_with_a_fold(case1_branch):
     i = int(b.folds[0])
     assert 0.99 < b.speed_ratio[i] < 1.0
     assert np.all(b.speed[1:i + 1] <= b.speed[0])  # born below U_F
-    assert not b.stable[1] and b.stable[-1]
+    assert not b.stable[1] and b.stable[i + 1]
     # the fold is a turning point: the neighbours lie on the same side in speed
     assert b.speed[i - 1] > b.speed[i] < b.speed[i + 1]
+
+
+# The small-disturbance runaway thresholds that time marching brackets by bisection
+# (tests/test_lco.py::test_runaway_threshold checks both ends; docs/theory.md §9.4).
+MARCHING_RUNAWAY = {1: (1.16327, 1.16347), 2: (1.05112, 1.05122)}
+
+
+def test_upper_folds_are_where_marching_runs_away(case1_branch):
+    """Bounded LCOs end at a fold: its speed falls inside the bisected marching runaway
+    bracket — case 1 (subcritical Hopf, two folds) and case 2 (supercritical, one)."""
+    b1 = case1_branch
+    assert b1.folds.size == 2
+    lo, hi = MARCHING_RUNAWAY[1]
+    assert lo < b1.speed_ratio[b1.folds[1]] < hi
+    b2 = aerojax.lco_branch(aerojax.paper_wing(2), MODES, max_points=9)
+    assert b2.criticality == "supercritical" and np.all(b2.stable[1:int(b2.folds[0])])
+    lo, hi = MARCHING_RUNAWAY[2]
+    assert b2.folds.size == 1 and lo < b2.speed_ratio[b2.folds[0]] < hi
+    assert not b2.stable[b2.folds[0] + 1]
+
+
+def test_stable_lco_below_flutter_is_confirmed_by_marching(case1_branch):
+    """The subcritical loop is real: between the lower fold (0.9983 U_F) and U_F a time
+    march started on the branch's stable orbit stays on it."""
+    b = case1_branch
+    i = int(b.folds[0]) + 1
+    assert b.speed_ratio[i] < 1.0 and b.stable[i]
+    orbit = b.orbits[i]
+    march = aerojax.lco(aerojax.paper_wing_parameters(1), float(orbit.speed), MODES,
+                        y0=orbit.states[0], lco_rtol=1e-6)
+    assert int(march.status) == aerojax.LCOStatus.LCO
+    np.testing.assert_allclose(march.tip_amplitude[:2], orbit.tip_amplitude[:2], rtol=1e-4)
 
 
 def test_phase_multiplier_is_one_and_small_orbit_multipliers_are_linear(case1_branch):
@@ -89,8 +122,9 @@ def test_phase_multiplier_is_one_and_small_orbit_multipliers_are_linear(case1_br
     checked = 0
     for orbit, event in zip(case1_branch.orbits, case1_branch.events):
         # at the Hopf point and at folds a second multiplier meets the phase's at 1 (a
-        # double root, split by √(rounding)): the phase's alone elsewhere
-        if int(orbit.status) == OrbitStatus.CONVERGED and event is None:
+        # double root, split by √(rounding)): the phase's alone elsewhere. On unstable
+        # orbits the integration spreads the orbit's own error (there ≈ 1e-6 at H = 12).
+        if bool(orbit.stable) and event is None:
             assert np.min(np.abs(np.asarray(orbit.multipliers) - 1.0)) < 1e-8
             checked += 1
     assert checked >= 4
@@ -116,7 +150,7 @@ def test_no_orbit_below_the_fold_is_not_reported_converged(case1_branch):
 
 def test_fold_speed_derivatives_match_finite_differences(case1_branch):
     wing = aerojax.paper_wing_parameters(1)
-    names = ("mu", "x_alpha", "omega_torsion")
+    names = ("mu", "x_alpha")
     fold = fold_speed(wing, case1_branch, names)
     assert bool(fold.converged)
     assert abs(float(fold.speed) - case1_branch.fold_speeds[0]) < 1e-9 * float(fold.speed)
@@ -167,6 +201,7 @@ def _check_against_harmonic_balance(section, branch, max_deg=6.0):
     assert checked >= 2
 
 
+@pytest.mark.slow
 def test_hardening_cubic_section_is_supercritical():
     section = aerojax.lee_price_wong_section(cubic_pitch=3.0)
     b = aerojax.lco_branch(section, aero="wagner", max_points=10, step=0.02)

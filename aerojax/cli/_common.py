@@ -41,7 +41,14 @@ def add_aero_argument(parser: argparse.ArgumentParser, *, time_domain=False,
     said = {"quasi_steady": "the paper's", "theodorsen": "exact C(k), p-k search",
             "wagner": "R.T. Jones' two-lag state space"}
     named = [f"{c} ({said[c]}{', default' if c == default else ''})" for c in choices]
-    parser.add_argument("--aero", action=Checked, check=one_of(choices),
+    check = one_of(choices)
+    if time_domain:
+        def check(option, text, _plain=check):
+            if text == "theodorsen":
+                raise refuse(option, text, "it must be quasi_steady or wagner (Theodorsen's "
+                             "C(k) is frequency-domain: it has no time-domain form)")
+            return _plain(option, text)
+    parser.add_argument("--aero", action=Checked, check=check,
                         metavar="{" + ",".join(choices) + "}", default=default,
                         help="aerodynamic model: " + " or ".join(
                             [", ".join(named[:-1]), named[-1]]))

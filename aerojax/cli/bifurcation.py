@@ -56,9 +56,11 @@ def _progress(done: int, total: int, width: int = 30) -> None:
     sys.stderr.flush()
 
 
-def sweep(wing, modes, speeds, *, y0, t_max, rtol, batch: int, progress=True):
+def sweep(wing, modes, speeds, *, y0, t_max, rtol, batch: int, progress=True,
+          aero="quasi_steady"):
     """:func:`aerojax.lco` over ``speeds`` in vmapped batches (the last one padded so that
-    every batch has the same shape and reuses one compilation); a stacked LCOResult."""
+    every batch has the same shape and reuses one compilation); a stacked LCOResult.
+    ``aero``: the time-domain aerodynamic model (quasi_steady or wagner)."""
     import jax
     import jax.numpy as jnp
     import numpy as np
@@ -67,7 +69,8 @@ def sweep(wing, modes, speeds, *, y0, t_max, rtol, batch: int, progress=True):
 
     speeds = np.asarray(speeds, dtype=float)
     batch = max(1, min(batch, speeds.size))
-    run = jax.vmap(lambda u: aerojax.lco(wing, u, modes, y0=y0, t_max=t_max, rtol=rtol))
+    run = jax.vmap(lambda u: aerojax.lco(wing, u, modes, y0=y0, t_max=t_max, rtol=rtol,
+                                         aero=aero))
     parts = []
     for start in range(0, speeds.size, batch):
         chunk = speeds[start:start + batch]

@@ -88,6 +88,13 @@ def test_paper_nonlinear_step(tmp_path):
     assert any("nodal line at 1.01 U_F" in line for line in lines)
     statuses = [r["status"] for r in report["case 1"]["rows"]]
     assert statuses[0] == "decayed" and statuses[-1] == "runaway"
+    assert any(line.startswith("case 1: Hopf subcritical at U_F") and "fold U = 119.0" in line
+               and "(1.1633 U_F); above it the response runs away" in line for line in lines)
+    assert any(line.startswith("case 2: Hopf supercritical") and "(1.0512 U_F)" in line
+               for line in lines)
+    branch = report["case 1"]["branch"]
+    assert branch["criticality"] == "subcritical" and branch["rows"][0]["event"] == "hopf"
+    assert branch["fold_speed_ratios"][-1] == pytest.approx(1.1633, abs=2e-4)
     for name in ("bifurcation_case1", "bifurcation_case2", "spanwise_case1",
                  "cross_section_1.01", "nodal_line_case1", "wing_1.1", "time_history_case1",
                  "mode_convergence", "phase_portrait_case2"):

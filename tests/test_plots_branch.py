@@ -72,10 +72,12 @@ def test_branch_figure_solid_dashed_folds_and_runaways(tmp_path):
     decayed = [c for c in twist_ax.collections if c.get_label() == "time marching: decayed"][0]
     np.testing.assert_allclose(decayed.get_offsets()[:, 1], 0.0)
     labels = twist_ax.get_legend_handles_labels()[1]
-    assert {"stable LCO", "unstable LCO", "Hopf", "time marching: LCO"} <= set(labels)
+    assert {"stable LCO", "unstable LCO", "Hopf (flutter)", "time marching: LCO"} <= set(labels)
     fig.savefig(tmp_path / "b.png", dpi=40)
 
 
-def test_branch_figure_without_marching():
+def test_branch_figure_without_marching_and_with_lag():
     fig = branch_figure(fake_branch())
     assert not any("time marching" in t for t in fig.axes[0].get_legend_handles_labels()[1])
+    fig = branch_figure(fake_branch(), fake_marching(), lag=True)
+    assert len(fig.axes) == 3 and fig.axes[2].get_ylabel() == "tip lag amplitude [mm]"

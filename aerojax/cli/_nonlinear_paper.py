@@ -1,4 +1,10 @@
-"""The nonlinear step of ``aerojax paper``: the paper's Figs. 9–32 (§3.3)."""
+"""The nonlinear step of ``aerojax paper``: the paper's Figs. 9–32 (§3.3).
+
+The LCO amplitude figures (Figs. 14–16, case 1; 17–19, case 2) draw the LCO branch
+continued from the Hopf point (:func:`aerojax.lco_branch`, docs/theory.md §12.3) with the
+time-marching points overlaid (:func:`aerojax.plots.branch.branch_figure`): where time
+marching runs away, the branch has passed its fold and no bounded LCO is left.
+"""
 
 from __future__ import annotations
 
@@ -20,15 +26,28 @@ def _member(results, i):
     return jax.tree_util.tree_map(lambda a: a[i], results)
 
 
+def branch_line(case: int, branch) -> str:
+    """``case N: Hopf <super|sub>critical at U_F; bounded LCOs end at the fold ...``."""
+    line = f"case {case}: Hopf {branch.criticality} at U_F = {branch.hopf_speed:.4f} m/s"
+    above = [i for i in branch.folds if branch.speed_ratio[i] > 1.0]
+    if not above:
+        return line + f"; no fold above U_F on the branch ({branch.stop})"
+    i = max(above, key=lambda k: branch.speed_ratio[k])
+    return (line + f"; bounded LCOs end at the fold U = {float(branch.speed[i]):.2f} m/s "
+            f"({float(branch.speed_ratio[i]):.4f} U_F); above it the response runs away")
+
+
 def nonlinear_step(out_dir: Path) -> list[str]:
     """Figs. 9-32 (LCO, cases 1 and 2, modes 4-2-2): nonlinear_*.png, nonlinear.json."""
     import numpy as np
 
     import aerojax
     from aerojax.cli.bifurcation import summary_lines, sweep
+    from aerojax.cli.branch import report_of
     from aerojax.cli.lco import result_row
     from aerojax.nonlinear.lco import nodal_line
     from aerojax.plots import nonlinear as pn
+    from aerojax.plots.branch import branch_figure
 
     lines, report = [], {}
     for case, ratios in ((1, CASE1_RATIOS), (2, CASE2_RATIOS)):
@@ -42,14 +61,20 @@ def nonlinear_step(out_dir: Path) -> list[str]:
         for i, row in enumerate(rows):
             row["nodal_station_m"] = _common.finite_or_none(line.station[i])
             row["nodal_chord_position_m"] = _common.finite_or_none(line.chord_position[i])
-        report[f"case {case}"] = {"flutter_speed": u_f, "rows": rows}
+        branch = aerojax.lco_branch(wing, MODES)
+        report[f"case {case}"] = {
+            "flutter_speed": u_f, "rows": rows,
+            "branch": {k: v for k, v in report_of(
+                branch, label=f"case {case}", modes=MODES, aero="quasi_steady",
+                harmonics=12).items() if k != "marching"}}
         figs = "14-16" if case == 1 else "17-19"
-        pn.bifurcation_figure(ratios, res, title=f"case {case}: LCO amplitude (Figs. {figs})"
-                              ).savefig(out_dir / f"nonlinear_bifurcation_case{case}.png",
-                                        dpi=110)
+        branch_figure(branch, (ratios, res), lag=True,
+                      title=f"case {case}: LCO branch and time marching (Figs. {figs})"
+                      ).savefig(out_dir / f"nonlinear_bifurcation_case{case}.png", dpi=110)
         pn.spanwise_figure(ratios, res, title=f"case {case}: spanwise LCO amplitude and "
                            "static lag offset (Figs. 20-23)").savefig(
             out_dir / f"nonlinear_spanwise_case{case}.png", dpi=110)
+        lines.append(branch_line(case, branch))
         lines += [f"case {case}: " + s for s in summary_lines(ratios, rows)]
         if case == 1:
             i101 = int(np.argmin(np.abs(ratios - 1.01)))

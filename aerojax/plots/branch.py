@@ -20,6 +20,7 @@ from aerojax.nonlinear.lco import LCOStatus
 #: (field index in tip_amplitude, scale to plotted unit, axis label) of the two panels.
 _PANELS = ((1, 180 / np.pi, "tip twist amplitude [deg]"),
            (0, 1e3, "tip flap amplitude [mm]"))
+_LAG_PANEL = (2, 1e3, "tip lag amplitude [mm]")
 _BRANCH = "tab:blue"
 _EVENT_NAMES = {"fold": "fold", "period_doubling": "period doubling",
                 "neimark_sacker": "Neimark-Sacker"}
@@ -45,9 +46,10 @@ def _marching_arrays(marching):
     return ratios, np.asarray(results.tip_amplitude), np.asarray(results.status)
 
 
-def branch_figure(branch, marching=None, title: str | None = None) -> Figure:
+def branch_figure(branch, marching=None, title: str | None = None, *,
+                  lag: bool = False) -> Figure:
     """The LCO branch versus U/U_F, two panels: tip twist [deg] and tip flap [mm]
-    amplitude (half peak-to-peak).
+    amplitude (half peak-to-peak); with ``lag`` a third, tip lag [mm].
 
     Args:
         branch: an :class:`~aerojax.LCOBranch` (:func:`aerojax.lco_branch`).
@@ -56,17 +58,19 @@ def branch_figure(branch, marching=None, title: str | None = None) -> Figure:
             decayed points sit at zero, runaways are marked at the top edge of a shaded
             band (never at zero amplitude).
         title: figure title.
+        lag: add the tip lag amplitude panel (the paper's Figs. 16 and 19).
     """
+    panels = _PANELS + ((_LAG_PANEL,) if lag else ())
     ratio = np.asarray(branch.speed_ratio, dtype=float)
     amp = np.asarray(branch.tip_amplitude, dtype=float)
     stable = np.asarray(branch.stable, dtype=bool)
     events = list(branch.events)
-    fig = Figure(figsize=(10.5, 7), layout="constrained")
-    axes = fig.subplots(2, 1, sharex=True)
+    fig = Figure(figsize=(10.5, 3.5 * len(panels)), layout="constrained")
+    axes = fig.subplots(len(panels), 1, sharex=True)
     if marching is not None:
         m_ratio, m_amp, m_status = _marching_arrays(marching)
         runaway = m_status == LCOStatus.RUNAWAY
-    for ax, (f, scale, label) in zip(axes, _PANELS):
+    for ax, (f, scale, label) in zip(axes, panels):
         y = amp[:, f] * scale
         for k, (a, b, st) in enumerate(_segments(stable)):
             ax.plot(ratio[a:b + 1], y[a:b + 1], "-" if st else "--", color=_BRANCH,

@@ -76,6 +76,16 @@ def test_branch_figure_solid_dashed_folds_and_runaways(tmp_path):
     fig.savefig(tmp_path / "b.png", dpi=40)
 
 
+def test_hopf_point_drawn_as_its_neighbours():
+    # a supercritical branch: the neutral Hopf orbit (stable False) starts the solid line
+    b = fake_branch()
+    stable = np.array([False, True, True, True, True, True, False, False])
+    fig = branch_figure(type(b)(**{**b.__dict__, "stable": stable}))
+    lines = [ln for ln in fig.axes[0].lines if ln.get_color() == "tab:blue"]
+    assert [ln.get_linestyle() for ln in lines] == ["-", "--"]
+    assert lines[0].get_xdata()[0] == 1.0
+
+
 def test_branch_figure_without_marching_and_with_lag():
     fig = branch_figure(fake_branch())
     assert not any("time marching" in t for t in fig.axes[0].get_legend_handles_labels()[1])

@@ -63,8 +63,11 @@ def branch_figure(branch, marching=None, title: str | None = None, *,
     panels = _PANELS + ((_LAG_PANEL,) if lag else ())
     ratio = np.asarray(branch.speed_ratio, dtype=float)
     amp = np.asarray(branch.tip_amplitude, dtype=float)
-    stable = np.asarray(branch.stable, dtype=bool)
+    stable = np.asarray(branch.stable, dtype=bool).copy()
     events = list(branch.events)
+    for i, e in enumerate(events[:-1]):  # the Hopf orbit is neutral (a multiplier at 1):
+        if e == "hopf":                  # draw it as the orbits next to it
+            stable[i] = stable[i + 1]
     fig = Figure(figsize=(10.5, 3.5 * len(panels)), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=True)
     if marching is not None:

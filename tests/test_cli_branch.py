@@ -28,6 +28,7 @@ def test_registered():
     assert "branch" in COMMANDS
 
 
+@pytest.mark.slow  # ≈ 30 s: the continuation step and its certificate compile (≈ 20 s CPU)
 def test_json_rows_and_files(capsys, tmp_path):
     out_dir = tmp_path / "b"
     code, out, err = run_main(capsys, "branch", "--case", "1", "--max-points", "4",
@@ -59,6 +60,7 @@ def test_json_rows_and_files(capsys, tmp_path):
     assert "point 4:" in err and "hopf" in err
 
 
+@pytest.mark.slow  # ≈ 5 s after test_json_rows_and_files, ≈ 30 s alone
 def test_text_summary(capsys, tmp_path):
     code, out, err = run_main(capsys, "branch", "--case", "1", "--max-points", "4",
                               "--no-march", "--out", str(tmp_path / "t"))

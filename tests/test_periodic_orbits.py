@@ -28,7 +28,7 @@ MODES = (4, 2, 2)
 def case1_branch():
     """Case 1 from the Hopf point through both folds (H = 12 resolves it to 1.07 U_F on
     the unstable return)."""
-    return aerojax.lco_branch(aerojax.paper_wing_parameters(1), MODES, max_points=18)
+    return aerojax.lco_branch(aerojax.paper_wing_parameters(1), MODES, max_points=80)
 
 
 def _marching(case, ratios):
@@ -96,7 +96,7 @@ def test_upper_folds_are_where_marching_runs_away(case1_branch):
     assert b1.folds.size == 2
     lo, hi = MARCHING_RUNAWAY[1]
     assert lo < b1.speed_ratio[b1.folds[1]] < hi
-    b2 = aerojax.lco_branch(aerojax.paper_wing(2), MODES, max_points=9)
+    b2 = aerojax.lco_branch(aerojax.paper_wing(2), MODES, max_points=40)
     assert b2.criticality == "supercritical" and np.all(b2.stable[1:int(b2.folds[0])])
     lo, hi = MARCHING_RUNAWAY[2]
     assert b2.folds.size == 1 and lo < b2.speed_ratio[b2.folds[0]] < hi

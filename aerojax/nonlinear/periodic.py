@@ -56,7 +56,7 @@ from aerojax.model.assembly import Modes
 from aerojax.model.structure import StructuralModel, model_and_layout
 from aerojax.nonlinear.lco import LCOStatus, lco
 
-DEFAULT_HARMONICS = 12  #: H: N = 2H + 1 collocation phases (docs/theory.md §12.2)
+DEFAULT_HARMONICS = 12  #: H: N = 2H + 1 collocation phases (docs/theory.md §12.1)
 DEFAULT_RTOL = 1e-10  #: Newton's relative step tolerance (scaled unknowns)
 DEFAULT_CLOSURE_TOL = 1e-6  #: largest closure defect of a CONVERGED orbit
 DEFAULT_MAX_STEPS = 40  #: Newton iterations

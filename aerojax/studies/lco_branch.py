@@ -62,7 +62,7 @@ from aerojax.nonlinear.periodic import (
 EVENTS = ("hopf", "fold", "period_doubling", "neimark_sacker")
 DEFAULT_START_AMPLITUDE = 1e-5  #: ε₀: the first orbit's size in units of the unit orbit
 DEFAULT_STEP = 0.01  #: first arclength step (unit orbit ≈ tip |w|/L + |θ| = 1)
-DEFAULT_MAX_STEP = 0.1
+DEFAULT_MAX_STEP = 0.04
 DEFAULT_MIN_STEP = 1e-6
 DEFAULT_MAX_POINTS = 120
 NEWTON_STEPS = 12  #: corrector iterations before a step is halved

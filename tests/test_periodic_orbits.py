@@ -1,4 +1,4 @@
-"""Periodic orbits, LCO branches and their derivatives (docs/theory.md §12; issue 14).
+"""Periodic orbits, LCO branches and their derivatives (docs/theory.md §12).
 
 References: the time-marching ``lco()`` (a different method: diffrax integration until the
 tip amplitudes settle), the linear eigenvalues (``exp(λT)`` near the Hopf point, and

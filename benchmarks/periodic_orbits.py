@@ -14,7 +14,7 @@ own fresh process (launched by this script, persistent compilation cache off):
   where the branch turns, and Newton from it falls onto the equilibrium).
 * ``march``: ONE ``jax.vmap`` of :func:`aerojax.lco` over the speeds, windows of 0.1 s
   sampled every 1e-4 s, settled when the tip amplitudes change by less than ``lco_rtol``
-  (default 1e-6) between windows, ``t_max`` 20 s, from ``--disturbance`` (default 5 mm)
+  (default 1e-5) between windows, ``t_max`` 20 s, from ``--disturbance`` (default 5 mm)
   of tip flap in flap mode 1 at rest, which reaches the large upper-branch cycle near U_F
   (the Hopf is subcritical: docs/theory.md §12.3). Under vmap every member runs until the
   slowest one stops.
@@ -27,8 +27,17 @@ own fresh process (launched by this script, persistent compilation cache off):
 Timings: "first call" is trace + compile + run; "steady" the median of ``--repeats``
 further calls in the same process; "whole process" the wall time from launching the
 process to its first answer (for ``orbits`` that includes the branch). Amplitudes are
-compared only where each method reached the stable cycle (marching: ``LCO``; orbits:
-``converged`` with every non-trivial Floquet multiplier inside the unit circle).
+compared only where each method reached the stable cycle (marching: ``LCO`` within 1 % of
+the orbit; orbits: ``converged`` with every non-trivial Floquet multiplier inside the unit
+circle).
+
+What to expect. ``lco_rtol = 1e-5`` already puts the settled amplitudes within ~1e-5 of
+the orbits'; 1e-6 (``--lco-rtol 1e-6``) costs more windows and sits at the noise floor of
+the windowed lag amplitude (~1e-6 window to window, the lag being ~20 µm), so a march can
+fail to settle on a cycle it has reached. At 1.00 U_F (the Hopf point: linear growth rate
+0) the march from 5 mm does not reach the upper-branch cycle within 20 s: with 1e-6 it
+ends ``NOT_CONVERGED``, with 1e-5 it reports ``LCO`` on the slowly changing neutral
+oscillation (amplitude ~1 % of the cycle's); that speed is not compared.
 
     python benchmarks/periodic_orbits.py [--quick] [--repeats 3] [--lco-rtol 1e-6]
 
@@ -57,6 +66,8 @@ HARMONICS = 12
 RTOL, ATOL = 1e-8, 1e-12  #: marching tolerances (aerojax.lco's defaults)
 SEGMENT, SAMPLE_DT, T_MAX, DECAY_RATIO = 0.1, 1e-4, 20.0, 1e-3  #: aerojax.lco's defaults
 ACCURACY = 1e-4  #: relative agreement asked of the tip amplitudes
+OTHER_STATE = 1e-2  #: a settled march further than this from the orbit found another state
+DEFAULT_LCO_RTOL = 1e-5  #: the loosest settle criterion whose amplitudes meet ACCURACY
 METHODS = ("orbits", "march", "scipy")
 
 
@@ -264,7 +275,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="2 speeds, 1 repeat")
     ap.add_argument("--repeats", type=int, default=None, help="timed repeats (median)")
-    ap.add_argument("--lco-rtol", type=float, default=1e-6, help="marching settle criterion")
+    ap.add_argument("--lco-rtol", type=float, default=DEFAULT_LCO_RTOL, help="marching settle criterion")
     ap.add_argument("--t-max", type=float, default=T_MAX, help="marching limit [s]")
     ap.add_argument("--disturbance", type=float, default=5e-3,
                     help="marching start: tip flap in flap mode 1 [m]")
@@ -324,6 +335,15 @@ def main(argv=None) -> int:
     ref = np.where(np.abs(amp["orbits"]) > 0, np.abs(amp["orbits"]), np.inf)
     rel_m = np.abs(amp["march"] - amp["orbits"]) / ref
     rel_s = np.abs(amp["scipy"] - amp["orbits"]) / ref
+    for name, rel in (("march", rel_m), ("scipy", rel_s)):
+        # "lco" more than OTHER_STATE away from the orbit: a march that settled on another
+        # state (at U_F, the neutral Hopf-point oscillation of the disturbance)
+        other = same[name] & same["orbits"] & np.any(rel > OTHER_STATE, axis=1)
+        for i in np.flatnonzero(other):
+            print(f"{name} at {ratios[i]:.3f} U_F: 'lco' on another state (tip twist "
+                  f"{np.degrees(amp[name][i, 1]):.3g} deg, the orbit's "
+                  f"{np.degrees(amp['orbits'][i, 1]):.3g} deg): not compared")
+        same[name] &= ~other
     print("U/U_F  guess U   orbit: flap [mm] twist [deg] lag [um]  status  | "
           "march rel. diff (f, t, l)  status | scipy rel. diff (f, t, l)  status")
     for i, r in enumerate(ratios):

@@ -275,7 +275,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="2 speeds, 1 repeat")
     ap.add_argument("--repeats", type=int, default=None, help="timed repeats (median)")
-    ap.add_argument("--lco-rtol", type=float, default=DEFAULT_LCO_RTOL, help="marching settle criterion")
+    ap.add_argument("--lco-rtol", type=float, default=DEFAULT_LCO_RTOL,
+                    help="marching settle criterion")
     ap.add_argument("--t-max", type=float, default=T_MAX, help="marching limit [s]")
     ap.add_argument("--disturbance", type=float, default=5e-3,
                     help="marching start: tip flap in flap mode 1 [m]")

@@ -6,12 +6,10 @@ peak-to-peak) of the stable limit cycle computed three ways in the same run, eac
 own fresh process (launched by this script, persistent compilation cache off):
 
 * ``orbits``: :func:`aerojax.lco_branch` (H = 12) from the Hopf point, then ONE
-  ``jax.vmap`` of :func:`aerojax.periodic_orbit` (H = 12) over the 16 speeds, each started
-  from a STABLE branch orbit: the nearest one at or below its speed (docs/theory.md §12).
-  Between the two folds of the stable branch (0.9983 and 1.1633 U_F) speed rises along the
-  branch, so that is the neighbour on the same stretch; the nearest in |ΔU| regardless of
-  side is ``--nearest`` (at 1.15 U_F it is the point 0.05 m/s short of the upper fold,
-  where the branch turns, and Newton from it falls onto the equilibrium).
+  ``jax.vmap`` of :func:`aerojax.periodic_orbit` (H = 8, ``--harmonics``; every orbit is
+  still certified by its closure) over the 16 speeds, each started
+  from the stable branch interpolated to its speed (:meth:`aerojax.LCOBranch.guess_at`:
+  linear in U between the two stable branch points around it; docs/theory.md §12).
 * ``march``: ONE ``jax.vmap`` of :func:`aerojax.lco` over the speeds, windows of 0.1 s
   sampled every 1e-4 s, settled when the tip amplitudes change by less than ``lco_rtol``
   (default 1e-5) between windows, ``t_max`` 20 s, from ``--disturbance`` (default 5 mm)
@@ -62,7 +60,10 @@ import numpy as np  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 MODES = (4, 2, 2)
-HARMONICS = 12
+HARMONICS = 12  #: of the branch (it must resolve the orbits up to the upper fold)
+#: of the 16 orbit solves: H = 8 certifies them (closure <= 4e-7) and agrees with H = 12
+#: to 2e-6, inside the 1e-4 the comparison asks for; ``--harmonics 12`` for the default
+ORBIT_HARMONICS = 8
 RTOL, ATOL = 1e-8, 1e-12  #: marching tolerances (aerojax.lco's defaults)
 SEGMENT, SAMPLE_DT, T_MAX, DECAY_RATIO = 0.1, 1e-4, 20.0, 1e-3  #: aerojax.lco's defaults
 ACCURACY = 1e-4  #: relative agreement asked of the tip amplitudes
@@ -166,22 +167,6 @@ def _timed(fn, repeats):
     return first, times, res
 
 
-def stable_guesses(branch, speeds, nearest: bool = False):
-    """Index into ``branch`` of the stable orbit used as each speed's guess: the nearest
-    at or below it (``nearest``: the nearest on either side)."""
-    ok = np.flatnonzero(branch.stable & (branch.status == 0))
-    if not ok.size:
-        raise RuntimeError(f"the branch has no stable orbit ({branch.stop})")
-    out = []
-    for u in speeds:
-        du = u - branch.speed[ok]
-        below = du >= 0
-        pick = ok[below][np.argmin(du[below])] if below.any() and not nearest else ok[
-            np.argmin(np.abs(du))]  # none at or below: the nearest
-        out.append(int(pick))
-    return np.array(out)
-
-
 def child_orbits(speeds, args) -> None:
     t0 = time.perf_counter()
     import jax
@@ -194,11 +179,11 @@ def child_orbits(speeds, args) -> None:
     t0 = time.perf_counter()
     branch = aerojax.lco_branch(wing, MODES, harmonics=HARMONICS)
     t_branch = time.perf_counter() - t0
-    idx = stable_guesses(branch, speeds, args.nearest)
-    states = jnp.stack([branch.orbits[i].states for i in idx])
-    periods = jnp.asarray([float(branch.orbits[i].period) for i in idx])
+    guesses = [branch.guess_at(u) for u in speeds]  # interpolated on the stable branch
+    states = jnp.stack([jnp.asarray(g[0]) for g in guesses])
+    periods = jnp.asarray([float(g[1]) for g in guesses])
     run = jax.jit(jax.vmap(lambda u, s, p: aerojax.periodic_orbit(
-        wing, u, MODES, guess=(s, p), harmonics=HARMONICS)))
+        wing, u, MODES, guess=(s, p), harmonics=args.harmonics)))
     speeds_j = jnp.asarray(speeds)
     first, times, orb = _timed(lambda: run(speeds_j, states, periods), args.repeats)
     status = [aerojax.OrbitStatus.label_of(int(s)) for s in np.asarray(orb.status)]
@@ -209,7 +194,7 @@ def child_orbits(speeds, args) -> None:
                closure=np.asarray(orb.closure).tolist(),
                max_multiplier=np.asarray(orb.max_multiplier).tolist(),
                frequency_hz=np.asarray(orb.frequency_hz).tolist(),
-               guess_speed=branch.speed[idx].tolist(), branch_points=len(branch.speed),
+               branch_points=len(branch.speed),
                branch_folds=branch.fold_speeds.tolist(), branch_stop=branch.stop,
                hopf_speed=branch.hopf_speed))
 
@@ -253,7 +238,7 @@ def run_child(method: str, speeds, args) -> dict:
     cmd = [sys.executable, str(pathlib.Path(__file__).resolve()), "--child", method,
            "--speeds", json.dumps([float(u) for u in speeds]), "--repeats",
            str(args.repeats), "--lco-rtol", repr(args.lco_rtol), "--t-max", repr(args.t_max),
-           "--disturbance", repr(args.disturbance)] + (["--nearest"] if args.nearest else [])
+           "--disturbance", repr(args.disturbance), "--harmonics", str(args.harmonics)]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env, cwd=HERE)
@@ -280,8 +265,9 @@ def main(argv=None) -> int:
     ap.add_argument("--t-max", type=float, default=T_MAX, help="marching limit [s]")
     ap.add_argument("--disturbance", type=float, default=5e-3,
                     help="marching start: tip flap in flap mode 1 [m]")
-    ap.add_argument("--nearest", action="store_true",
-                    help="guess: the nearest stable branch orbit on either side")
+    ap.add_argument("--harmonics", type=int, default=ORBIT_HARMONICS,
+                    help=f"H of the 16 orbit solves (default {ORBIT_HARMONICS}; the branch "
+                    f"uses {HARMONICS})")
     ap.add_argument("--child", choices=METHODS, help=argparse.SUPPRESS)
     ap.add_argument("--speeds", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -302,7 +288,8 @@ def main(argv=None) -> int:
     ratios = speed_ratios(args.quick)
     speeds = ratios * u_f
     print(f"case 1, modes 4-2-2, quasi-steady, U_F = {u_f:.4f} m/s; {len(speeds)} speeds "
-          f"{ratios[0]:.2f}-{ratios[-1]:.2f} U_F; orbits H = {HARMONICS}; marching "
+          f"{ratios[0]:.2f}-{ratios[-1]:.2f} U_F; branch H = {HARMONICS}, orbits H = "
+          f"{args.harmonics}; marching "
           f"lco_rtol {args.lco_rtol:g}, t_max {args.t_max:g} s, windows {SEGMENT} s, "
           f"start {args.disturbance * 1e3:g} mm tip flap, rtol {RTOL:g}, atol {ATOL:g}")
     res = {}
@@ -345,11 +332,11 @@ def main(argv=None) -> int:
                   f"{np.degrees(amp[name][i, 1]):.3g} deg, the orbit's "
                   f"{np.degrees(amp['orbits'][i, 1]):.3g} deg): not compared")
         same[name] &= ~other
-    print("U/U_F  guess U   orbit: flap [mm] twist [deg] lag [um]  status  | "
+    print("U/U_F  Newton  orbit: flap [mm] twist [deg] lag [um]  status  | "
           "march rel. diff (f, t, l)  status | scipy rel. diff (f, t, l)  status")
     for i, r in enumerate(ratios):
         a = amp["orbits"][i]
-        print(f"{r:.3f}  {o['guess_speed'][i] / u_f:.4f}  {a[0] * 1e3:9.5f} "
+        print(f"{r:.3f}  {o['newton_steps'][i]:6d}  {a[0] * 1e3:9.5f} "
               f"{np.degrees(a[1]):10.5f} {a[2] * 1e6:9.4f}  {o['status'][i][:9]:9s}"
               f"{'' if o['stable'][i] else ' (unst.)'} | "
               + " ".join(f"{v:.1e}" for v in rel_m[i]) + f"  {m['status'][i]:13s} | "

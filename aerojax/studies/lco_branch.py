@@ -118,6 +118,28 @@ class LCOBranch:
         """Speeds [m/s] of the folds (the branch point nearest each turning point)."""
         return self.speed[self.folds]
 
+    def guess_at(self, speed: float, *, stable: bool = True):
+        """``(states, period)``: an orbit guess at ``speed`` for
+        :func:`aerojax.periodic_orbit`, interpolated linearly in U between the two
+        consecutive (``stable``, or any converged) branch points around it — the branch's
+        own phases are aligned point to point — else the nearest such point's."""
+        ok = (self.status == OrbitStatus.CONVERGED) & (self.stable if stable else True)
+        ok = np.asarray(ok, dtype=bool)
+        if not ok.any():
+            raise AerojaxInputError(
+                f"the branch has no {'stable ' if stable else ''}converged orbit to guess from")
+        u = float(speed)
+        for i in range(len(self.speed) - 1):
+            a, b = self.speed[i], self.speed[i + 1]
+            if ok[i] and ok[i + 1] and min(a, b) <= u <= max(a, b) and a != b:
+                w = (u - a) / (b - a)
+                states = (1 - w) * np.asarray(self.orbits[i].states) + w * np.asarray(
+                    self.orbits[i + 1].states)
+                period = 1.0 / ((1 - w) * self.frequency_hz[i] + w * self.frequency_hz[i + 1])
+                return states, period
+        i = int(np.flatnonzero(ok)[np.argmin(np.abs(self.speed[ok] - u))])
+        return np.asarray(self.orbits[i].states), 1.0 / float(self.frequency_hz[i])
+
     def rows(self) -> list[dict]:
         """One dict per point (the keys of ``aerojax branch --json``)."""
         return [dict(

@@ -281,3 +281,20 @@ def test_tune_lco_objective_cli_errors(argv, option, capsys, monkeypatch):
     assert main(["tune", "--case", "1", "--vary", "x_alpha", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"aerojax: error: {option} = "), err
+
+
+@pytest.mark.slow
+def test_wagner_wing_branch_starts_at_wagner_flutter_point():
+    """Wings with Wagner's lag states: the orbit equations (2n + 2·6 states) start at the
+    Wagner flutter point of the linear search; case 1's Hopf is then subcritical with an
+    unstable branch (and time marching runs away just above U_F)."""
+    wing = aerojax.paper_wing(1)
+    flutter = aerojax.flutter(wing, MODES, aero="wagner")
+    b = aerojax.lco_branch(wing, MODES, aero="wagner", max_points=4)
+    assert b.orbits[0].states.shape[1] == 2 * 8 + 2 * 6
+    assert abs(b.speed[0] / float(flutter.speed) - 1) < 1e-8
+    assert abs(b.frequency_hz[0] / float(flutter.frequency_hz) - 1) < 1e-8
+    assert b.criticality == "subcritical" and not np.any(b.stable[1:])
+    orbit = aerojax.periodic_orbit(wing, float(b.speed[-1]) * 0.9999, MODES, aero="wagner",
+                                   guess=b.orbits[-1])
+    assert int(orbit.status) == OrbitStatus.CONVERGED and not bool(orbit.stable)

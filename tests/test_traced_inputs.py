@@ -74,6 +74,7 @@ TABLES = {
         **{f: NONNEGATIVE for f in ("c_plunge", "c_pitch", "rho")},
         "a_h": A_H,
         "cubic_pitch": FINITE,
+        "quintic_pitch": FINITE,
         # I_α − m(x_α b)² = 1 − x² > 0  ⇔  |x_α| < 1
         "x_alpha": [(0.9, False), (-0.9, False), (1.0, True), (-1.5, True), (NAN, True)],
     }, [

@@ -298,3 +298,33 @@ def test_wagner_wing_branch_starts_at_wagner_flutter_point():
     orbit = aerojax.periodic_orbit(wing, float(b.speed[-1]) * 0.9999, MODES, aero="wagner",
                                    guess=b.orbits[-1])
     assert int(orbit.status) == OrbitStatus.CONVERGED and not bool(orbit.stable)
+
+
+def test_branch_in_a_wing_parameter(case1_branch):
+    """Continuation in x_α at a fixed speed from a stable orbit: every point solves the
+    orbit equations of the wing with that x_α, and the amplitude's slope along the branch
+    is lco_sensitivity's derivative."""
+    wing = aerojax.paper_wing_parameters(1)
+    speed = 1.08 * case1_branch.hopf_speed
+    start = aerojax.periodic_orbit(wing, speed, MODES, guess=case1_branch.guess_at(speed))
+    b = aerojax.lco_branch(wing, MODES, parameter="x_alpha", start=start, max_points=3,
+                           step=0.005, direction=-1)
+    assert b.parameter == "x_alpha" and b.values[0] == pytest.approx(0.22, abs=1e-12)
+    assert np.all(np.diff(b.values) < 0)  # direction −1
+    assert np.allclose(b.speed, speed)
+    assert "x_alpha" in b.rows()[1]
+    for k in (1, 2):
+        design = parameters.with_values(wing, {"x_alpha": float(b.values[k])})
+        again = aerojax.periodic_orbit(design, speed, MODES, guess=b.orbits[k])
+        assert int(again.status) == OrbitStatus.CONVERGED
+        np.testing.assert_allclose(again.tip_amplitude, b.tip_amplitude[k], rtol=1e-8)
+    slope = (b.tip_amplitude[1, 1] - b.tip_amplitude[0, 1]) / (b.values[1] - b.values[0])
+    exact = float(lco_sensitivity(wing, speed, ("x_alpha",), guess=start
+                                  ).amplitude_gradient[1, 0])
+    assert abs(slope / exact - 1) < 0.05, (slope, exact)
+    with pytest.raises(AerojaxInputError, match="speed branch"):
+        fold_speed(wing, b)
+    with pytest.raises(AerojaxInputError, match="start"):
+        aerojax.lco_branch(wing, MODES, parameter="x_alpha")
+    with pytest.raises(AerojaxInputError, match="parameter"):
+        aerojax.lco_branch(wing, MODES, parameter="nope", start=start)

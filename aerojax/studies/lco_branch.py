@@ -44,7 +44,7 @@ from aerojax.core.errors import AerojaxInputError, check_scalar, check_static_nu
 from aerojax.core.precision import require_x64
 from aerojax.core.root import Bracket, illinois
 from aerojax.linear.flutter import flutter
-from aerojax.model.structure import model_and_layout
+from aerojax.model.structure import as_model, model_and_layout
 from aerojax.nonlinear.periodic import (
     DEFAULT_CLOSURE_TOL,
     DEFAULT_HARMONICS,
@@ -56,7 +56,9 @@ from aerojax.nonlinear.periodic import (
     fourier_derivative_matrix,
     nontrivial,
     orbit_field,
+    resample,
 )
+from aerojax.studies import parameters
 
 #: Event labels of a branch point (None: a regular point).
 EVENTS = ("hopf", "fold", "period_doubling", "neimark_sacker")
@@ -89,6 +91,10 @@ class LCOBranch:
         stop: why the continuation ended.
         continuation: the scaled unknowns ``x`` and tangents of each point and their
             scales (what :func:`aerojax.fold_speed` re-solves from).
+        parameter: the continued parameter (``"speed"``, or a wing parameter at the fixed
+            speed of the start orbit).
+        values: its value at each point (None for a speed branch: ``speed``); then
+            ``hopf_speed`` is nan and ``speed_ratio`` is U/U_F of nothing (nan).
     """
 
     speed: np.ndarray
@@ -107,6 +113,8 @@ class LCOBranch:
     criticality: str
     stop: str
     continuation: dict = dataclasses.field(default_factory=dict, repr=False)
+    parameter: str = "speed"
+    values: np.ndarray | None = None
 
     @property
     def folds(self) -> np.ndarray:
@@ -151,6 +159,7 @@ class LCOBranch:
             frequency_hz=float(self.frequency_hz[i]),
             max_multiplier=float(self.max_multiplier[i]), stable=bool(self.stable[i]),
             event=self.events[i], status=OrbitStatus.label_of(self.status[i]),
+            **({} if self.values is None else {self.parameter: float(self.values[i])}),
         ) for i in range(len(self.speed))]
 
     def write_csv(self, path) -> None:
@@ -201,33 +210,45 @@ def block_scale(orbit, sizes) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _corrector(model, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref,
-               modes, aero, harmonics, max_steps):
+def system_at(base, value, parameter: str, fixed_speed, modes):
+    """``(model, speed)`` at the continued parameter's ``value``: the speed itself
+    (``parameter = "speed"``, ``base`` the prepared model), or the wing ``base`` with
+    ``parameter`` set to ``value`` at ``fixed_speed``."""
+    if parameter == "speed":
+        return base, value
+    design = parameters.with_values(base, {parameter: value})
+    return as_model(design).prepared(modes), fixed_speed
+
+
+def _corrector(base, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref,
+               modes, aero, harmonics, max_steps, parameter="speed", fixed_speed=0.0):
     """Newton on the orbit, phase and arclength equations from ``x_guess``, then the new
     tangent (bordered solve, oriented along ``tangent``). Unknowns
-    ``x = (Y/S flattened, ω/ω_ref, U/U_ref)``: ``(x, ok, Newton steps, tangent)``."""
+    ``x = (Y/S flattened, ω/ω_ref, p/p_ref)`` with p the continued parameter
+    (:func:`system_at`): ``(x, ok, Newton steps, tangent)``."""
     n = 2 * harmonics + 1
     m = scale.shape[0]
     derivative = jnp.asarray(fourier_derivative_matrix(n))
     weights = _weights(n, m)
 
-    def orbit_equations(x, model_):
-        y, omega, speed = _unpack(x, n, scale, omega_ref, speed_ref)
+    def orbit_equations(x, base_):
+        y, omega, value = _unpack(x, n, scale, omega_ref, value_ref)
+        model_, speed = system_at(base_, value, parameter, fixed_speed, modes)
         field = orbit_field(model_, speed, modes, aero)
         residual = collocation_residual(y, omega, field, derivative) / (omega_ref * scale)
         phase = jnp.sum(x[: n * m].reshape(n, m) * phase_ref) / n
         return jnp.concatenate([residual.ravel(), phase[None]])
 
     def equations(x, args):
-        model_, = args
+        base_, = args
         arclength = jnp.sum(weights * (x - x_prev) * tangent) - ds
-        return jnp.concatenate([orbit_equations(x, model_), arclength[None]])
+        return jnp.concatenate([orbit_equations(x, base_), arclength[None]])
 
     sol = optx.root_find(equations, optx.Newton(rtol=1e-10, atol=1e-13), x_guess,
-                         args=(model,), max_steps=max_steps, throw=False)
+                         args=(base,), max_steps=max_steps, throw=False)
     x = sol.value
     ok = (sol.result == optx.RESULTS.successful) & jnp.all(jnp.isfinite(x))
-    jac = jax.jacfwd(orbit_equations)(x, model)
+    jac = jax.jacfwd(orbit_equations)(x, base)
     bordered = jnp.concatenate([jac, (weights * tangent)[None]], axis=0)
     new_tangent = jnp.linalg.solve(bordered, jnp.zeros(x.shape[0]).at[-1].set(1.0))
     new_tangent = new_tangent / jnp.sqrt(jnp.sum(weights * new_tangent**2))
@@ -239,45 +260,50 @@ def _weights(n, m):
     return jnp.concatenate([jnp.full(n * m, 1.0 / n), jnp.ones(2)])
 
 
-def _unpack(x, n, scale, omega_ref, speed_ref):
+def _unpack(x, n, scale, omega_ref, value_ref):
     m = scale.shape[0]
-    return x[: n * m].reshape(n, m) * scale, x[n * m] * omega_ref, x[n * m + 1] * speed_ref
+    return x[: n * m].reshape(n, m) * scale, x[n * m] * omega_ref, x[n * m + 1] * value_ref
 
 
-def _point(model, x, ok, steps, tangent, scale, omega_ref, speed_ref, modes, aero, harmonics,
-           closure_tol, runaway_limit):
+def _point(base, x, ok, steps, tangent, scale, omega_ref, value_ref, modes, aero, harmonics,
+           closure_tol, runaway_limit, parameter, fixed_speed):
     """A branch point: the corrector's answer with its certificate and measurements."""
-    y, omega, speed = _unpack(x, 2 * harmonics + 1, scale, omega_ref, speed_ref)
+    y, omega, value = _unpack(x, 2 * harmonics + 1, scale, omega_ref, value_ref)
+    model, speed = system_at(base, value, parameter, fixed_speed, modes)
     status, multipliers, closure, amplitude, mean = certify(
         model, speed, modes, aero, y, omega, closure_tol=closure_tol,
         runaway_limit=runaway_limit, newton_ok=ok, scale_ref=scale)
     return dict(x=x, ok=ok, steps=steps, tangent=tangent, status=status,
                 multipliers=multipliers, closure=closure, amplitude=amplitude, mean=mean,
-                states=y, omega=omega, speed=speed)
+                states=y, omega=omega, speed=jnp.asarray(speed, dtype=jnp.float64),
+                value=value)
 
 
-_STATIC = ("modes", "aero", "harmonics", "max_steps")
+_STATIC = ("modes", "aero", "harmonics", "max_steps", "parameter")
 
 
 @partial(jit, profile=THROUGHPUT, static_argnames=_STATIC)
-def _step(model, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref,
-          modes, aero, harmonics, max_steps, closure_tol, runaway_limit):
+def _step(base, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref,
+          modes, aero, harmonics, max_steps, closure_tol, runaway_limit, parameter="speed",
+          fixed_speed=0.0):
     """One continuation step: predictor ``x_guess``, corrector, certificate."""
-    x, ok, steps, new_tangent = _corrector(model, x_guess, x_prev, tangent, ds, phase_ref,
-                                           scale, omega_ref, speed_ref, modes, aero,
-                                           harmonics, max_steps)
-    return _point(model, x, ok, steps, new_tangent, scale, omega_ref, speed_ref, modes, aero,
-                  harmonics, closure_tol, runaway_limit)
+    x, ok, steps, new_tangent = _corrector(base, x_guess, x_prev, tangent, ds, phase_ref,
+                                           scale, omega_ref, value_ref, modes, aero,
+                                           harmonics, max_steps, parameter, fixed_speed)
+    return _point(base, x, ok, steps, new_tangent, scale, omega_ref, value_ref, modes, aero,
+                  harmonics, closure_tol, runaway_limit, parameter, fixed_speed)
 
 
 @partial(jit, profile=THROUGHPUT, static_argnames=_STATIC)
-def _fold(model, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref, modes, aero,
-          harmonics, max_steps, closure_tol, runaway_limit):
+def _fold(base, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref, modes, aero,
+          harmonics, max_steps, closure_tol, runaway_limit, parameter="speed",
+          fixed_speed=0.0):
     """The turning point between ``x_prev`` (arclength 0) and the point ``ds`` along
-    ``tangent``: the arclength where dU/ds = 0 (Illinois on the tangent's speed part)."""
+    ``tangent``: the arclength where dp/ds = 0 (Illinois on the tangent's parameter part)."""
     def solve(s):
-        return _corrector(model, x_prev + s * tangent, x_prev, tangent, s, phase_ref, scale,
-                          omega_ref, speed_ref, modes, aero, harmonics, max_steps)
+        return _corrector(base, x_prev + s * tangent, x_prev, tangent, s, phase_ref, scale,
+                          omega_ref, value_ref, modes, aero, harmonics, max_steps, parameter,
+                          fixed_speed)
 
     def speed_slope(s):
         return solve(s)[3][-1]
@@ -287,8 +313,9 @@ def _fold(model, x_prev, tangent, ds, phase_ref, scale, omega_ref, speed_ref, mo
                                             jnp.asarray(True), jnp.asarray(False)),
                        rtol=1e-7, max_iter=40)
     x, ok, steps, new_tangent = solve(refined.root)
-    return _point(model, x, ok & refined.converged, steps, new_tangent, scale, omega_ref,
-                  speed_ref, modes, aero, harmonics, closure_tol, runaway_limit)
+    return _point(base, x, ok & refined.converged, steps, new_tangent, scale, omega_ref,
+                  value_ref, modes, aero, harmonics, closure_tol, runaway_limit, parameter,
+                  fixed_speed)
 
 
 def _classify(previous: dict, current: dict) -> str | None:
@@ -311,10 +338,12 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
                DEFAULT_HARMONICS, speed_range=None, max_points: int = DEFAULT_MAX_POINTS,
                step=DEFAULT_STEP, max_step=DEFAULT_MAX_STEP,
                start_amplitude=DEFAULT_START_AMPLITUDE, closure_tol=DEFAULT_CLOSURE_TOL,
-               runaway_limit=None, hopf=None,
+               runaway_limit=None, hopf=None, parameter: str = "speed", start=None,
+               value_range=None, direction: int = 1,
                progress: Callable[[str], None] | None = None) -> LCOBranch:
     """The branch of limit cycles born at the flutter speed, followed in speed through
-    folds (docs/theory.md §12.3).
+    folds — or, from a given orbit, in any scalar parameter of the wing at its speed
+    (docs/theory.md §12.3).
 
     Args:
         wing: a wing (any structural model with a time-domain form) or a typical section.
@@ -325,13 +354,21 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
             (0.5 U_F, 2 U_F).
         max_points: the most branch points.
         step, max_step: first and largest arclength step (in units of the flutter mode's
-            unit orbit, tip |w|/L + |θ| amplitude 1, and of U_F, ω_F).
+            unit orbit, tip |w|/L + |θ| amplitude 1, and of U_F, ω_F; from ``start``: of
+            its own size, frequency and parameter value).
         start_amplitude: ε₀, the size of the first orbit (in the same unit).
         closure_tol: as in :func:`aerojax.periodic_orbit`.
         runaway_limit: stop when the tip |w|/L, |θ| or |v|/L passes it (default the
             model's).
         hopf: a concrete :class:`~aerojax.FlutterResult` to start from (default
             ``aerojax.flutter(wing, modes, aero=aero)``).
+        parameter: ``"speed"`` (from the Hopf point), or a parameter of ``wing``
+            (:mod:`aerojax.studies.parameters`: ``"x_alpha"``, ``"gj[3]"``, …), continued
+            at the speed of ``start``.
+        start: a converged :class:`~aerojax.PeriodicOrbit` of ``wing`` (required for a
+            parameter other than the speed).
+        value_range: ``(low, high)`` of the parameter (default: unbounded).
+        direction: +1 or −1, the sense in which the parameter first moves from ``start``.
         progress: called with one line per branch point (e.g. ``print``).
 
     Returns:
@@ -347,6 +384,14 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
         check_scalar(name, value, positive=True, scalar=True)
     runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
     check_scalar("runaway_limit", runaway_limit, positive=True, scalar=True)
+    if parameter != "speed":
+        return _parameter_branch(wing, model, layout, aero, harmonics, parameter, start,
+                                 value_range, direction, max_points, step, max_step,
+                                 closure_tol, runaway_limit, progress)
+    if start is not None:
+        raise AerojaxInputError(
+            "start is not allowed with parameter = 'speed': a speed branch starts at the "
+            "Hopf point (give parameter to continue an orbit in a wing parameter)")
     if hopf is None:
         hopf = flutter(wing, modes, aero=aero)
     if not bool(np.asarray(hopf.found)):
@@ -364,39 +409,106 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
     unit, eigenvalue = hopf_orbit(model, u_f, omega_f, layout, aero, harmonics)
     scale = block_scale(unit, block_sizes(layout, unit.shape[1]))
     n, m = unit.shape
-    derivative = fourier_derivative_matrix(n)
-    weights = np.concatenate([np.full(n * m, 1.0 / n), np.ones(2)])
+    weights = np.asarray(_weights(n, m))
     unit_x = np.concatenate([(unit / scale).ravel(), [0.0, 0.0]])
     tangent = unit_x / np.sqrt(np.sum(weights * unit_x**2))
-    x_prev = np.concatenate([np.zeros(n * m), [1.0, 1.0]])
-    phase_ref = derivative @ (unit / scale)
-    omega_ref, ds = float(eigenvalue.imag), float(start_amplitude) * math.sqrt(
-        np.sum(weights * unit_x**2))
-    step_args = dict(scale=jnp.asarray(scale), omega_ref=omega_ref, speed_ref=u_f,
-                     modes=layout, aero=aero, harmonics=harmonics, max_steps=NEWTON_STEPS,
-                     closure_tol=closure_tol, runaway_limit=runaway_limit)
+    x_start = np.concatenate([np.zeros(n * m), [1.0, 1.0]])
+    ds0 = float(start_amplitude) * math.sqrt(np.sum(weights * unit_x**2))
+    step_args = dict(scale=jnp.asarray(scale), omega_ref=float(eigenvalue.imag),
+                     value_ref=u_f, modes=layout, aero=aero, harmonics=harmonics,
+                     max_steps=NEWTON_STEPS, closure_tol=closure_tol,
+                     runaway_limit=runaway_limit)
+    zero_size = 10 * float(start_amplitude) * float(np.max(np.abs(unit_x)))
+    points, events, stop = _continue(
+        model, x_start, tangent, ds0, unit / scale, step_args, "speed", 0.0, (low, high),
+        "speed_range", max_points, step, max_step, harmonics, progress, zero_size, "hopf")
+    continuation = dict(x=np.stack([np.asarray(p["x"]) for p in points]),
+                        tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
+                        derivative=fourier_derivative_matrix(n), **step_args)
+    return _assemble(points, events, layout, u_f, omega_f, stop, continuation)
+
+
+def _parameter_branch(wing, model, layout, aero, harmonics, parameter, start, value_range,
+                      direction, max_points, step, max_step, closure_tol, runaway_limit,
+                      progress) -> LCOBranch:
+    """:func:`lco_branch` in a wing parameter from the orbit ``start``."""
+    parameters.check_name(wing, parameter, "parameter")
+    if not isinstance(start, PeriodicOrbit) or int(np.asarray(start.status)) != \
+            OrbitStatus.CONVERGED or np.ndim(start.speed) != 0:
+        raise AerojaxInputError(
+            f"start = {type(start).__name__} is not allowed with parameter = {parameter!r}: "
+            "it must be one converged PeriodicOrbit of the wing (aerojax.periodic_orbit)")
+    if direction not in (1, -1) or isinstance(direction, bool):
+        raise AerojaxInputError(f"direction = {direction!r} is not allowed: it must be 1 or -1")
+    n = 2 * harmonics + 1
+    states = np.asarray(resample(jnp.asarray(start.states), n))
+    if states.shape[1] != 2 * layout.total + aero.lag_states * model.strip_count * \
+            layout.linear:
+        raise AerojaxInputError(
+            f"start has {states.shape[1]} states, which is not allowed: it must be an orbit "
+            f"of this wing with aero = {aero.name!r}")
+    p0 = float(parameters.get(wing, parameter))
+    low, high = (-np.inf, np.inf) if value_range is None else map(float, value_range)
+    if not low <= p0 <= high:
+        raise AerojaxInputError(
+            f"value_range = {value_range!r} is not allowed: it must hold the start's "
+            f"{parameter} = {p0:g}")
+    scale = block_scale(states, block_sizes(layout, states.shape[1]))
+    m = states.shape[1]
+    step_args = dict(scale=jnp.asarray(scale), omega_ref=float(start.frequency),
+                     value_ref=p0 if p0 != 0 else 1.0, modes=layout, aero=aero,
+                     harmonics=harmonics, max_steps=NEWTON_STEPS, closure_tol=closure_tol,
+                     runaway_limit=runaway_limit)
+    x_start = np.concatenate([(states / scale).ravel(), [1.0, p0 / step_args["value_ref"]]])
+    tangent = np.zeros(n * m + 2)
+    tangent[-1] = float(direction)
+    speed = float(start.speed)
+    points, events, stop = _continue(
+        wing, x_start, tangent, 0.0, states / scale, step_args, parameter, speed,
+        (low, high), "value_range", max_points, step, max_step, harmonics, progress, 0.0,
+        None)
+    continuation = dict(x=np.stack([np.asarray(p["x"]) for p in points]),
+                        tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
+                        derivative=fourier_derivative_matrix(n), parameter=parameter,
+                        fixed_speed=speed, **step_args)
+    branch = _assemble(points, events, layout, math.nan, float(start.frequency) / (2 * np.pi),
+                       stop, continuation)
+    return dataclasses.replace(branch, parameter=parameter,
+                               values=np.array([float(p["value"]) for p in points]),
+                               criticality="n/a")
+
+
+def _continue(base, x_prev, tangent, ds, phase_states, step_args, parameter, fixed_speed,
+              bounds, bounds_name, max_points, step, max_step, harmonics, progress,
+              zero_size, first_event):
+    """The predictor–corrector loop: ``(points, events, why it stopped)``."""
+    derivative = fourier_derivative_matrix(2 * harmonics + 1)
+    phase_ref = derivative @ phase_states
+    nm = phase_states.size
+    system = dict(parameter=parameter, fixed_speed=fixed_speed)
     points: list[dict] = []
     events: list = []
     stop = f"max_points = {max_points} reached"
+    what = "U" if parameter == "speed" else parameter
 
     def record(r, event):
         events.append(event)
         points.append(r)
         if progress is not None:
-            progress(f"point {len(points)}: U = {float(r['speed']):.6g} m/s, tip twist "
+            progress(f"point {len(points)}: {what} = {float(r['value']):.6g}, tip twist "
                      f"{math.degrees(float(r['amplitude'][1])):.4g} deg, "
                      f"{OrbitStatus.label_of(r['status'])}" + (f", {event}" if event else ""))
 
     while len(points) < max_points:
-        r = jax.device_get(_step(model, jnp.asarray(x_prev + ds * tangent), x_prev,
-                                 tangent, ds, jnp.asarray(phase_ref), **step_args))
+        r = jax.device_get(_step(base, jnp.asarray(x_prev + ds * tangent), x_prev,
+                                 tangent, ds, jnp.asarray(phase_ref), **step_args, **system))
         status = int(r["status"])
         if bool(r["ok"]) and status == OrbitStatus.DIVERGED:
             stop = "the orbit passed runaway_limit"
             break
         if not (bool(r["ok"]) and status in (OrbitStatus.CONVERGED, OrbitStatus.UNRESOLVED)):
             if not points:
-                stop = f"no orbit at the Hopf point (status {OrbitStatus.label_of(status)})"
+                stop = f"no orbit at the start (status {OrbitStatus.label_of(status)})"
                 break
             ds *= 0.5
             if ds < DEFAULT_MIN_STEP:
@@ -404,40 +516,35 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
                 break
             continue
         if status == OrbitStatus.UNRESOLVED:
-            stop = (f"at U = {float(r['speed']):.6g} m/s the orbit needs more than "
+            stop = (f"at {what} = {float(r['value']):.6g} the orbit needs more than "
                     f"{harmonics} harmonics (closure {float(r['closure']):.2g}): rerun with "
                     "more harmonics to go on")
             break
-        event = "hopf" if not points else (
+        event = first_event if not points else (
             _classify(points[-1], r) if len(points) > 1 else None)
         if event == "fold":  # refine the turning point, then go on from r
-            f = jax.device_get(_fold(model, x_prev, tangent, ds, jnp.asarray(phase_ref),
-                                     **step_args))
+            f = jax.device_get(_fold(base, x_prev, tangent, ds, jnp.asarray(phase_ref),
+                                     **step_args, **system))
             if bool(f["ok"]) and int(f["status"]) == OrbitStatus.CONVERGED:
                 record(f, "fold")
                 event = None
         record(r, event)
-        u = float(r["speed"])
-        if not low <= u <= high:
-            stop = f"the branch left speed_range at U = {u:.6g} m/s"
+        value = float(r["value"])
+        if not bounds[0] <= value <= bounds[1]:
+            stop = f"the branch left {bounds_name} at {what} = {value:.6g}"
             break
-        if len(points) > 2 and float(np.max(np.abs(r["x"][: n * m]))) < 10 * float(
-                start_amplitude) * float(np.max(np.abs(unit_x))):
+        if len(points) > 2 and float(np.max(np.abs(r["x"][:nm]))) < zero_size:
             stop = "the branch returned to zero amplitude"
             break
         x_prev, tangent = np.asarray(r["x"]), np.asarray(r["tangent"])
-        phase_ref = derivative @ np.asarray(r["x"][: n * m]).reshape(n, m)
+        phase_ref = derivative @ np.asarray(r["x"][:nm]).reshape(phase_states.shape)
         if len(points) == 1:
             ds = float(step)
         elif int(r["steps"]) <= 4:
             ds = min(1.5 * ds, float(max_step))
     if not points:
         raise AerojaxInputError(f"no LCO branch could be started: {stop}")
-    continuation = dict(
-        x=np.stack([np.asarray(p["x"]) for p in points]),
-        tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
-        derivative=derivative, **step_args)
-    return _assemble(points, events, layout, u_f, omega_f, stop, continuation)
+    return points, events, stop
 
 
 def _assemble(points, events, layout, u_f, omega_f, stop, continuation) -> LCOBranch:

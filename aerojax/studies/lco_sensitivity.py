@@ -149,15 +149,15 @@ def _bracket(branch: LCOBranch, fold: int):
 
 @partial(jit, static_argnames=("names", "modes", "aero", "harmonics", "max_steps"))
 def _anchored_speed_gradient(wing, values, x_star, t_star, phase_star, *, names, scale,
-                             omega_ref, speed_ref, modes, aero, harmonics, max_steps):
+                             omega_ref, value_ref, modes, aero, harmonics, max_steps):
     """dU/dp of the orbit equations anchored at the fold (x*, τ*): the fold speed's
     derivative by the envelope theorem."""
     def anchored_speed(values_):
         design = parameters.with_values(wing, dict(zip(names, values_)))
         model = as_model(design).prepared(modes)
         x, *_ = _corrector(model, x_star, x_star, t_star, 0.0, phase_star, scale, omega_ref,
-                           speed_ref, modes, aero, harmonics, max_steps)
-        return x[-1] * speed_ref
+                           value_ref, modes, aero, harmonics, max_steps)
+        return x[-1] * value_ref
 
     return jax.grad(anchored_speed)(values)
 
@@ -175,13 +175,17 @@ def fold_speed(wing, branch: LCOBranch, names=None, *, fold: int = 0,
         raise AerojaxInputError(
             f"branch = {type(branch).__name__} is not allowed: it must be an LCOBranch "
             "(aerojax.lco_branch)")
+    if branch.parameter != "speed":
+        raise AerojaxInputError(
+            f"branch is continued in {branch.parameter!r}, which is not allowed: fold_speed "
+            "needs a speed branch (aerojax.lco_branch(wing, modes))")
     names = () if names is None else _names(wing, names)
     x_a, tangent, ds, c = _bracket(branch, fold)
     model, layout = model_and_layout(wing, modes)
     if layout != c["modes"]:
         raise AerojaxInputError(
             f"modes = {modes!r} is not allowed: the branch was computed with {c['modes']}")
-    keys = ("scale", "omega_ref", "speed_ref", "modes", "aero", "harmonics", "max_steps",
+    keys = ("scale", "omega_ref", "value_ref", "modes", "aero", "harmonics", "max_steps",
             "closure_tol", "runaway_limit")
     args = {k: c[k] for k in keys}
     phase = jnp.asarray(c["derivative"]) @ jnp.asarray(x_a[: -2]).reshape(
@@ -195,7 +199,7 @@ def fold_speed(wing, branch: LCOBranch, names=None, *, fold: int = 0,
     if names:
         gradient = _anchored_speed_gradient(
             wing, _values(wing, names), x_star, t_star, phase_star, names=names,
-            **{k: args[k] for k in ("scale", "omega_ref", "speed_ref", "modes", "aero",
+            **{k: args[k] for k in ("scale", "omega_ref", "value_ref", "modes", "aero",
                                     "harmonics", "max_steps")})
     else:
         gradient = jnp.zeros(0)

@@ -328,3 +328,20 @@ def test_branch_in_a_wing_parameter(case1_branch):
         aerojax.lco_branch(wing, MODES, parameter="x_alpha")
     with pytest.raises(AerojaxInputError, match="parameter"):
         aerojax.lco_branch(wing, MODES, parameter="nope", start=start)
+
+
+def test_event_classification_of_multiplier_crossings():
+    """Fold (dp/ds changes sign, or a real multiplier through +1), period doubling
+    (through −1), Neimark–Sacker (a complex pair through the unit circle)."""
+    from aerojax.studies.lco_branch import _classify
+
+    def point(slope, *mu):
+        return dict(tangent=np.array([0.3, slope]),
+                    multipliers=np.array([1.0 + 0j, *mu], dtype=complex))
+
+    stable = point(1.0, 0.5, 0.3 + 0.2j, 0.3 - 0.2j)
+    assert _classify(stable, point(1.0, 0.6, 0.3 + 0.2j, 0.3 - 0.2j)) is None
+    assert _classify(stable, point(-1.0, 0.6, 0.3 + 0.2j, 0.3 - 0.2j)) == "fold"
+    assert _classify(stable, point(1.0, 1.02, 0.3 + 0.2j, 0.3 - 0.2j)) == "fold"
+    assert _classify(stable, point(1.0, -1.03, 0.3 + 0.2j, 0.3 - 0.2j)) == "period_doubling"
+    assert _classify(stable, point(1.0, 0.5, 0.7 + 0.72j, 0.7 - 0.72j)) == "neimark_sacker"

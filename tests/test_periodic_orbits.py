@@ -269,6 +269,20 @@ def test_tune_lco_raises_the_fold_speed():
     assert res["history_value"][-1] > res["history_value"][0] + 1.0
 
 
+@pytest.mark.slow
+def test_tune_lco_lowers_the_lco_amplitude_at_a_speed():
+    """Gradient steps on x_α lower the tip twist LCO amplitude at 1.08 U_F (case 1)."""
+    from aerojax.studies.lco_tuning import tune_lco
+
+    wing = aerojax.paper_wing_parameters(1)
+    speed = 1.08 * float(aerojax.flutter(wing, MODES).speed)
+    res = tune_lco(wing, ("x_alpha",), {"x_alpha": (0.1, 0.3)}, MODES,
+                   objective="lco_amplitude", speed=speed, steps=2, learning_rate=0.1,
+                   verbose=False)
+    assert res["status"] == "converged"
+    assert res["history_value"][-1] < 0.99 * res["history_value"][0]
+
+
 @pytest.mark.parametrize("argv, option", [
     (["--objective", "lco-amplitude"], "--objective"),
     (["--lco-speed", "110"], "--lco-speed"),

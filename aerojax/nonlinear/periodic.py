@@ -54,7 +54,7 @@ from aerojax.core.precision import require_x64
 from aerojax.core.status import StatusCode
 from aerojax.model.assembly import Modes
 from aerojax.model.structure import StructuralModel, model_and_layout
-from aerojax.nonlinear.lco import LCOStatus, lco
+from aerojax.nonlinear.lco import LCOResult, LCOStatus, lco
 
 DEFAULT_HARMONICS = 12  #: H: N = 2H + 1 collocation phases (docs/theory.md §12.1)
 DEFAULT_RTOL = 1e-10  #: Newton's relative step tolerance (scaled unknowns)
@@ -289,10 +289,9 @@ def orbit_from_guess(guess, state_size: int, what: str = "guess"):
     """``(samples (p, m) over one period from t = 0, ω [rad/s])`` of a guess: a
     :class:`PeriodicOrbit`, an :class:`~aerojax.LCOResult` (its last window: the last full
     period) or a tuple ``(samples, period)``."""
-    from_lco = hasattr(guess, "window_y") and hasattr(guess, "frequency_hz")
     if isinstance(guess, PeriodicOrbit):
         states, omega = guess.states, guess.frequency
-    elif from_lco:
+    elif isinstance(guess, LCOResult):
         f = np.asarray(guess.frequency)
         if f.shape != () or not np.isfinite(f) or f <= 0:
             raise AerojaxInputError(
@@ -438,7 +437,7 @@ def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
     check_static_number("harmonics", harmonics, integer=True, minimum=2)
     check_static_number("max_steps", max_steps, integer=True, minimum=1)
     for name, value in (("rtol", rtol), ("closure_tol", closure_tol)):
-        POSITIVE.check(name, real_array(name, value)) if is_concrete(value) else None
+        check_scalar(name, value, positive=True, scalar=True)
     runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
     check_scalar("runaway_limit", runaway_limit, positive=True, scalar=True)
     state_size = 2 * layout.total + aero.lag_states * model.strip_count * layout.linear

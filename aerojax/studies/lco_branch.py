@@ -196,8 +196,7 @@ def hopf_orbit(model, speed, omega, modes, aero, harmonics):
     tips = np.asarray(model.tip_shapes(modes))
     tip = orbit[:, : modes.total] @ tips.T
     amp = 0.5 * (tip.max(0) - tip.min(0))
-    size = amp[0] / float(model.reference_length) + amp[1]
-    return orbit / size, lam[i]
+    return orbit / (amp[0] / float(model.reference_length) + amp[1]), lam[i]
 
 
 def block_scale(orbit, sizes) -> np.ndarray:
@@ -318,16 +317,19 @@ def _fold(base, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref, mod
                   fixed_speed)
 
 
+def _others(point: dict) -> np.ndarray:
+    """A point's Floquet multipliers but the phase's (:func:`nontrivial`), on the host."""
+    return np.asarray(nontrivial(jnp.asarray(point["multipliers"])))
+
+
 def _classify(previous: dict, current: dict) -> str | None:
     """The event between two consecutive converged points, or None."""
     i_p, i_c = previous["tangent"][-1], current["tangent"][-1]
     if np.sign(i_p) != np.sign(i_c):
         return "fold"
-    count = lambda r: int(np.sum(np.abs(np.asarray(nontrivial(  # noqa: E731
-        jnp.asarray(r["multipliers"])))) > 1.0))
-    if count(previous) == count(current):
+    if np.sum(np.abs(_others(previous)) > 1.0) == np.sum(np.abs(_others(current)) > 1.0):
         return None
-    mu = np.asarray(nontrivial(jnp.asarray(current["multipliers"])))
+    mu = _others(current)
     crossing = mu[np.argmin(np.abs(np.abs(mu) - 1.0))]
     if abs(crossing.imag) > 1e-6 * abs(crossing):
         return "neimark_sacker"
@@ -424,7 +426,7 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
         "speed_range", max_points, step, max_step, harmonics, progress, zero_size, "hopf")
     continuation = dict(x=np.stack([np.asarray(p["x"]) for p in points]),
                         tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
-                        derivative=fourier_derivative_matrix(n), **step_args)
+                        **step_args)
     return _assemble(points, events, layout, u_f, omega_f, stop, continuation)
 
 
@@ -469,8 +471,7 @@ def _parameter_branch(wing, model, layout, aero, harmonics, parameter, start, va
         None)
     continuation = dict(x=np.stack([np.asarray(p["x"]) for p in points]),
                         tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
-                        derivative=fourier_derivative_matrix(n), parameter=parameter,
-                        fixed_speed=speed, **step_args)
+                        parameter=parameter, fixed_speed=speed, **step_args)
     branch = _assemble(points, events, layout, math.nan, float(start.frequency) / (2 * np.pi),
                        stop, continuation)
     return dataclasses.replace(branch, parameter=parameter,
@@ -550,9 +551,7 @@ def _continue(base, x_prev, tangent, ds, phase_states, step_args, parameter, fix
 def _assemble(points, events, layout, u_f, omega_f, stop, continuation) -> LCOBranch:
     stack = lambda key: np.stack([np.asarray(p[key]) for p in points])  # noqa: E731
     speed = stack("speed")
-    multipliers = stack("multipliers")
-    max_mult = np.array([float(np.max(np.abs(np.asarray(nontrivial(jnp.asarray(mu))))))
-                         for mu in multipliers])
+    max_mult = np.array([float(np.max(np.abs(_others(p)))) for p in points])
     status = stack("status")
     orbits = tuple(PeriodicOrbit(
         speed=jnp.asarray(p["speed"]), status=jnp.asarray(p["status"]),

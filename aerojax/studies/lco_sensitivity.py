@@ -33,7 +33,13 @@ from jaxtyping import Array, Float
 from aerojax.core.compile import jit
 from aerojax.core.errors import AerojaxInputError
 from aerojax.model.structure import as_model, model_and_layout
-from aerojax.nonlinear.periodic import DEFAULT_HARMONICS, OrbitStatus, periodic_orbit
+from aerojax.nonlinear.periodic import (
+    DEFAULT_HARMONICS,
+    OrbitStatus,
+    PeriodicOrbit,
+    fourier_derivative_matrix,
+    periodic_orbit,
+)
 from aerojax.studies import parameters
 from aerojax.studies.lco_branch import LCOBranch, _corrector, _fold, _weights
 
@@ -57,21 +63,25 @@ class LCOSensitivity(eqx.Module):
 
     Attributes:
         names: the parameters (static).
-        tip_amplitude: tip flap [m], twist [rad], lag [m] amplitudes, (3,).
-        frequency_hz: LCO frequency [Hz].
+        orbit: the converged :class:`~aerojax.PeriodicOrbit` the derivatives hold on.
         amplitude_gradient: d tip_amplitude / d p, shape (3, k) (per unit of each
             parameter).
         frequency_gradient: d frequency_hz / d p, shape (k,).
-        status: the orbit's :class:`~aerojax.OrbitStatus` (derivatives are nan unless
-            ``CONVERGED``).
     """
 
     names: tuple[str, ...] = eqx.field(static=True)
-    tip_amplitude: Float[Array, " 3"]
-    frequency_hz: Float[Array, ""]
+    orbit: PeriodicOrbit
     amplitude_gradient: Float[Array, "3 k"]
     frequency_gradient: Float[Array, " k"]
-    status: Array
+
+    @property
+    def tip_amplitude(self) -> Float[Array, " 3"]:
+        """Tip flap [m], twist [rad], lag [m] amplitudes."""
+        return self.orbit.tip_amplitude
+
+    @property
+    def frequency_hz(self) -> Float[Array, ""]:
+        return self.orbit.frequency_hz
 
     def as_dict(self) -> dict[str, np.ndarray]:
         """``{name: d(flap, twist, lag amplitude)/d name}``."""
@@ -84,26 +94,30 @@ def lco_sensitivity(wing, speed, names, modes=(4, 2, 2), *, guess=None,
     with respect to the parameters ``names`` (docs/theory.md §12.4).
 
     ``guess`` as in :func:`aerojax.periodic_orbit` (default: a time march at ``speed``);
-    the derivatives hold on the orbit it leads to.
+    the derivatives hold on the orbit it leads to, which must be ``CONVERGED`` (else a
+    clear error).
     """
     names = _names(wing, names)
-    base = periodic_orbit(wing, speed, modes, guess=guess, aero=aero, harmonics=harmonics)
-    if int(base.status) != OrbitStatus.CONVERGED:
-        raise AerojaxInputError(
-            f"no converged LCO at speed = {float(speed)!r} near the guess (status "
-            f"{OrbitStatus.label_of(base.status)}): derivatives need a converged orbit")
+    if guess is None:  # the default guess, formed once outside the differentiated solve
+        guess = periodic_orbit(wing, speed, modes, aero=aero, harmonics=harmonics)
+        if int(guess.status) != OrbitStatus.CONVERGED:
+            guess = None
 
     def outputs(values):
         design = parameters.with_values(wing, dict(zip(names, values)))
-        orbit = periodic_orbit(design, speed, modes, guess=base, aero=aero,
+        orbit = periodic_orbit(design, speed, modes, guess=guess, aero=aero,
                                harmonics=harmonics)
-        return jnp.concatenate([orbit.tip_amplitude, orbit.frequency_hz[None]])
+        return jnp.concatenate([orbit.tip_amplitude, orbit.frequency_hz[None]]), orbit
 
-    values = _values(wing, names)
-    jac = jax.jacrev(outputs)(values)
-    return LCOSensitivity(names=names, tip_amplitude=base.tip_amplitude,
-                          frequency_hz=base.frequency_hz, amplitude_gradient=jac[:3],
-                          frequency_gradient=jac[3], status=base.status)
+    jac, orbit = (None, None) if guess is None else jax.jacrev(outputs, has_aux=True)(
+        _values(wing, names))
+    if orbit is None or int(orbit.status) != OrbitStatus.CONVERGED:
+        status = "no guess" if orbit is None else OrbitStatus.label_of(orbit.status)
+        raise AerojaxInputError(
+            f"no converged LCO at speed = {float(speed)!r} near the guess (status "
+            f"{status}): derivatives need a converged orbit")
+    return LCOSensitivity(names=names, orbit=orbit, amplitude_gradient=jac[:3],
+                          frequency_gradient=jac[3])
 
 
 class FoldSensitivity(eqx.Module):
@@ -188,14 +202,14 @@ def fold_speed(wing, branch: LCOBranch, names=None, *, fold: int = 0,
     keys = ("scale", "omega_ref", "value_ref", "modes", "aero", "harmonics", "max_steps",
             "closure_tol", "runaway_limit")
     args = {k: c[k] for k in keys}
-    phase = jnp.asarray(c["derivative"]) @ jnp.asarray(x_a[: -2]).reshape(
-        2 * c["harmonics"] + 1, -1)
+    n = 2 * c["harmonics"] + 1
+    derivative = jnp.asarray(fourier_derivative_matrix(n))
+    phase = derivative @ jnp.asarray(x_a[:-2]).reshape(n, -1)
     point = jax.device_get(_fold(model.prepared(layout), jnp.asarray(x_a), jnp.asarray(tangent),
                                  ds, phase, **args))
     converged = bool(point["ok"]) and int(point["status"]) == OrbitStatus.CONVERGED
     x_star, t_star = jnp.asarray(point["x"]), jnp.asarray(point["tangent"])
-    n = 2 * c["harmonics"] + 1
-    phase_star = jnp.asarray(c["derivative"]) @ x_star[:-2].reshape(n, -1)
+    phase_star = derivative @ x_star[:-2].reshape(n, -1)
     if names:
         gradient = _anchored_speed_gradient(
             wing, _values(wing, names), x_star, t_star, phase_star, names=names,

@@ -22,7 +22,6 @@ import numpy as np
 import optax
 
 from aerojax.core.errors import AerojaxInputError, check_scalar, check_static_number
-from aerojax.nonlinear.periodic import OrbitStatus, periodic_orbit
 from aerojax.studies import parameters
 from aerojax.studies.lco_branch import LCOBranch, lco_branch
 from aerojax.studies.lco_sensitivity import fold_speed, lco_sensitivity
@@ -92,10 +91,14 @@ def tune_lco(base, vary: Sequence[str], bounds: Mapping[str, tuple[float, float]
             ok, value, grad_p = bool(res.converged), float(res.speed), -np.asarray(
                 res.gradient)
         else:
-            res = lco_sensitivity(wing, speed, names, modes, guess=guess)
-            ok = int(res.status) == OrbitStatus.CONVERGED
-            value, grad_p = float(res.tip_amplitude[1]), np.asarray(res.amplitude_gradient[1])
-            guess = periodic_orbit(wing, speed, modes, guess=guess)
+            try:
+                res = lco_sensitivity(wing, speed, names, modes, guess=guess)
+            except AerojaxInputError:  # no converged orbit for this design
+                ok = False
+            else:
+                ok, guess = True, res.orbit
+                value, grad_p = float(res.tip_amplitude[1]), np.asarray(
+                    res.amplitude_gradient[1])
         if not ok:
             status = f"step {k}: the LCO could not be certified; stopped at the last design"
             break

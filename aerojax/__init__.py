@@ -38,9 +38,11 @@ _LAZY = {
     "model.wing": ("NondimensionalWing", "Wing", "as_wing", "paper_wing",
                    "paper_wing_parameters", "tip_flap_state"),
     "model.wing_file": ("load_wing", "wing_from_dict"),
+    "model.loads": ("StaticLoads",),
     "aero.models": ("AerodynamicModel", "QuasiSteady", "Theodorsen", "Wagner", "as_aero"),
     "aero.quasi_steady": ("assemble",),
     "aero.theodorsen": ("jones_approximation", "theodorsen"),
+    "static.equilibrium": ("Equilibrium", "EquilibriumStatus", "equilibrium"),
     "linear.flutter": ("divergence", "flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
@@ -77,6 +79,7 @@ __all__ = [
     "LabelledBranches", "labelled_branches", "pazy_published_vg",
     "OrbitStatus", "PeriodicOrbit", "periodic_orbit", "LCOBranch", "lco_branch",
     "FoldSensitivity", "LCOSensitivity", "fold_speed", "lco_sensitivity",
+    "StaticLoads", "Equilibrium", "EquilibriumStatus", "equilibrium",
 ]
 
 

@@ -2,6 +2,8 @@
 
 import os
 
+import pytest
+
 os.environ.setdefault("MPLBACKEND", "Agg")
 # One persistent compilation cache for the whole session, inherited by the notebook
 # kernels and CLI subprocesses the tests start: identical programs compile once. Each
@@ -17,8 +19,9 @@ if _WORKER and os.path.basename(os.environ["JAX_COMPILATION_CACHE_DIR"]) != _WOR
         os.environ["JAX_COMPILATION_CACHE_DIR"], _WORKER)
     os.makedirs(os.environ["JAX_COMPILATION_CACHE_DIR"], exist_ok=True)
 
-import aerojax  # noqa: E402,F401  (enables jax_enable_x64 before any test runs)
 import jax  # noqa: E402
+
+import aerojax  # noqa: E402,F401  (enables jax_enable_x64 before any test runs)
 
 # in case a plugin imported JAX before the folder was chosen
 jax.config.update("jax_compilation_cache_dir", os.environ["JAX_COMPILATION_CACHE_DIR"])
@@ -35,3 +38,28 @@ from aerojax.core.compile import process_flag  # noqa: E402
 _FLAG = process_flag("latency")
 if _FLAG and "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
     os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_FLAG}".strip()
+
+
+def _resident_bytes() -> int:
+    """This process's resident memory (Linux /proc; 0 elsewhere)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+#: Above this resident size a worker drops JAX's compiled programs between test files.
+_CLEAR_ABOVE = float(os.environ.get("AEROJAX_TEST_CLEAR_GB", "2")) * 2**30
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _bounded_compilation_memory():
+    """Each test file compiles its own programs and JAX keeps them all: a worker that ran
+    hundreds of files holds many GB. Past :data:`_CLEAR_ABOVE` the compiled programs are
+    dropped after a file (the persistent cache brings back the slow ones)."""
+    yield
+    if os.environ.get("AEROJAX_TEST_MEMLOG"):
+        print(f"\n[rss {_resident_bytes() / 2**30:.2f} GB]")
+    if _resident_bytes() > _CLEAR_ABOVE:
+        jax.clear_caches()

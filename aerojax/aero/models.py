@@ -59,6 +59,12 @@ class AerodynamicModel(eqx.Module):
             "'quasi_steady' and 'wagner' (Theodorsen's C(k) is frequency-domain: use the "
             "p-k search)")
 
+    def state_size(self, model, modes) -> int:
+        """Length of the time-domain state ``y = (q, q̇[, lag states])`` on all coordinates:
+        2N plus :attr:`lag_states` per flap–torsion coordinate and strip part."""
+        layout = model.layout(modes)
+        return 2 * layout.total + self.lag_states * model.strip_count * layout.linear
+
     def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True):
         """``(f(t, y), N)``: the time-domain equations of motion on all N coordinates."""
         raise AerojaxInputError(

@@ -44,6 +44,7 @@ from aerojax.linear.boundary import (
     screen,
     static_stiffness,
 )
+from aerojax.linear.deformed import deformed_flutter
 from aerojax.linear.pk import pk_result
 from aerojax.linear.results import DivergenceResult, FlutterResult, Status, status_label
 from aerojax.linear.routh import (
@@ -53,8 +54,10 @@ from aerojax.linear.routh import (
     routh_search,
 )
 from aerojax.linear.state_space import linear_state_matrix, linear_system
+from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import model_and_layout
 from aerojax.model.wing import AnyWing
+from aerojax.static.equilibrium import check_loads
 
 __all__ = ["DEFAULT_N_GRID", "FALLBACK_N_GRID", "METHODS", "DivergenceResult",
            "FlutterResult", "Status", "divergence", "flutter", "status_label"]
@@ -171,8 +174,8 @@ def check_search(u_max, n_grid, rtol):
 
 
 def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT_N_GRID,
-            rtol: float = 1e-12, aero="quasi_steady",
-            method: str = "auto") -> FlutterResult:
+            rtol: float = 1e-12, aero="quasi_steady", method: str = "auto",
+            loads: StaticLoads | None = None) -> FlutterResult:
     """Flutter speed and frequency of ``wing``.
 
     Args:
@@ -202,6 +205,13 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             at the crossing off the axis, Newton not converged) is ``NOT_CONVERGED``;
             with ``"auto"`` in a concrete call (outside ``jit``/``vmap``) the eigenvalue
             grid or the p-k march on :data:`FALLBACK_N_GRID` speeds then answers instead.
+        loads: :class:`~aerojax.StaticLoads` (root angle, gravity, concentrated loads):
+            the flutter of the deformed wing, linearized about its static equilibrium at
+            each speed (:mod:`aerojax.linear.deformed`, docs/theory.md §13.3) on all
+            coordinates, lag included; the eigenvalue grid (``method`` "auto" or "grid")
+            with a time-domain ``aero`` ("quasi_steady" or "wagner"). ``static_tip`` of
+            the result is the equilibrium's tip deflection at U_F. None (default): the
+            straight wing.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
@@ -210,6 +220,8 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
     aero = as_aero(aero)
     model, modes = model_and_layout(wing, modes)
     check_search(u_max, n_grid, rtol)
+    if loads is not None:
+        return _loaded_flutter(model, modes, loads, u_max, n_grid, rtol, aero, method)
     resolved = _resolve_method(method, aero, model, modes)
     if not aero.has_state_matrix:
         return pk_result(model, modes, aero, u_max, n_grid, rtol, march=method == "grid")
@@ -217,6 +229,20 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
     if method == "auto" and resolved == "routh":
         result = fall_back_to_grid(result, model, modes, u_max, n_grid, rtol)
     return result
+
+
+def _loaded_flutter(model, modes, loads, u_max, n_grid, rtol, aero, method):
+    """Flutter of the deformed wing (:func:`aerojax.linear.deformed.deformed_flutter`)."""
+    loads = check_loads(loads)
+    if not aero.time_domain:
+        raise AerojaxInputError(
+            f"aero = {aero.name!r} is not allowed with loads: the deformed wing is "
+            "linearized from its time-domain equations ('quasi_steady' or 'wagner')")
+    if method not in ("auto", "grid"):
+        raise AerojaxInputError(
+            f"method = {method!r} is not allowed with loads: the deformed wing is searched "
+            "on the eigenvalue grid ('auto' or 'grid')")
+    return deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
 
 
 def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):

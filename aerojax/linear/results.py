@@ -26,6 +26,9 @@ class FlutterResult(eqx.Module):
         eigenvector: its modal shape (W, Θ) normalized to unit largest entry, real there.
         status: a :class:`Status` code (int array; vmapped results carry one each).
         u_max: the upper end of the search [m/s].
+        static_tip: the static tip deflection at U_F — (flap w [m, down], twist θ [rad],
+            lag v [m]) of the equilibrium the wing is linearized about (zero for the
+            straight wing; with ``loads``, docs/theory.md §13.3).
     """
 
     speed: Float[Array, "..."]
@@ -35,6 +38,7 @@ class FlutterResult(eqx.Module):
     status: Int[Array, "..."]
     u_max: Float[Array, "..."]
     reduced_frequency: Float[Array, "..."] = math.nan
+    static_tip: Float[Array, "... 3"] = eqx.field(default_factory=lambda: jnp.zeros(3))
 
     @property
     def frequency_hz(self) -> Float[Array, "..."]:
@@ -44,6 +48,16 @@ class FlutterResult(eqx.Module):
     @property
     def found(self) -> Array:
         return self.status == Status.FOUND
+
+    @property
+    def static_tip_deflection(self) -> Float[Array, "..."]:
+        """Static tip deflection at U_F, positive up [m]."""
+        return -self.static_tip[..., 0]
+
+    @property
+    def static_tip_twist(self) -> Float[Array, "..."]:
+        """Static elastic tip twist at U_F, nose up [rad]."""
+        return self.static_tip[..., 1]
 
 
 class DivergenceResult(eqx.Module):

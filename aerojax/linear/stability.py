@@ -19,10 +19,13 @@ from aerojax.core import dense
 from aerojax.core.compile import jit
 from aerojax.core.errors import NONNEGATIVE, AerojaxInputError, is_concrete, real_array
 from aerojax.core.precision import require_x64
+from aerojax.linear.deformed import deformed_eigenvalues
 from aerojax.linear.pk import pk_branches
 from aerojax.linear.state_space import linear_state_matrix
+from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import model_and_layout
 from aerojax.model.wing import AnyWing
+from aerojax.static.equilibrium import check_loads
 
 
 def track_branches(values: Complex[Array, "s k"]) -> Complex[Array, "s k"]:
@@ -86,8 +89,11 @@ class EigenBranches(eqx.Module):
 
 
 @partial(jit, static_argnames=("modes", "track", "aero"))
-def _eigenvalues(wing, speeds, modes, track, aero):
+def _eigenvalues(wing, speeds, modes, track, aero, loads=None):
     wing = wing.prepared(modes)
+    if loads is not None:
+        values = deformed_eigenvalues(wing, loads, speeds, modes, aero)
+        return EigenBranches(speeds, track_branches(values) if track else values)
     if not aero.has_state_matrix:
         return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
     values = jax.vmap(
@@ -96,7 +102,7 @@ def _eigenvalues(wing, speeds, modes, track, aero):
 
 
 def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
-                aero="quasi_steady") -> EigenBranches:
+                aero="quasi_steady", loads: StaticLoads | None = None) -> EigenBranches:
     """Eigenvalues of the linear aeroelastic system at each of ``speeds`` [m/s].
 
     Args:
@@ -111,6 +117,10 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
             or ``"theodorsen"`` (the n p-k roots p = g + iω with ω > 0 of
             :mod:`aerojax.linear.pk`, continued from ``speeds[0]`` in the given order, which
             should be increasing; tracked by construction).
+        loads: :class:`~aerojax.StaticLoads`: the eigenvalues of the deformed wing,
+            linearized about its static equilibrium at each speed on all coordinates
+            (2N, Wagner 2N + its lag roots; docs/theory.md §13.3); time-domain ``aero``
+            only. None (default): the straight wing.
     """
     require_x64()
     aero = as_aero(aero)
@@ -126,4 +136,10 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
     if not isinstance(track, bool):
         raise AerojaxInputError(f"track = {track!r} is not allowed: it must be a bool")
     speeds = jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64))
-    return _eigenvalues(model, speeds, modes, track, aero)
+    if loads is not None:
+        loads = check_loads(loads)
+        if not aero.time_domain:
+            raise AerojaxInputError(
+                f"aero = {aero.name!r} is not allowed with loads: the deformed wing is "
+                "linearized from its time-domain equations ('quasi_steady' or 'wagner')")
+    return _eigenvalues(model, speeds, modes, track, aero, loads)

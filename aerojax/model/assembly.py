@@ -14,7 +14,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from aerojax.core import dense
-from aerojax.core.errors import AerojaxInputError
+from aerojax.core.errors import AerojaxInputError, is_concrete
 from aerojax.model.modes import MAX_MODES, bending_modes, torsion_modes
 
 
@@ -49,8 +49,14 @@ class Modes(NamedTuple):
     def field_shapes(self, xi) -> Float[Array, "3 k n"]:
         """``S[f, s, :] @ q`` is field f (flap [m], twist [rad], lag [m]) at the span
         fractions ``xi`` (docs/theory.md §3.1)."""
-        xi = np.asarray(xi, dtype=np.float64)
         nf, nt, nl = self
+        if not is_concrete(xi):  # a traced station (a load's): the same rows in JAX
+            xi = jnp.reshape(xi, (-1,))
+            zeros = jnp.zeros((xi.size, self.total))
+            return jnp.stack([zeros.at[:, :nf].set(bending_modes(xi, nf, xp=jnp)),
+                              zeros.at[:, nf:nf + nt].set(torsion_modes(xi, nt, xp=jnp)),
+                              zeros.at[:, nf + nt:].set(bending_modes(xi, nl, xp=jnp))])
+        xi = np.asarray(xi, dtype=np.float64)
         out = np.zeros((3, xi.size, self.total))
         out[0, :, :nf] = bending_modes(xi, nf)
         out[1, :, nf:nf + nt] = torsion_modes(xi, nt)

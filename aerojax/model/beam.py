@@ -1,8 +1,9 @@
 """The Galerkin projection of the uniform cantilever beam (docs/theory.md §1, §3; the
 paper's Eqs. (21)–(24)): structural mass, damping and stiffness on the flap, torsion and
-lag modes, and the Hodges–Dowell potential. The functions read the section properties of
-a :class:`~aerojax.Wing` (``span``, ``mass``, ``inertia``, ``static_moment``, the
-stiffnesses and dampings); :class:`~aerojax.Wing`'s structural-model methods call them.
+lag modes, the Hodges–Dowell potential and the projections of static loads (§13.1). The
+functions read the section properties of a :class:`~aerojax.Wing` (``span``, ``mass``,
+``inertia``, ``static_moment``, the stiffnesses and dampings); :class:`~aerojax.Wing`'s
+structural-model methods call them.
 """
 
 import jax.numpy as jnp
@@ -57,3 +58,28 @@ def strip_projection(wing, modes):
     modes = Modes(*modes)
     ints = mode_integrals(*modes)
     return lambda section: project(section, wing.span, modes, ints)
+
+
+def weight(wing, modes) -> Float[Array, "2 n"]:
+    """Generalized weight per unit acceleration along +w (row 0: ∫mψ_i, ∫Sφ_k) and along
+    +v (row 1: ∫mψ_j of the lag modes) [kg], the virtual work of gravity
+    (docs/theory.md §13.1)."""
+    modes = Modes(*modes)
+    ints = mode_integrals(*modes)
+    nf, nt, nl = modes
+    L = wing.span
+    zero = jnp.zeros
+    vertical = jnp.concatenate([wing.mass * L * ints.psi_1[:nf],
+                                wing.static_moment * L * ints.phi_1, zero(nl)])
+    chordwise = jnp.concatenate([zero(nf + nt), wing.mass * L * ints.psi_1[:nl]])
+    return jnp.stack([vertical, chordwise])
+
+
+def line_loads(wing, modes):
+    """The projection of a strip load the same along the span, ``(1, 2)``: force along +w
+    [N/m] and nose-up moment [N·m/m], onto all coordinates (docs/theory.md §13.1)."""
+    modes = Modes(*modes)
+    ints = mode_integrals(*modes)
+    nf, nl = modes.flap, modes.lag
+    return lambda loads: wing.span * jnp.concatenate(
+        [loads[0, 0] * ints.psi_1[:nf], loads[0, 1] * ints.phi_1, jnp.zeros(nl)])

@@ -110,6 +110,7 @@ class ModeIntegrals:
         psi_phi:   ∫ψ_iφ_k          (n_b × n_t)
         phi_phi:   ∫φ_kφ_l          (n_t × n_t)
         phi1_phi1: ∫φ_k'φ_l'        (n_t × n_t)
+        psi_1, phi_1: ∫ψ_i, ∫φ_k     (n_b, n_t: the projections of a uniform load)
         nonlinear: T_ikj = ∫ψ_i''φ_kψ_j''   (n_flap × n_t × n_lag)
     """
 
@@ -129,6 +130,7 @@ class ModeIntegrals:
         self.psi_phi = inner(psi, phi)
         self.phi_phi = inner(phi, phi)
         self.phi1_phi1 = inner(phi1, phi1)
+        self.psi_1, self.phi_1 = wq @ psi, wq @ phi
         self.nonlinear = np.einsum(
             "q,qi,qk,qj->ikj", wq, psi2[:, :n_flap], phi, psi2[:, :n_lag]
         )

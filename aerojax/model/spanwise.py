@@ -531,6 +531,37 @@ class SpanwiseWing(StructuralModel):
             return lambda section: project(section, self.span, from_uniform, ints)
         return _projection(self._grams(modes))
 
+    def weight(self, modes) -> Float[Array, "2 n"]:
+        """Generalized weight per unit acceleration along +w and +v [kg]: the element
+        mass and static moment integrated with the Galerkin functions, plus each
+        concentrated mass at its centre (docs/theory.md §13.1)."""
+        nf, nt, nl = modes
+        b = self._basis(modes)
+        m = self._column("mass")[b.element]
+        static = m * self._column("cg_offset")[b.element]
+        p = self.masses
+        down = jnp.concatenate([b.psi_p + p.spanwise[:, None] * b.psi1_p,
+                                p.chordwise[:, None] * b.phi_p], axis=1)  # (P, nf+nt)
+        aft = b.lag_p + p.spanwise[:, None] * b.lag1_p
+        vertical = jnp.concatenate([(b.weight * m) @ b.psi, (b.weight * static) @ b.phi])
+        chordwise = (b.weight * m) @ b.lag + p.mass @ aft
+        return jnp.stack([jnp.concatenate([vertical + p.mass @ down, jnp.zeros(nl)]),
+                          jnp.concatenate([jnp.zeros(nf + nt), chordwise])])
+
+    def line_loads(self, modes):
+        """Strip loads per part (one part, or one per element of a tapered wing)
+        integrated with the Galerkin functions over the elements' quadrature points."""
+        b = self._basis(modes)
+        part = jnp.asarray(b.element) if self.strip_count > 1 else jnp.zeros_like(b.element)
+        nl = modes[2]
+
+        def project_loads(loads):
+            at = loads[part]  # (Q, 2)
+            return jnp.concatenate([(b.weight * at[:, 0]) @ b.psi,
+                                    (b.weight * at[:, 1]) @ b.phi, jnp.zeros(nl)])
+
+        return project_loads
+
     def strips(self, modes) -> StripParts:
         """One part per element of a tapered wing (Gram matrices over the element's
         quadrature points), else one for the span (docs/theory.md §11.1)."""

@@ -95,6 +95,22 @@ class StructuralModel(ModelDescription):
         return StripParts(jnp.reshape(self.semichord, (1,)), jnp.reshape(self.a_h, (1,)),
                           lambda sections: project(sections[0])[None])
 
+    def weight(self, modes) -> Float[Array, "2 n"]:
+        """Generalized weight per unit acceleration [kg]: row 0 the virtual work, per unit
+        of each coordinate, of a unit acceleration of gravity along +w (down), row 1 along
+        +v (aft) (docs/theory.md §13.1). Models without one refuse static loads."""
+        raise AerojaxInputError(
+            f"loads = ... are not allowed for {self.name}: its structural model gives no "
+            "weight (static loads need StructuralModel.weight and line_loads)")
+
+    def line_loads(self, modes):
+        """The function projecting strip loads per unit span, one row per part of
+        :meth:`strips`, shape (G, 2): force along +w [N/m] and nose-up moment [N·m/m],
+        onto all the coordinates, shape (n,) (docs/theory.md §13.1)."""
+        raise AerojaxInputError(
+            f"loads = ... are not allowed for {self.name}: its structural model gives no "
+            "projection of strip loads (StructuralModel.line_loads)")
+
     @abc.abstractmethod
     def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:
         """``V_nl(q)``, the structural potential beyond the linear stiffness [J]."""

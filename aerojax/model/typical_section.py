@@ -56,7 +56,7 @@ class SectionCoordinates(Modes):
         return "(h, α, ḣ, α̇) of the typical section"
 
     def field_shapes(self, xi) -> Float[Array, "3 k 2"]:
-        out = np.zeros((3, np.asarray(xi).size, 2))
+        out = np.zeros((3, int(np.prod(np.shape(xi))), 2))
         out[0, :, 0] = out[1, :, 1] = 1.0
         return jnp.asarray(out)
 
@@ -178,6 +178,14 @@ class TypicalSection(StructuralModel):
     def strip_projection(self, modes=None):
         """The identity: the section is one strip whose mode integrals are all 1."""
         return lambda section: section
+
+    def weight(self, modes=None) -> Float[Array, "2 2"]:
+        """(m, S) per unit span along +h (down); no chordwise coordinate."""
+        return jnp.stack([jnp.stack([self.mass, self.static_moment]), jnp.zeros(2)])
+
+    def line_loads(self, modes=None):
+        """The identity: the section's loads are per unit span."""
+        return lambda loads: loads[0]
 
     def nonlinear_potential(self, q: Float[Array, " 2"], modes=None) -> Float[Array, ""]:
         """Potential of the pitch stiffness beyond the linear one:

@@ -182,6 +182,12 @@ class Wing(StructuralModel):
     def strip_projection(self, modes):
         return beam.strip_projection(self, modes)
 
+    def weight(self, modes) -> Float[Array, "2 n"]:
+        return beam.weight(self, modes)
+
+    def line_loads(self, modes):
+        return beam.line_loads(self, modes)
+
     def nonlinear_potential(self, q: Float[Array, " n"], modes) -> Float[Array, ""]:
         """The Hodges–Dowell potential (docs/theory.md §3.5) [J]."""
         return beam.nonlinear_potential(self, q, modes)

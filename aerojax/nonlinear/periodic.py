@@ -440,7 +440,7 @@ def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
         check_scalar(name, value, positive=True, scalar=True)
     runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
     check_scalar("runaway_limit", runaway_limit, positive=True, scalar=True)
-    state_size = 2 * layout.total + aero.lag_states * model.strip_count * layout.linear
+    state_size = aero.state_size(model, layout)
     if guess is None:
         if not is_concrete(speed):
             raise AerojaxInputError(

@@ -265,7 +265,7 @@ def initial_state(y0, model: StructuralModel, modes: Modes, aero=QuasiSteady()):
     With Wagner aerodynamics the 2·(flap+torsion) aerodynamic lag states per strip part
     follow, zero (wake at rest) unless ``y0`` already holds them.
     """
-    n_lag = as_aero(aero).lag_states * model.strip_count * modes.linear
+    n_lag = as_aero(aero).state_size(model, modes) - 2 * modes.total
     if y0 is None:
         y0 = model.rest_state(modes)
     elif is_concrete(y0):

@@ -1,0 +1,312 @@
+"""The static aeroelastic equilibrium of a loaded wing (docs/theory.md §13.2).
+
+At speed U the deflection q* solves the nonlinear static equations
+
+    R(q) = K(U) q + f_nl(q) − F(U) = 0,      K(U) = K_s + K_a(U),
+
+with the structural stiffness K_s, the steady aerodynamic stiffness K_a(U) (strip theory
+at k = 0, the same for every aerodynamic model: 𝒞(0) = 1, Wagner's φ(∞) = 1), the
+Hodges–Dowell force f_nl (:meth:`StructuralModel.nonlinear_force`) and the loads
+F(U) = weight and concentrated loads (:func:`aerojax.model.loads.structural_loads`) plus
+the steady lift and moment of the root incidence α₀ (the strip stiffness acting on α₀).
+
+Newton (``optimistix.Newton``) starts from the linear solution K(U)⁻¹F; where it fails
+the loads are applied in steps (continuation in load), and a list of speeds is solved in
+order from each previous equilibrium (continuation in speed). Derivatives with respect
+to the wing, the speed and the loads come from optimistix's implicit-function adjoint,
+never from the iterations. Past divergence (K(U) or the tangent stiffness at the solution
+no longer positive, docs/theory.md §6.2) there is no stable equilibrium: the status says so.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jaxtyping import Array, Float, Int
+
+from aerojax.aero.quasi_steady import assemble, quasi_steady_section
+from aerojax.core import dense
+from aerojax.core.compile import jit
+from aerojax.core.errors import (
+    NONNEGATIVE,
+    AerojaxInputError,
+    check_scalar,
+    check_static_number,
+    is_concrete,
+    real_array,
+)
+from aerojax.core.precision import require_x64
+from aerojax.core.status import StatusCode
+from aerojax.model.loads import StaticLoads, structural_loads
+from aerojax.model.structure import model_and_layout
+
+#: Newton's relative tolerance on the deflection, and its iteration limit.
+DEFAULT_RTOL = 1e-12
+DEFAULT_MAX_STEPS = 50
+#: Load steps of the continuation that runs where the direct Newton solve fails.
+LOAD_STEPS = 8
+#: A continuation in load that fails after a step whose tangent-stiffness margin
+#: (:func:`stiffness_margin`) fell below this has met a fold: NO_EQUILIBRIUM.
+FOLD_MARGIN = 0.2
+#: A converged equilibrium must satisfy ‖R‖ ≤ this × ‖F‖ (or × ‖K_s q‖).
+RESIDUAL_TOL = 1e-10
+
+
+class EquilibriumStatus(StatusCode):
+    """Outcome of :func:`equilibrium`."""
+
+    CONVERGED = 0, "Newton converged and the residual is below RESIDUAL_TOL"
+    NOT_CONVERGED = 1, ("Newton did not converge, directly or by continuation in load, in "
+                        "max_steps iterations")
+    NO_EQUILIBRIUM = 2, ("past divergence: the stiffness K(U), or the tangent stiffness at "
+                         "the solution, is no longer positive, or the continuation in load "
+                         "met a fold of the equilibrium branch (a static limit point) — "
+                         "there is no stable equilibrium continued from the unloaded wing")
+    INVALID_INPUT = 3, ("a traced model field, speed or load is non-finite or out of range; "
+                        "nothing was solved and the deflections are nan")
+
+
+#: Readable name of an integer :class:`EquilibriumStatus` code.
+equilibrium_status_label = EquilibriumStatus.label_of
+
+
+class Equilibrium(eqx.Module):
+    """A static aeroelastic equilibrium (or a batch of them, one per speed).
+
+    Attributes:
+        speed: U [m/s].
+        coordinates: q*, the generalized coordinates (flap, torsion, lag).
+        status: :class:`EquilibriumStatus` code.
+        tip: (tip flap w [m, down], tip twist θ [rad, nose up], tip lag v [m, aft]).
+        residual: ‖R(q*)‖ relative to ‖F‖.
+        newton_steps: Newton iterations of the last solve.
+        modes: the coordinate layout (static).
+    """
+
+    speed: Float[Array, ...]
+    coordinates: Float[Array, "... n"]
+    status: Int[Array, ...]
+    tip: Float[Array, "... 3"]
+    residual: Float[Array, ...]
+    newton_steps: Int[Array, ...]
+    modes: tuple = eqx.field(static=True)
+
+    @property
+    def converged(self):
+        return self.status == EquilibriumStatus.CONVERGED
+
+    @property
+    def tip_deflection(self):
+        """Tip deflection, positive up (−w) [m]."""
+        return -self.tip[..., 0]
+
+    @property
+    def tip_twist(self):
+        """Tip twist θ [rad], nose up (the elastic twist; the incidence adds α₀)."""
+        return self.tip[..., 1]
+
+    @property
+    def tip_lag(self):
+        """Tip lag deflection v [m], aft."""
+        return self.tip[..., 2]
+
+    @property
+    def status_label(self) -> str:
+        return equilibrium_status_label(self.status)
+
+    def fields(self, wing, xi) -> Float[Array, "... 3 k"]:
+        """The deflection along the span: (flap w [m], twist θ [rad], lag v [m]) at the
+        span fractions ``xi`` (``wing`` the model this equilibrium is of)."""
+        model, modes = model_and_layout(wing, self.modes)
+        shapes = model.prepared(modes).field_shapes(modes, np.asarray(xi, dtype=np.float64))
+        return jnp.einsum("fkn,...n->...fk", shapes, self.coordinates)
+
+
+def applied_loads(model, speed, modes, loads: StaticLoads) -> Float[Array, " n"]:
+    """F(U): the structural loads and the steady aerodynamic load of the root incidence
+    α₀ (each strip part's stiffness acting on θ = α₀), on all coordinates."""
+    strips = model.strips(modes)
+    stiffness = quasi_steady_section(model, speed, strips).stiffness  # (G, 2, 2)
+    incidence = -stiffness[..., :, 1] * loads.root_angle  # moved to the right-hand side
+    return structural_loads(model, modes, loads) + model.line_loads(modes)(incidence)
+
+
+def static_stiffness(model, speed, modes) -> Float[Array, "n n"]:
+    """K(U) = K_s + K_a(U) on all coordinates (steady loads)."""
+    return assemble(model, speed, modes).stiffness
+
+
+def static_residual(model, speed, modes, loads: StaticLoads, q) -> Float[Array, " n"]:
+    """R(q) = K(U) q + f_nl(q) − F(U) (docs/theory.md §13.2) [N, N·m]."""
+    return (static_stiffness(model, speed, modes) @ q + model.nonlinear_force(q, modes)
+            - applied_loads(model, speed, modes, loads))
+
+
+def tangent_stiffness(model, speed, modes, q) -> Float[Array, "n n"]:
+    """∂R/∂q = K(U) + ∂f_nl/∂q at q (by autodiff of the same force)."""
+    return static_stiffness(model, speed, modes) + jax.jacfwd(
+        lambda q_: model.nonlinear_force(q_, modes))(q)
+
+
+def stiffness_margin(model, modes, stiffness) -> jax.Array:
+    """The smallest real part of the eigenvalues of K_s⁻¹ K: 1 at U = 0 and no load,
+    0 where the static system diverges (docs/theory.md §6.2, §13.2)."""
+    k_s = model.structural_system(modes).stiffness  # a status: no derivatives wanted
+    matrix = jax.lax.stop_gradient(dense.solve_matrix(k_s, stiffness))
+    return jnp.min(dense.eigvals(matrix).real)
+
+
+def _newton(model, speed, modes, loads, guess, scale, force_scale, rtol, max_steps):
+    """One optimistix Newton solve of R(q) = 0 on q/scale from ``guess``: (q, ok, steps)."""
+    import optimistix as optx  # here, not at import: the straight-wing commands never load it
+
+    def equations(x, args):
+        model_, speed_, loads_ = args
+        return static_residual(model_, speed_, modes, loads_, x * scale) / force_scale
+
+    solver = optx.Newton(rtol=rtol, atol=rtol * 1e-3)
+    sol = optx.root_find(equations, solver, guess / scale, args=(model, speed, loads),
+                         max_steps=max_steps, throw=False)
+    return sol.value * scale, sol.result == optx.RESULTS.successful, sol.stats["num_steps"]
+
+
+def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_RTOL,
+          max_steps: int = DEFAULT_MAX_STEPS, check_stability: bool = True):
+    """q*, its status, relative residual and Newton steps at one speed (traceable; the
+    model already prepared for ``modes``). ``guess``: a starting deflection (default the
+    linear solution K(U)⁻¹F). ``check_stability=False`` skips the two eigenvalue tests
+    of NO_EQUILIBRIUM (inside a search that only needs q*)."""
+    k_u = static_stiffness(model, speed, modes)
+    force = applied_loads(model, speed, modes, loads)
+    linear = dense.solve(k_u, force)
+    start = linear if guess is None else guess
+    scale = jax.lax.stop_gradient(
+        jnp.maximum(jnp.max(jnp.abs(linear)), 1e-12 * model.reference_length))
+    force_scale = jax.lax.stop_gradient(jnp.maximum(jnp.max(jnp.abs(force)), 1e-300))
+    newton = partial(_newton, model, speed, modes, scale=scale, force_scale=force_scale,
+                     rtol=rtol, max_steps=max_steps)
+    q, ok, steps = newton(loads, start)
+
+    def margin_at(q_):
+        if not check_stability:
+            return jnp.zeros(())
+        return stiffness_margin(model, modes, tangent_stiffness(
+            model, speed, modes, jax.lax.stop_gradient(q_)))
+
+    def by_continuation(_):
+        def step(carry, factor):
+            q_prev, ok_prev, margin_prev = carry
+            q_next, ok_next, n = newton(loads.scaled(factor), q_prev)
+            ok_next = ok_prev & ok_next
+            margin_next = jnp.where(ok_next, margin_at(q_next), margin_prev)
+            return (jnp.where(ok_next, q_next, q_prev), ok_next, margin_next), n
+
+        factors = jnp.arange(1, LOAD_STEPS + 1) / LOAD_STEPS
+        (q_c, ok_c, margin_c), ns = jax.lax.scan(
+            step, (jnp.zeros_like(linear), jnp.asarray(True), jnp.ones(())), factors)
+        return q_c, ok_c, jnp.sum(ns), margin_c
+
+    q, ok, steps, last_margin = jax.lax.cond(
+        ok, lambda _: (q, ok, steps, jnp.ones(())), by_continuation, None)
+    residual = jnp.linalg.norm(static_residual(model, speed, modes, loads, q)) / jnp.maximum(
+        jnp.linalg.norm(force), jnp.linalg.norm(model.structural_system(modes).stiffness @ q))
+    residual = jnp.where(jnp.linalg.norm(force) > 0, residual, jnp.linalg.norm(q))
+    stable = True
+    if check_stability:
+        # a statically unstable state, or a continuation in load that stopped where the
+        # tangent stiffness was nearly singular (the branch folds: a static limit point)
+        stable = ((stiffness_margin(model, modes, k_u) > 0) & (margin_at(q) > 0)
+                  & (ok | (last_margin > FOLD_MARGIN)))
+    status = jnp.where(
+        ~stable, EquilibriumStatus.NO_EQUILIBRIUM,
+        jnp.where(ok & (residual <= RESIDUAL_TOL), EquilibriumStatus.CONVERGED,
+                  EquilibriumStatus.NOT_CONVERGED))
+    return q, status.astype(jnp.int32), residual, steps
+
+
+def invalid_inputs(model, speed, loads) -> jax.Array:
+    """True where a traced model field, the speed or a load is invalid."""
+    return (model.invalid_input() | loads.invalid_input()
+            | ~(jnp.isfinite(speed) & (speed >= 0)))
+
+
+@partial(jit, static_argnames=("modes", "max_steps"))
+def _equilibria(model, speeds, modes, loads, rtol, max_steps):
+    invalid = invalid_inputs(model, speeds, loads)
+    model = model.neutralized(model.invalid_input()).prepared(modes)
+    loads = loads.neutralized(loads.invalid_input())
+    safe = jnp.where(invalid, 0.0, speeds)
+    tip_rows = model.tip_shapes(modes)
+
+    def at(previous, u):
+        q, status, residual, steps = solve(model, u, modes, loads, previous, rtol=rtol,
+                                           max_steps=max_steps)
+        ok = status == EquilibriumStatus.CONVERGED
+        return jnp.where(ok, jax.lax.stop_gradient(q), previous), (q, status, residual, steps)
+
+    first = dense.solve(static_stiffness(model, safe[0], modes),
+                        applied_loads(model, safe[0], modes, loads))
+    _, (q, status, residual, steps) = jax.lax.scan(at, first, safe)
+    status = jnp.where(invalid, EquilibriumStatus.INVALID_INPUT, status).astype(jnp.int32)
+    q = jnp.where(invalid[:, None], jnp.nan, q)
+    return Equilibrium(speed=speeds, coordinates=q, status=status, tip=q @ tip_rows.T,
+                       residual=jnp.where(invalid, jnp.nan, residual), newton_steps=steps,
+                       modes=modes)
+
+
+def equilibrium(wing, speed, modes=(4, 2, 2), loads: StaticLoads | None = None, *,
+                rtol: float = DEFAULT_RTOL,
+                max_steps: int = DEFAULT_MAX_STEPS) -> Equilibrium:
+    """The static aeroelastic equilibrium of ``wing`` under ``loads`` at ``speed``
+    (docs/theory.md §13.2).
+
+    Args:
+        wing: a :class:`~aerojax.Wing`, :class:`~aerojax.SpanwiseWing`,
+            :class:`~aerojax.NondimensionalWing` or :class:`~aerojax.TypicalSection`.
+        speed: U [m/s] >= 0, or a 1-D array of speeds, solved in order, each from the
+            previous equilibrium (continuation in speed).
+        modes: (flap, torsion, lag) mode counts; lag takes part (the deformed wing couples it).
+        loads: :class:`~aerojax.StaticLoads` (default none: the straight wing, q* = 0).
+        rtol: Newton's relative tolerance on the deflection.
+        max_steps: Newton iterations per solve.
+
+    Returns:
+        :class:`Equilibrium` (batched over the speeds of an array ``speed``); its
+        ``status`` says whether it converged and whether an equilibrium exists.
+        Differentiable with respect to the wing, the speed and the loads (implicit
+        function theorem).
+    """
+    require_x64()
+    model, modes = model_and_layout(wing, modes)
+    loads = check_loads(loads)
+    given = speed
+    if is_concrete(speed):
+        speed = real_array("speed", speed)
+        NONNEGATIVE.check("speed", speed)
+    if jnp.ndim(speed) > 1 or jnp.size(speed) == 0:
+        raise AerojaxInputError(
+            f"speed = {given!r} is not allowed: it must be one speed [m/s] or a non-empty "
+            "1-D array of them")
+    check_static_number("max_steps", max_steps, integer=True, minimum=1)
+    check_scalar("rtol", rtol, positive=True)
+    speeds = jnp.atleast_1d(jnp.asarray(speed, dtype=jnp.float64))
+    result = _equilibria(model, speeds, modes, loads, jnp.asarray(rtol, jnp.float64),
+                         max_steps)
+    if jnp.ndim(speed) == 0:
+        return jax.tree_util.tree_map(lambda a: a[0], result)
+    return result
+
+
+def check_loads(loads) -> StaticLoads:
+    """``loads`` as :class:`StaticLoads` (None: no loads), or a clear error."""
+    if loads is None:
+        return StaticLoads()
+    if not isinstance(loads, StaticLoads):
+        raise AerojaxInputError(
+            f"loads = {loads!r} is not allowed: it must be an aerojax.StaticLoads "
+            "(root_angle=…, gravity=…, tip_force=…, tip_moment=…) or None")
+    return loads

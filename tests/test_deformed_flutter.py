@@ -1,0 +1,103 @@
+"""Flutter of the deformed wing (docs/theory.md §13.3): zero loads give today's answers,
+small loads change the flutter speed quadratically, the derivatives through both implicit
+functions match finite differences, and vmap runs over root angles."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import aerojax as aj
+
+WING = aj.paper_wing(1)
+MODES = (4, 2, 2)
+
+
+def _speed(root_angle, wing=WING, **kw):
+    return aj.flutter(wing, MODES, loads=aj.StaticLoads(root_angle=root_angle), **kw).speed
+
+
+def test_zero_loads_give_the_straight_wing_flutter():
+    straight = aj.flutter(WING, MODES)
+    loaded = aj.flutter(WING, MODES, loads=aj.StaticLoads())
+    assert loaded.status == aj.Status.FOUND
+    assert float(loaded.speed) == pytest.approx(float(straight.speed), rel=1e-12)
+    assert float(loaded.frequency) == pytest.approx(float(straight.frequency), rel=1e-10)
+    np.testing.assert_array_equal(np.asarray(loaded.static_tip), 0.0)
+
+
+def test_zero_loads_eigenvalues_are_the_straight_wing_and_its_lag_modes():
+    speeds = jnp.array([20.0, 60.0, 100.0])
+    straight = np.asarray(aj.eigenvalues(WING, speeds, MODES, track=False).values)
+    loaded = np.asarray(aj.eigenvalues(WING, speeds, MODES, track=False,
+                                       loads=aj.StaticLoads()).values)
+    assert loaded.shape == (3, 2 * 8)
+    for s in range(3):  # every flap–torsion eigenvalue is among the full system's
+        distance = np.abs(straight[s][:, None] - loaded[s][None, :]).min(axis=1)
+        assert distance.max() < 1e-9 * np.abs(straight[s]).max()
+
+
+def test_small_loads_change_the_flutter_speed_quadratically():
+    """U_F(α₀) − U_F(0) ∝ α₀² (the straight wing is symmetric in α₀ to second order):
+    doubling a small root angle quadruples the change, and −α₀ changes it alike."""
+    u0 = float(aj.flutter(WING, MODES).speed)
+    a = np.radians(0.01)
+    d1, d2 = float(_speed(a)) - u0, float(_speed(2 * a)) - u0
+    assert d1 > 0
+    assert d2 / d1 == pytest.approx(4.0, rel=0.02)
+    assert abs(float(_speed(-a)) - u0 - d1) < 0.02 * abs(d1)
+
+
+@pytest.mark.slow
+def test_second_derivative_in_the_root_angle_matches_finite_differences():
+    """d²U_F/dα₀² at 0.01° by forward over forward mode (both implicit functions twice)
+    against the second difference of U_F (≈ 80 s of compilation)."""
+    u0 = float(aj.flutter(WING, MODES).speed)
+    a = np.radians(0.01)
+    second = float(jax.jacfwd(jax.jacfwd(_speed))(jnp.asarray(a)))
+    fd = (float(_speed(2 * a)) - 2 * float(_speed(a)) + u0) / a**2
+    assert second == pytest.approx(fd, rel=0.02)
+
+
+def test_flutter_speed_gradient_matches_finite_differences():
+    """dU_F/dα₀ and dU_F/dGJ at 0.2° through the equilibrium and the stability condition
+    (central differences at h = 1e-6: the speed is strongly curved in α₀)."""
+    a0 = np.radians(0.2)
+    f = lambda p: _speed(p[0], WING.replace(gj=p[1]))  # noqa: E731
+    p = jnp.array([a0, float(WING.gj)])
+    exact = np.asarray(jax.grad(f)(p))
+    for i, h in enumerate([1e-6, 1e-7 * float(WING.gj)]):
+        step = np.zeros(2)
+        step[i] = h
+        fd = (float(f(p + step)) - float(f(p - step))) / (2 * h)
+        assert exact[i] == pytest.approx(fd, rel=1e-5), i
+
+
+def test_vmap_over_root_angles_and_the_static_tip_at_flutter():
+    angles = jnp.radians(jnp.array([0.0, 0.1, 0.2]))
+    r = jax.vmap(lambda a: aj.flutter(WING, MODES, loads=aj.StaticLoads(root_angle=a)))(
+        angles)
+    assert (np.asarray(r.status) == aj.Status.FOUND).all()
+    speeds = np.asarray(r.speed)
+    assert speeds[0] == pytest.approx(float(aj.flutter(WING, MODES).speed), rel=1e-12)
+    for i, a in enumerate(angles):  # the static tip at U_F is the equilibrium there
+        e = aj.equilibrium(WING, speeds[i], MODES, aj.StaticLoads(root_angle=a))
+        np.testing.assert_allclose(np.asarray(r.static_tip[i]), np.asarray(e.tip),
+                                   rtol=1e-8, atol=1e-15)
+    assert float(r.static_tip_deflection[2]) > float(r.static_tip_deflection[1]) > 0
+
+
+def test_a_lost_equilibrium_is_not_a_flutter_speed():
+    """At 2° the equilibrium folds near 93 m/s, below the crossing: not certified."""
+    r = aj.flutter(WING, MODES, loads=aj.StaticLoads(root_angle=np.radians(2.0)))
+    assert r.status == aj.Status.NOT_CONVERGED
+    assert not np.isfinite(float(r.speed))
+
+
+def test_loads_are_refused_where_they_cannot_apply():
+    with pytest.raises(aj.AerojaxInputError, match="aero = 'theodorsen' is not allowed with"):
+        aj.flutter(WING, MODES, aero="theodorsen", loads=aj.StaticLoads())
+    with pytest.raises(aj.AerojaxInputError, match="method = 'routh' is not allowed with"):
+        aj.flutter(WING, MODES, method="routh", loads=aj.StaticLoads())
+    with pytest.raises(aj.AerojaxInputError, match="loads = 3 is not allowed"):
+        aj.flutter(WING, MODES, loads=3)

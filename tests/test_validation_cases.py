@@ -27,6 +27,7 @@ from aerojax.studies.validation import (
     ValidationRow,
     all_passed,
     benchmark_rows,
+    deformed_wing_rows,
     format_table,
     pazy_modal_published,
     pazy_rows,
@@ -62,8 +63,8 @@ def pazy():
 
 #: Rows of ``aerojax validate`` per group, in the order of validation_table.
 GROUP_ROWS = {"benchmark_rows": 12, "tip_body_rows": 4, "pazy_rows": 11,
-              "tang_dowell_rows": 3}
-EXPECTED_ROWS = 30
+              "tang_dowell_rows": 3, "deformed_wing_rows": 6}
+EXPECTED_ROWS = 36
 OUTSIDE = "outside (docs/theory.md §11.4)"
 
 
@@ -324,3 +325,13 @@ def test_cli_rejects_unknown_aero(monkeypatch, capsys):
     assert main(["flutter", "--wing", "goland", "--aero", "vortex"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--aero" in err
+
+
+def test_tang_dowell_deformed_rows_pass_against_the_measurement():
+    """Gravity sag and chordwise deflection (no flow, root angle 0–90°) within 5 %, tip
+    deflection and twist at 1° in the airstream within 10 % (docs/theory.md §13.5)."""
+    rows = deformed_wing_rows()
+    assert len(rows) == GROUP_ROWS["deformed_wing_rows"]
+    failed = [r for r in rows if not r.passed or r.kind != "relative"]
+    assert not failed, format_table(failed)
+    assert {r.tolerance for r in rows} == {0.05, 0.10}

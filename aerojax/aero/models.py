@@ -65,8 +65,9 @@ class AerodynamicModel(eqx.Module):
         layout = model.layout(modes)
         return 2 * layout.total + self.lag_states * model.strip_count * layout.linear
 
-    def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True):
-        """``(f(t, y), N)``: the time-domain equations of motion on all N coordinates."""
+    def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True, force=None):
+        """``(f(t, y), N)``: the time-domain equations of motion on all N coordinates, with
+        a constant generalized force ``force`` (static loads) where given."""
         raise AerojaxInputError(
             f"aero = {self.name!r} is not allowed for time integration (C(k) is a "
             "frequency-domain model): use 'wagner', its time-domain counterpart")
@@ -85,8 +86,9 @@ class QuasiSteady(AerodynamicModel):
     def state_matrix(self, model, speed, modes):
         return state_matrix(quasi_steady.assemble(model, speed, modes, include_lag=False))
 
-    def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True):
-        return quasi_steady.first_order_rhs(model, speed, modes, nonlinear=nonlinear)
+    def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True, force=None):
+        return quasi_steady.first_order_rhs(model, speed, modes, nonlinear=nonlinear,
+                                            force=force)
 
 
 class Theodorsen(AerodynamicModel):
@@ -146,9 +148,9 @@ class Wagner(AerodynamicModel):
         return wagner.wagner_state_matrix(split_system(model, speed, modes), self.psi,
                                           self.eps)
 
-    def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True):
+    def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True, force=None):
         return wagner.first_order_rhs(model, speed, modes, nonlinear=nonlinear,
-                                      psi=self.psi, eps=self.eps)
+                                      psi=self.psi, eps=self.eps, force=force)
 
 
 #: The names the API and the CLI accept, and the model each stands for.

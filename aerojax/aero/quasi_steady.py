@@ -81,9 +81,11 @@ def assemble(wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> Modal
     return ModalSystem(s.mass + a.mass, s.damping + a.damping, s.stiffness + a.stiffness)
 
 
-def first_order_rhs(model: StructuralModel, speed, modes, *, nonlinear: bool = True):
+def first_order_rhs(model: StructuralModel, speed, modes, *, nonlinear: bool = True,
+                    force=None):
     """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)`` on all coordinates (docs/theory.md §1.3,
-    §7): ``q̈ = −M⁻¹(C q̇ + K q + f_nl(q))`` with the quasi-steady ``M, C(U), K(U)``.
+    §7): ``q̈ = −M⁻¹(C q̇ + K q + f_nl(q) − F)`` with the quasi-steady ``M, C(U), K(U)`` and
+    a constant generalized force F (``force``, static loads §13.1; default none).
     Returns ``(rhs, N)``, N the number of coordinates."""
     modes = model.layout(modes)
     system = assemble(model, speed, modes)
@@ -97,6 +99,8 @@ def first_order_rhs(model: StructuralModel, speed, modes, *, nonlinear: bool = T
         acc = -(k_over_m @ q + c_over_m @ qd)
         if nonlinear:
             acc = acc - inv_mass @ model.nonlinear_force(q, modes)
+        if force is not None:
+            acc = acc + inv_mass @ force
         return jnp.concatenate([qd, acc])
 
     return rhs, n

@@ -110,13 +110,14 @@ def full_state_matrix(model, speed, modes, psi=JONES_PSI,
 
 
 def first_order_rhs(model, speed, modes, *, nonlinear: bool = True, psi=JONES_PSI,
-                    eps=JONES_EPS):
+                    eps=JONES_EPS, force=None):
     """``f(t, y)`` of the Wagner time-domain model, ``y = (q, q̇, z₁, z₂)``.
 
     Linear part :func:`full_state_matrix`; the structural nonlinearity enters the
     accelerations as ``−M⁻¹ f_nl(q)``: the Hodges–Dowell terms for a wing
     (:func:`aerojax.nonlinear_force`) or the cubic pitch stiffness of a
-    :class:`~aerojax.model.typical_section.TypicalSection`. Returns ``(rhs, N)``.
+    :class:`~aerojax.model.typical_section.TypicalSection`; a constant generalized force
+    F (``force``, static loads, docs/theory.md §13.1) as ``+M⁻¹F``. Returns ``(rhs, N)``.
     """
 
     a = full_state_matrix(model, speed, modes, psi, eps)
@@ -133,6 +134,8 @@ def first_order_rhs(model, speed, modes, *, nonlinear: bool = True, psi=JONES_PS
         if nonlinear:
             acc = inv_mass @ model.nonlinear_force(y[:n_all], modes)
             dy = dy.at[n_all:2 * n_all].add(-acc)
+        if force is not None:
+            dy = dy.at[n_all:2 * n_all].add(inv_mass @ force)
         return dy
 
     return rhs, n_all

@@ -4,10 +4,13 @@ loads; :mod:`aerojax.static.equilibrium`), and the flutter speed is the first sp
 that linearization has an oscillatory eigenvalue in the right half-plane.
 
 The search is the eigenvalue grid of :mod:`aerojax.linear.boundary` with a state matrix
-that solves the equilibrium first (:func:`deformed_state_matrix`); its derivatives come
-from the implicit function theorem on ``Re λ_c(U_F, p) = 0``, where λ_c depends on the
-equilibrium through optimistix's implicit adjoint — both implicit functions are
-differentiated, never the iterations.
+that solves the equilibrium first (:func:`deformed_state_matrix`), on all coordinates:
+undamped modes that no load couples sit on the imaginary axis, so the grid brackets the
+first eigenvalue to leave a thin neutral band (:data:`NEUTRAL`) and Newton on that
+eigenvalue, tracked by inverse iteration, then places the crossing at Re λ = 0 exactly.
+The derivatives come from the implicit function theorem on ``Re λ_c(U_F, p) = 0``, where
+λ_c depends on the equilibrium through optimistix's implicit adjoint — both implicit
+functions are differentiated, never the iterations.
 """
 
 from __future__ import annotations
@@ -20,9 +23,12 @@ import jax.numpy as jnp
 
 from aerojax.core import dense
 from aerojax.core.compile import jit
+from aerojax.core.implicit import eigenpair_near
+from aerojax.core.root import first_root, local_peaks
 from aerojax.linear.boundary import (
-    critical_eigenpair,
-    flutter_grid_search,
+    GRID_HUMPS,
+    OSCILLATORY,
+    grid_speeds,
     implicit_boundary,
     mark_invalid,
     not_found_speed,
@@ -63,6 +69,61 @@ def deformed_eigenvalues(model, loads, speeds, modes, aero):
         speeds)
 
 
+#: Oscillatory eigenvalues within this fraction of |λ| of the imaginary axis count as
+#: neutral, not unstable, while bracketing the crossing: an undamped mode that no load
+#: couples (the lag modes at low speed, where the equilibrium is still the straight wing)
+#: sits on the axis to rounding. The bracketed crossing is then polished to Re λ = 0.
+NEUTRAL = 1e-9
+#: Newton steps that polish the crossing on the tracked eigenvalue.
+POLISH_STEPS = 4
+
+
+def neutral_margin(values):
+    """``max(Re λ − NEUTRAL·|λ|)`` over the oscillatory eigenvalues (last axis)."""
+    oscillatory = values.imag > OSCILLATORY * jnp.abs(values)
+    return jnp.max(jnp.where(oscillatory, values.real - NEUTRAL * jnp.abs(values), -jnp.inf),
+                   axis=-1)
+
+
+def crossing_search(state, loaded, modes, u_max, n_grid, rtol):
+    """``(root, status, λ_c)``: the first crossing of :func:`neutral_margin` on the
+    eigenvalue grid (humps between grid speeds resampled as in
+    :func:`aerojax.linear.boundary.flutter_grid_search`), then Newton on the real part of
+    that eigenvalue, tracked by inverse iteration, to Re λ_c = 0 exactly."""
+    grid = grid_speeds(loaded, u_max, n_grid)
+    lam = jax.vmap(lambda u: dense.eigvals(state(loaded, u, modes)))(grid)
+    oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
+    order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)
+    branches = jnp.take_along_axis(
+        jnp.where(oscillatory, lam.real - NEUTRAL * jnp.abs(lam), -jnp.inf), order, 1)
+    margin = lambda u: neutral_margin(dense.eigvals(state(loaded, u, modes)))  # noqa: E731
+    root, status = first_root(margin, grid, rtol=rtol, humps=GRID_HUMPS,
+                              values=neutral_margin(lam), peaks=local_peaks(branches))
+    values = dense.eigvals(state(loaded, root, modes))
+    score = jnp.where(values.imag > OSCILLATORY * jnp.abs(values),
+                      values.real - NEUTRAL * jnp.abs(values), -jnp.inf)
+    shift = values[jnp.argmax(score)]
+
+    def polish(_, carry):
+        u, shift = carry
+        (lam_u, _), (d_lam, _) = jax.jvp(
+            lambda v: eigenpair_near(state(loaded, v, modes), shift), (u,), (jnp.ones(()),))
+        step = lam_u.real / jnp.where(d_lam.real != 0, d_lam.real, 1.0)
+        u_next = jnp.clip(u - step, 0.5 * u, 1.5 * u)
+        return u_next, lam_u
+
+    polished, shift = jax.lax.fori_loop(0, POLISH_STEPS, polish, (root, shift))
+    found = status == Status.FOUND
+    lam_final = eigenpair_near(state(loaded, polished, modes), shift)[0]
+    off_axis = jnp.abs(lam_final.real) > POLISH_CHECK * jnp.abs(lam_final)
+    status = jnp.where(found & off_axis, Status.NOT_CONVERGED, status).astype(jnp.int32)
+    return jnp.where(found, polished, root), status, lam_final
+
+
+#: The polished crossing must leave Re λ_c within this fraction of |λ_c| of zero.
+POLISH_CHECK = 1e-11
+
+
 @partial(jit, static_argnames=("modes", "n_grid", "aero"))
 def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
     """Flutter of the wing linearized about its equilibrium at each speed: the
@@ -72,11 +133,14 @@ def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
     bad_loads = loads.invalid_input()
     loaded = LoadedWing(model, loads.neutralized(bad_loads))
     state = partial(deformed_state_matrix, aero=aero)
-    pair = partial(critical_eigenpair, state=state)
-    root, status, _ = implicit_boundary(
-        partial(flutter_grid_search, state), lambda w, u, m: pair(w, u, m)[0].real,
+
+    def pair(w, u, m, shift):
+        return eigenpair_near(state(w, u, m), shift)
+
+    root, status, _, shift = implicit_boundary(
+        partial(crossing_search, state), lambda w, u, m, c: pair(w, u, m, c)[0].real,
         loaded, modes, u_max, n_grid, rtol)
-    lam, vec = pair(loaded, root, modes)
+    lam, vec = pair(loaded, root, modes, shift)
     q, static_status, _, _ = solve(model, root, modes, loaded.loads)
     status = jnp.where((status == Status.FOUND) & (static_status != EquilibriumStatus.CONVERGED),
                        Status.NOT_CONVERGED, status)

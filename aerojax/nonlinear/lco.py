@@ -80,7 +80,9 @@ from aerojax.nonlinear.response import (
     initial_state,
     integrate,
     option_checks,
+    trimmed_start,
 )
+from aerojax.static.equilibrium import check_loads
 
 DEFAULT_SEGMENT = 0.1  #: [s] length of one convergence window (≈ 8 cycles at 84 Hz)
 DEFAULT_SAMPLE_DT = 1e-4  #: [s] sampling of the response inside a window
@@ -260,10 +262,10 @@ class _Carry(eqx.Module):
 
 @partial(jit, profile=THROUGHPUT,
          static_argnames=("modes", "n_per_segment", "n_segments", "n_stations", "solver",
-                          "max_steps", "aero"))
+                          "max_steps", "aero", "from_trim"))
 def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations, solver,
          rtol, atol, max_steps, runaway_limit, lco_rtol, decay_ratio, aero=QuasiSteady(),
-         invalid=False):
+         invalid=False, loads=None, from_trim=False):
     span_given, speed_given = wing.reference_length, speed
     # invalid members run (as finished ones under vmap) on allowed stand-in values
     wing = wing.neutralized(invalid).prepared(modes)
@@ -272,7 +274,8 @@ def _lco(wing, speed, y0, modes, segment, n_per_segment, n_segments, n_stations,
         jnp.where(invalid, safe, v) for v, safe in (
             (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, 1.0),
             (lco_rtol, DEFAULT_LCO_RTOL), (decay_ratio, DEFAULT_DECAY_RATIO)))
-    rhs = first_order_rhs(wing, speed, modes, aero=aero)
+    loads, y0 = trimmed_start(wing, speed, modes, loads, y0, from_trim)
+    rhs = first_order_rhs(wing, speed, modes, aero=aero, loads=loads)
     tips = wing.tip_shapes(modes)
     n = modes.total
     span = wing.reference_length
@@ -356,7 +359,7 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
         decay_ratio=DEFAULT_DECAY_RATIO, n_stations: int | None = None,
         solver: str = "dopri8", rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
         max_steps: int = DEFAULT_MAX_STEPS,
-        runaway_limit=None, aero="quasi_steady") -> LCOResult:
+        runaway_limit=None, aero="quasi_steady", loads=None) -> LCOResult:
     """Integrate the nonlinear wing at ``speed`` until it decays, settles on a limit cycle
     or runs away (Figs. 14–23); see the module docstring for the criteria.
 
@@ -384,6 +387,9 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
             (``max_steps`` is per window).
         aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag Wagner
             model; ``window_y`` then also holds the aerodynamic lag states).
+        loads: :class:`~aerojax.StaticLoads`: the LCO of the loaded wing, started (default
+            ``y0``) from its static equilibrium plus the disturbance; ``amplitude`` is then
+            about the static mean, which ``mean`` holds (docs/theory.md §13.4).
 
     Returns:
         :class:`LCOResult`.
@@ -426,13 +432,17 @@ def lco(wing: AnyWing | TypicalSection, speed, modes=(4, 2, 2), *, y0=None, t_ma
         bounds[name].check(name, value, scalar=True)
     check_options(solver=solver, rtol=rtol, atol=atol, max_steps=max_steps,
                   runaway_limit=runaway_limit)
+    from_trim = loads is not None and y0 is None
+    loads = None if loads is None else check_loads(loads)
     y0 = initial_state(y0, model, modes, aero)
     invalid = any_invalid(
         wing, (speed, NONNEGATIVE), (y0, FINITE), (lco_rtol, bounds["lco_rtol"]),
         (decay_ratio, bounds["decay_ratio"]), *option_checks(rtol, atol, runaway_limit))
+    if loads is not None:
+        invalid = invalid | loads.invalid_input()
     return _lco(model, jnp.asarray(speed, dtype=jnp.float64), y0, modes, float(segment),
                 n_per_segment, n_segments, n_stations, solver, rtol, atol, max_steps,
-                runaway_limit, lco_rtol, decay_ratio, aero, invalid)
+                runaway_limit, lco_rtol, decay_ratio, aero, invalid, loads, from_trim)
 
 
 class NodalLine(eqx.Module):

@@ -38,6 +38,7 @@ import numpy as np
 import optimistix as optx
 from jaxtyping import Array, Complex, Float, Int
 
+from aerojax.aero.loads import applied_loads
 from aerojax.aero.models import AerodynamicModel, as_time_domain_aero
 from aerojax.core.compile import THROUGHPUT, jit
 from aerojax.core.errors import (
@@ -55,6 +56,7 @@ from aerojax.core.status import StatusCode
 from aerojax.model.assembly import Modes
 from aerojax.model.structure import StructuralModel, model_and_layout
 from aerojax.nonlinear.lco import LCOResult, LCOStatus, lco
+from aerojax.static.equilibrium import check_loads
 
 DEFAULT_HARMONICS = 12  #: H: N = 2H + 1 collocation phases (docs/theory.md §12.1)
 DEFAULT_RTOL = 1e-10  #: Newton's relative step tolerance (scaled unknowns)
@@ -146,9 +148,11 @@ def signal_statistics(samples: Float[Array, "n f"]):
     return 0.5 * (top - bottom), jnp.real(c[0])
 
 
-def orbit_field(model: StructuralModel, speed, modes: Modes, aero: AerodynamicModel):
-    """``F(Y)``: the right-hand side ``f`` applied to each row of the samples ``Y``."""
-    rhs, _ = aero.first_order_rhs(model, speed, modes)
+def orbit_field(model: StructuralModel, speed, modes: Modes, aero: AerodynamicModel,
+                force=None):
+    """``F(Y)``: the right-hand side ``f`` applied to each row of the samples ``Y``
+    (``force``: the constant generalized force of static loads, docs/theory.md §13.4)."""
+    rhs, _ = aero.first_order_rhs(model, speed, modes, force=force)
     return jax.vmap(lambda y: rhs(0.0, y))
 
 
@@ -166,13 +170,13 @@ def state_scale(states: Float[Array, "n m"]) -> Float[Array, " m"]:
 
 def monodromy(model: StructuralModel, speed, modes: Modes, aero: AerodynamicModel, y0,
               period, *, rtol=FLOQUET_RTOL, atol=FLOQUET_ATOL,
-              max_steps: int = FLOQUET_MAX_STEPS):
+              max_steps: int = FLOQUET_MAX_STEPS, force=None):
     """One period of ``ẏ = f(y)`` and of its variational equations ``Φ̇ = ∂f/∂y Φ``,
     Φ(0) = I, from ``y0`` (diffrax Dopri8): ``(y(T), Φ(T), ok)``. Not differentiated
     (its inputs are held constant)."""
     y0, period, speed = (jax.lax.stop_gradient(v) for v in (y0, period, speed))
-    model = jax.lax.stop_gradient(model)
-    rhs, _ = aero.first_order_rhs(model, speed, modes)
+    model, force = jax.lax.stop_gradient((model, force))
+    rhs, _ = aero.first_order_rhs(model, speed, modes, force=force)
 
     def vector_field(t, z, args):
         y, phi = z
@@ -337,14 +341,14 @@ def measure(model: StructuralModel, modes: Modes, states):
 
 
 def certify(model, speed, modes, aero, states, omega, *, closure_tol, runaway_limit,
-            newton_ok, scale_ref):
+            newton_ok, scale_ref, force=None):
     """Status, multipliers, closure, amplitude and mean of a solved orbit."""
     amplitude, mean = measure(model, modes, states)
     period = 2 * jnp.pi / jnp.where(omega > 0, omega, 1.0)
     finite = jnp.all(jnp.isfinite(states)) & jnp.isfinite(omega)
     safe_states = jnp.where(finite, states, 0.0)
     y_end, phi, ok = monodromy(model, speed, modes, aero, safe_states[0],
-                               jnp.where(finite, period, 1.0))
+                               jnp.where(finite, period, 1.0), force=force)
     closure = closure_defect(safe_states, y_end, block_sizes(modes, states.shape[1]))
     length = model.reference_length
     tip_scale = jnp.array([1.0 / length, 1.0, 1.0 / length])
@@ -365,10 +369,12 @@ def certify(model, speed, modes, aero, states, omega, *, closure_tol, runaway_li
 
 @partial(jit, profile=THROUGHPUT, static_argnames=("modes", "aero", "harmonics", "max_steps"))
 def _periodic_orbit(model, speed, guess_states, guess_omega, modes, aero, harmonics, rtol,
-                    closure_tol, runaway_limit, max_steps, invalid=False):
+                    closure_tol, runaway_limit, max_steps, invalid=False, loads=None):
     speed_given = speed
     model = model.neutralized(invalid).prepared(modes)
     speed = jnp.where(invalid, 0.0, speed)
+    if loads is not None:
+        loads = loads.neutralized(loads.invalid_input())
     n = 2 * harmonics + 1
     guess = jnp.where(invalid, 1.0, resample(guess_states, n))
     omega0 = jnp.where(invalid | ~(guess_omega > 0), 1.0, guess_omega)
@@ -377,21 +383,23 @@ def _periodic_orbit(model, speed, guess_states, guess_omega, modes, aero, harmon
     reference = derivative @ guess / scale  # phase condition Σ⟨Y/s, D Y_ref/s⟩ = 0
 
     def equations(x, args):
-        model_, speed_ = args
+        model_, speed_, loads_ = args
         y = x[0] * scale
         omega = x[1] * omega0
-        field = orbit_field(model_, speed_, modes, aero)
+        force = None if loads_ is None else applied_loads(model_, speed_, modes, loads_)
+        field = orbit_field(model_, speed_, modes, aero, force)
         residual = collocation_residual(y, omega, field, derivative) / (omega0 * scale)
         return residual, jnp.sum(x[0] * reference) / n
 
     solver = optx.Newton(rtol=rtol, atol=1e-3 * rtol)
     sol = optx.root_find(equations, solver, (guess / scale, jnp.asarray(1.0)),
-                         args=(model, speed), max_steps=max_steps, throw=False)
+                         args=(model, speed, loads), max_steps=max_steps, throw=False)
     states, omega = sol.value[0] * scale, sol.value[1] * omega0
     status, multipliers, closure, amplitude, mean = certify(
         model, speed, modes, aero, states, omega, closure_tol=closure_tol,
         runaway_limit=runaway_limit, newton_ok=sol.result == optx.RESULTS.successful,
-        scale_ref=scale)
+        scale_ref=scale,
+        force=None if loads is None else applied_loads(model, speed, modes, loads))
     status = jnp.where(invalid, OrbitStatus.INVALID_INPUT, status).astype(jnp.int32)
     nan = lambda a: jnp.where(invalid, jnp.nan, a)  # noqa: E731
     return PeriodicOrbit(
@@ -404,7 +412,7 @@ def _periodic_orbit(model, speed, guess_states, guess_omega, modes, aero, harmon
 def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
                    DEFAULT_HARMONICS, aero="quasi_steady", rtol=DEFAULT_RTOL,
                    closure_tol=DEFAULT_CLOSURE_TOL, runaway_limit=None,
-                   max_steps: int = DEFAULT_MAX_STEPS) -> PeriodicOrbit:
+                   max_steps: int = DEFAULT_MAX_STEPS, loads=None) -> PeriodicOrbit:
     """The limit cycle of ``wing`` at ``speed`` near ``guess`` (docs/theory.md §12).
 
     Args:
@@ -426,6 +434,8 @@ def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
         runaway_limit: an orbit whose tip |w|/L, |θ| or |v|/L (a section: |h|/b, |α|)
             passes it is ``DIVERGED``; default the model's (1; a section 10).
         max_steps: Newton iterations (static).
+        loads: :class:`~aerojax.StaticLoads`: the orbit of the loaded wing, about its static
+            mean (``tip_mean``; docs/theory.md §13.4); the default guess marches with them.
 
     Returns:
         :class:`PeriodicOrbit`; its ``status`` says whether it is trustworthy.
@@ -433,6 +443,7 @@ def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
     require_x64()
     aero = as_time_domain_aero(aero)
     model, layout = model_and_layout(wing, modes)
+    loads = None if loads is None else check_loads(loads)
     check_scalar("speed", speed, positive=True, scalar=True)
     check_static_number("harmonics", harmonics, integer=True, minimum=2)
     check_static_number("max_steps", max_steps, integer=True, minimum=1)
@@ -445,7 +456,7 @@ def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
         if not is_concrete(speed):
             raise AerojaxInputError(
                 "guess must be given for a traced speed (the default guess is a time march)")
-        march = lco(wing, speed, modes, aero=aero)
+        march = lco(wing, speed, modes, aero=aero, loads=loads)
         if int(march.status) != LCOStatus.LCO:
             status = (OrbitStatus.DIVERGED if int(march.status) == LCOStatus.RUNAWAY else
                       OrbitStatus.EQUILIBRIUM)
@@ -455,9 +466,11 @@ def periodic_orbit(wing, speed, modes=(4, 2, 2), *, guess=None, harmonics: int =
     invalid = any_invalid(model, (speed, POSITIVE), (states, FINITE), (omega, POSITIVE),
                           (rtol, POSITIVE), (closure_tol, POSITIVE),
                           (runaway_limit, POSITIVE))
+    if loads is not None:
+        invalid = invalid | loads.invalid_input()
     return _periodic_orbit(model, jnp.asarray(speed, dtype=jnp.float64), states, omega,
                            layout, aero, harmonics, rtol, closure_tol, runaway_limit,
-                           max_steps, invalid)
+                           max_steps, invalid, loads)
 
 
 def _failed(speed, status, state_size, harmonics, layout) -> PeriodicOrbit:

@@ -39,6 +39,7 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
+from aerojax.aero.loads import applied_loads
 from aerojax.aero.models import QuasiSteady, as_aero, as_time_domain_aero
 from aerojax.aero.quasi_steady import assemble
 from aerojax.core.compile import THROUGHPUT, jit
@@ -64,6 +65,8 @@ from aerojax.model.typical_section import (
     section_pitch_state,
 )
 from aerojax.model.wing import AnyWing, Wing, tip_flap_state
+from aerojax.static.equilibrium import check_loads
+from aerojax.static.equilibrium import solve as solve_equilibrium
 
 #: Default tolerances of the adaptive step-size controller.
 DEFAULT_RTOL = 1e-8
@@ -97,14 +100,31 @@ class ResponseStatus(StatusCode):
 
 
 def first_order_rhs(wing: StructuralModel, speed, modes: Modes, *,
-                    nonlinear: bool = True, aero=QuasiSteady()):
+                    nonlinear: bool = True, aero=QuasiSteady(), loads=None):
     """``f(t, y)`` of ``ẏ = f`` with ``y = (q, q̇)``: the model's equations of motion.
 
     ``modes`` is the model's coordinate layout (a typical section: :data:`SECTION`,
     ``q = (h, α)``). With Wagner aerodynamics ``y = (q, q̇, z₁, z₂)``, two lag states per
-    flap/torsion coordinate (:func:`aerojax.aero.wagner.first_order_rhs`).
+    flap/torsion coordinate (:func:`aerojax.aero.wagner.first_order_rhs`). ``loads``
+    (:class:`~aerojax.StaticLoads`) add their constant generalized force (docs/theory.md
+    §13.1).
     """
-    return as_aero(aero).first_order_rhs(wing, speed, modes, nonlinear=nonlinear)[0]
+    force = None if loads is None else applied_loads(wing, speed, modes, loads)
+    return as_aero(aero).first_order_rhs(wing, speed, modes, nonlinear=nonlinear,
+                                         force=force)[0]
+
+
+def trimmed_start(wing, speed, modes, loads, y0, from_trim: bool):
+    """``(loads, y0)`` inside a solver: invalid traced loads replaced by none (the caller
+    marks the result), and with ``from_trim`` the static equilibrium q* added to the
+    default disturbance ``y0`` (docs/theory.md §13.4)."""
+    if loads is None:
+        return None, y0
+    loads = loads.neutralized(loads.invalid_input())
+    if from_trim:
+        q_star = solve_equilibrium(wing, speed, modes, loads)[0]
+        y0 = y0.at[: q_star.shape[0]].add(q_star)
+    return loads, y0
 
 
 def energy(wing: Wing, y: Float[Array, "... 2n"], modes, *, speed=0.0) -> Float[Array, "..."]:
@@ -206,9 +226,10 @@ def integrate(rhs, y0, t0, t1, ts, *, modes: Modes, wing: StructuralModel, solve
 
 @partial(jit, profile=THROUGHPUT,
          static_argnames=("modes", "n_save", "n_stations", "solver", "max_steps", "nonlinear",
-                          "aero"))
+                          "aero", "from_trim"))
 def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, atol,
-              max_steps, runaway_limit, nonlinear, aero=QuasiSteady(), invalid=False):
+              max_steps, runaway_limit, nonlinear, aero=QuasiSteady(), invalid=False,
+              loads=None, from_trim=False):
     ts_given, length = jnp.linspace(0.0, t_end, n_save), wing.reference_length
     # an invalid member runs at rest on allowed stand-in values, then is marked
     wing = wing.neutralized(invalid).prepared(modes)
@@ -216,7 +237,8 @@ def _simulate(wing, speed, y0, t_end, modes, n_save, n_stations, solver, rtol, a
                         jnp.where(invalid, 1.0, t_end))
     rtol, atol, runaway_limit = (jnp.where(invalid, safe, v) for v, safe in (
         (rtol, DEFAULT_RTOL), (atol, DEFAULT_ATOL), (runaway_limit, DEFAULT_RUNAWAY_LIMIT)))
-    rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear, aero=aero)
+    loads, y0 = trimmed_start(wing, speed, modes, loads, y0, from_trim)
+    rhs = first_order_rhs(wing, speed, modes, nonlinear=nonlinear, aero=aero, loads=loads)
     ts = jnp.linspace(0.0, t_end, n_save)
     sol, status = integrate(rhs, y0, 0.0, t_end, ts, modes=modes, wing=wing, solver=solver,
                             rtol=rtol, atol=atol, max_steps=max_steps,
@@ -287,7 +309,7 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
              n_stations: int = 0, solver: str = "dopri8", rtol=DEFAULT_RTOL,
              atol=DEFAULT_ATOL, max_steps: int = DEFAULT_MAX_STEPS,
              runaway_limit=None, nonlinear: bool = True,
-             aero="quasi_steady") -> TimeResponse:
+             aero="quasi_steady", loads=None) -> TimeResponse:
     """Integrate the nonlinear aeroelastic equations from rest-plus-disturbance.
 
     Args:
@@ -315,6 +337,10 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
             stiffness (False: the linear model).
         aero: ``"quasi_steady"`` (the paper's) or ``"wagner"`` (R.T. Jones' two-lag
             Wagner model, :mod:`aerojax.aero.wagner`; ``y`` then also holds the lag states).
+        loads: :class:`~aerojax.StaticLoads` (root angle, gravity, concentrated loads):
+            their constant force acts throughout, and the default ``y0`` starts from the
+            static equilibrium at ``speed`` plus the default disturbance, so the response
+            is about the trimmed, deformed wing (docs/theory.md §13.4).
 
     Returns:
         :class:`TimeResponse`.
@@ -338,9 +364,14 @@ def simulate(wing: AnyWing, speed, modes=(4, 2, 2), *, t_end, y0=None, n_save: i
     if not isinstance(nonlinear, bool | np.bool_):
         raise AerojaxInputError(
             f"nonlinear = {nonlinear!r} is not allowed: it must be a bool (True or False)")
+    from_trim = loads is not None and y0 is None
+    loads = None if loads is None else check_loads(loads)
     y0 = initial_state(y0, model, modes, aero)
     invalid = any_invalid(wing, (speed, NONNEGATIVE), (t_end, POSITIVE), (y0, FINITE),
                           *option_checks(rtol, atol, runaway_limit))
+    if loads is not None:
+        invalid = invalid | loads.invalid_input()
     return _simulate(model, jnp.asarray(speed, dtype=jnp.float64), y0,
                      jnp.asarray(t_end, dtype=jnp.float64), modes, n_save, n_stations, solver,
-                     rtol, atol, max_steps, runaway_limit, bool(nonlinear), aero, invalid)
+                     rtol, atol, max_steps, runaway_limit, bool(nonlinear), aero, invalid,
+                     loads, from_trim)

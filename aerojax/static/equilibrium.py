@@ -28,7 +28,8 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float, Int
 
-from aerojax.aero.quasi_steady import assemble, quasi_steady_section
+from aerojax.aero.loads import applied_loads
+from aerojax.aero.quasi_steady import assemble
 from aerojax.core import dense
 from aerojax.core.compile import jit
 from aerojax.core.errors import (
@@ -41,7 +42,7 @@ from aerojax.core.errors import (
 )
 from aerojax.core.precision import require_x64
 from aerojax.core.status import StatusCode
-from aerojax.model.loads import StaticLoads, structural_loads
+from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import model_and_layout
 
 #: Newton's relative tolerance on the deflection, and its iteration limit.
@@ -124,15 +125,6 @@ class Equilibrium(eqx.Module):
         model, modes = model_and_layout(wing, self.modes)
         shapes = model.prepared(modes).field_shapes(modes, np.asarray(xi, dtype=np.float64))
         return jnp.einsum("fkn,...n->...fk", shapes, self.coordinates)
-
-
-def applied_loads(model, speed, modes, loads: StaticLoads) -> Float[Array, " n"]:
-    """F(U): the structural loads and the steady aerodynamic load of the root incidence
-    α₀ (each strip part's stiffness acting on θ = α₀), on all coordinates."""
-    strips = model.strips(modes)
-    stiffness = quasi_steady_section(model, speed, strips).stiffness  # (G, 2, 2)
-    incidence = -stiffness[..., :, 1] * loads.root_angle  # moved to the right-hand side
-    return structural_loads(model, modes, loads) + model.line_loads(modes)(incidence)
 
 
 def static_stiffness(model, speed, modes) -> Float[Array, "n n"]:

@@ -136,9 +136,10 @@ def _neutral(model):
 def validation_table(*, wing_modes=WING_MODES) -> list[ValidationRow]:
     """Compute every published benchmark of docs/theory.md §9.6 and the real-wing checks
     of §11.4, and compare: :func:`benchmark_rows`, :func:`tip_body_rows`,
-    :func:`pazy_rows`, :func:`tang_dowell_rows`, in this order."""
+    :func:`pazy_rows`, :func:`tang_dowell_rows`, :func:`deformed_wing_rows`, in this
+    order."""
     return [*benchmark_rows(wing_modes=wing_modes), *tip_body_rows(), *pazy_rows(),
-            *tang_dowell_rows()]
+            *tang_dowell_rows(), *deformed_wing_rows()]
 
 
 def benchmark_rows(*, wing_modes=WING_MODES) -> list[ValidationRow]:
@@ -330,6 +331,59 @@ def tang_dowell_rows() -> list[ValidationRow]:
                           kind="known_deviation", bound=0.15, explained=KNOWN_DEVIATIONS,
                           source="Tang & Dowell 2001 (measured)")
             for label, hz in TANG_DOWELL_MEASURED_HZ.items()]
+
+
+#: Tang & Dowell (2001) measurements the deformed-wing rows compare with: (quantity,
+#: root angle [deg], airspeed [m/s]) → value, from aerojax/model/data/tang_dowell_static_*.csv.
+DEFORMED_MODES = (8, 4, 4)
+#: Gravity of the Tang–Dowell tests [m/s²] (aerojax/model/data/tang_dowell_wing.md).
+TANG_DOWELL_GRAVITY = 9.807
+
+
+def _published(name: str, source: str, quantity: str, key: str, at: float, **where) -> float:
+    """The value of ``quantity`` by ``source`` at ``key == at`` (and ``where``) in a
+    shipped table."""
+    t = read_table(name)
+    pick = (t["source"] == source) & (t["quantity"] == quantity) & np.isclose(t[key], at)
+    for column, value in where.items():
+        pick &= np.isclose(t[column], value)
+    return float(t["value"][pick][0])
+
+
+def deformed_wing_rows() -> list[ValidationRow]:
+    """The Tang–Dowell wing under its weight and at incidence (docs/theory.md §13.5):
+    tip deflections against the measurement, within 10 % (gravity tests: 5 %)."""
+    from aerojax.model.loads import StaticLoads
+    from aerojax.static.equilibrium import equilibrium
+
+    wing = _neutral(tang_dowell_wing())
+    source = "Tang & Dowell 2001 (measured)"
+    exp = "Tang & Dowell (2001) experiment"
+    rows = []
+    for angle, quantity, field in ((0.0, "tip_flapwise_displacement_m", 0),
+                                   (45.0, "tip_flapwise_displacement_m", 0),
+                                   (45.0, "tip_chordwise_displacement_m", 2),
+                                   (90.0, "tip_chordwise_displacement_m", 2)):
+        e = equilibrium(wing, 0.0, DEFORMED_MODES, StaticLoads(
+            root_angle=math.radians(angle), gravity=TANG_DOWELL_GRAVITY))
+        what = "sag" if field == 0 else "chordwise deflection"
+        published = _published("tang_dowell_static_vs_root_angle.csv", exp, quantity,
+                               "root_angle_deg", angle)
+        rows.append(ValidationRow(
+            f"Tang-Dowell wing, gravity, root angle {angle:g} deg ({check_modes(DEFORMED_MODES)})",
+            f"tip {what} [m]", published, float(e.tip[field]), 0.05, source=source))
+    for quantity, speed, label in (("tip_flapwise_displacement_m", 20.052, "tip deflection [m]"),
+                                   ("tip_twist_deg", 30.058, "tip twist [deg]")):
+        published = _published("tang_dowell_static_vs_airspeed.csv", exp, quantity,
+                               "airspeed_m_s", speed, root_angle_deg=1.0)
+        e = equilibrium(wing, speed, DEFORMED_MODES, StaticLoads(
+            root_angle=math.radians(1.0), gravity=TANG_DOWELL_GRAVITY))
+        value = (-float(e.tip[0]) if quantity.startswith("tip_flap")
+                 else math.degrees(float(e.tip[1])))
+        rows.append(ValidationRow(
+            f"Tang-Dowell wing, 1 deg, {speed:.1f} m/s, gravity ({check_modes(DEFORMED_MODES)})",
+            label, published, value, 0.10, source=source))
+    return rows
 
 
 def format_table(rows) -> str:

@@ -179,20 +179,25 @@ def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_R
     scale = jax.lax.stop_gradient(
         jnp.maximum(jnp.max(jnp.abs(linear)), 1e-12 * model.reference_length))
     force_scale = jax.lax.stop_gradient(jnp.maximum(jnp.max(jnp.abs(force)), 1e-300))
-    newton = partial(_newton, model, speed, modes, scale=scale, force_scale=force_scale,
-                     rtol=rtol, max_steps=max_steps)
-    q, ok, steps = newton(loads, start)
+    # Derivatives come from one final solve only (optimistix's implicit adjoint at the
+    # root): the search for a start — direct Newton, else continuation in load — runs on
+    # frozen inputs, so that no reverse pass ever goes through an abandoned branch (under
+    # vmap both branches of the cond run, and a failed one may hold a singular Jacobian).
+    options = dict(scale=scale, force_scale=force_scale, rtol=rtol, max_steps=max_steps)
+    f_model, f_speed, f_loads = jax.lax.stop_gradient((model, speed, loads))
+    search = partial(_newton, f_model, f_speed, modes, **options)
+    q, ok, steps = search(f_loads, jax.lax.stop_gradient(start))
 
     def margin_at(q_):
         if not check_stability:
             return jnp.zeros(())
-        return stiffness_margin(model, modes, tangent_stiffness(
-            model, speed, modes, jax.lax.stop_gradient(q_)))
+        return stiffness_margin(f_model, modes, tangent_stiffness(
+            f_model, f_speed, modes, jax.lax.stop_gradient(q_)))
 
     def by_continuation(_):
         def step(carry, factor):
             q_prev, ok_prev, margin_prev = carry
-            q_next, ok_next, n = newton(loads.scaled(factor), q_prev)
+            q_next, ok_next, n = search(f_loads.scaled(factor), q_prev)
             ok_next = ok_prev & ok_next
             margin_next = jnp.where(ok_next, margin_at(q_next), margin_prev)
             return (jnp.where(ok_next, q_next, q_prev), ok_next, margin_next), n
@@ -204,6 +209,9 @@ def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_R
 
     q, ok, steps, last_margin = jax.lax.cond(
         ok, lambda _: (q, ok, steps, jnp.ones(())), by_continuation, None)
+    q = jax.lax.stop_gradient(jnp.where(jnp.all(jnp.isfinite(q)), q, 0.0))
+    q, polished, polish_steps = _newton(model, speed, modes, loads, q, **options)
+    ok, steps = ok & polished, steps + polish_steps
     residual = jnp.linalg.norm(static_residual(model, speed, modes, loads, q)) / jnp.maximum(
         jnp.linalg.norm(force), jnp.linalg.norm(model.structural_system(modes).stiffness @ q))
     residual = jnp.where(jnp.linalg.norm(force) > 0, residual, jnp.linalg.norm(q))

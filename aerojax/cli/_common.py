@@ -62,6 +62,68 @@ def add_modes_argument(parser: argparse.ArgumentParser, *, default=DEFAULT_MODES
                         + " ".join(map(str, default)) + ")")
 
 
+#: The load options of :func:`add_load_arguments`, in the order reports list them.
+LOAD_OPTIONS = ("--root-angle", "--gravity", "--tip-force", "--tip-moment")
+
+
+def add_load_arguments(parser: argparse.ArgumentParser) -> None:
+    """Static loads (docs/theory.md §13.1): ``--root-angle DEG``, ``--gravity [G]``,
+    ``--tip-force N``, ``--tip-moment NM``; none given: the straight wing
+    (:func:`loads_from_args` is None)."""
+    from aerojax.model.loads import STANDARD_GRAVITY
+
+    group = parser.add_argument_group(
+        "static loads", "flutter about the deformed wing (docs/theory.md §13); any of these "
+        "switches the straight wing to the wing deformed by the loads")
+    checked = dict(action=Checked, default=None)
+    group.add_argument("--root-angle", metavar="DEG", check=numeric(at_least=-90, at_most=90),
+                       help="root angle of attack [deg], nose up, |.| <= 90", **checked)
+    group.add_argument("--gravity", metavar="G", nargs="?", const=str(STANDARD_GRAVITY),
+                       check=numeric(at_least=0), help="gravity [m/s^2] >= 0 (bare "
+                       f"--gravity: {STANDARD_GRAVITY:g})", **checked)
+    group.add_argument("--tip-force", metavar="N", check=numeric(),
+                       help="concentrated force at the tip [N], up positive", **checked)
+    group.add_argument("--tip-moment", metavar="NM", check=numeric(),
+                       help="concentrated moment at the tip [N m], nose up positive",
+                       **checked)
+
+
+def load_options_given(args) -> list[str]:
+    """The load options given on the command line (``--root-angle`` …), as typed."""
+    given = getattr(args, "_given", {})
+    return [f"{option} {given[option]}" for option in LOAD_OPTIONS if option in given]
+
+
+def loads_from_args(args):
+    """:class:`~aerojax.StaticLoads` of the load options (the root angle converted to
+    radians), or None when none was given (the straight wing)."""
+    import aerojax
+
+    if not load_options_given(args):
+        return None
+    return aerojax.StaticLoads(
+        root_angle=math.radians(args.root_angle or 0.0), gravity=args.gravity or 0.0,
+        tip_force=args.tip_force or 0.0, tip_moment=args.tip_moment or 0.0)
+
+
+def loads_report(loads) -> dict:
+    """The JSON ``loads`` object of :class:`~aerojax.StaticLoads`: ``root_angle_deg``,
+    ``gravity_m_s2``, ``tip_force_n``, ``tip_moment_nm``."""
+    return {"root_angle_deg": math.degrees(float(loads.root_angle)),
+            "gravity_m_s2": float(loads.gravity), "tip_force_n": float(loads.tip_force),
+            "tip_moment_nm": float(loads.tip_moment)}
+
+
+def refuse_aero_with_loads(args) -> None:
+    """Refuse ``--aero theodorsen`` with a load option (the deformed wing is linearized
+    from its time-domain equations)."""
+    given = load_options_given(args)
+    if given and getattr(args, "aero", None) == "theodorsen":
+        raise refuse("--aero", "theodorsen", f"with {given[0]} it must be quasi_steady or "
+                     "wagner (the deformed wing is linearized from its time-domain "
+                     "equations; Theodorsen's C(k) has none)")
+
+
 def wing_from_args(args):
     """The wing chosen by ``--case`` / ``--wing`` (a Wing, NondimensionalWing or
     TypicalSection); a bad wing file is refused naming ``--wing``."""

@@ -2,6 +2,12 @@
 
     aerojax flutter --case 1 --modes 4 2 2
     aerojax flutter --wing examples/case1_dimensional.toml --json
+    aerojax flutter --case 1 --root-angle 0.2 --gravity --json
+
+With a load option (``--root-angle``, ``--gravity``, ``--tip-force``, ``--tip-moment``;
+:func:`aerojax.cli._common.add_load_arguments`) it is the flutter of the deformed wing,
+linearized about its static equilibrium at each speed (docs/theory.md §13.3), and the
+report adds the static tip deflection and twist at U_F and the loads.
 
 With ``--json`` it prints ONE JSON object (see :func:`flutter_report` for its keys; values
 not found below ``u_max`` are ``null``). To extend the command, add arguments in
@@ -18,7 +24,8 @@ from aerojax.cli import _common
 #: Keys :func:`format_text` lays out itself; any other key is printed as ``key: value``.
 _BASE_KEYS = ("wing", "modes", "u_max", "flutter_speed", "flutter_frequency_hz",
               "flutter_eigenvalue", "status", "divergence_speed", "divergence_status",
-              "divergence_speed_closed_form", "paper")
+              "divergence_speed_closed_form", "paper", "static_tip_deflection_m",
+              "static_tip_twist_deg", "loads")
 
 
 def register(subparsers) -> None:
@@ -40,12 +47,13 @@ def register(subparsers) -> None:
                         help="add a 'gradient' object: dU_F/dp [m/s per unit of p] for these "
                         "NondimensionalWing fields (e.g. mu,a_h,x_alpha; exact, implicit "
                         "function theorem)", **checked)
+    _common.add_load_arguments(parser)
     parser.set_defaults(func=run)
 
 
 def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
                    case: int | None = None, aero: str = "quasi_steady",
-                   cache=None) -> dict:
+                   cache=None, loads=None) -> dict:
     """Flutter and divergence of ``wing`` as a JSON-ready dict.
 
     Keys: ``wing`` (label), ``modes`` ([flap, torsion, lag]), ``u_max`` [m/s],
@@ -57,18 +65,25 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     ``aero`` (the aerodynamic model) and ``flutter_reduced_frequency`` (k_F = ω_F b/U_F).
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
     as one compiled program (:func:`_common.cached_program`); None: the library calls.
+    ``loads``: :class:`~aerojax.StaticLoads` — the flutter of the deformed wing
+    (docs/theory.md §13.3; the divergence keys stay the straight wing's det K(U) = 0), and
+    the keys ``static_tip_deflection_m`` [m, up] and ``static_tip_twist_deg`` [deg, nose
+    up] (the equilibrium's tip at U_F, null where flutter was not found) and ``loads``
+    (:func:`_common.loads_report`).
     """
     from aerojax.linear.flutter import Status, status_label
     from aerojax.model.paper_data import table2
     from aerojax.model.structure import as_model
 
     label = label if label is not None else as_model(wing).name
-    values = flutter_values(as_model(wing), modes, u_max=u_max, aero=aero, cache=cache)
-    speed, omega, lam, k_f, status, u_max, dv_speed, dv_status, closed = values
+    values = flutter_values(as_model(wing), modes, u_max=u_max, aero=aero, cache=cache,
+                            loads=loads)
+    speed, omega, lam, k_f, status, u_max, dv_speed, dv_status, closed = values[:9]
     found = int(status) == Status.FOUND
     lam = complex(lam)
-    paper = table2(case, modes) if case is not None else None
-    return {
+    # Table 2 is the straight wing's: no comparison for the deformed one
+    paper = table2(case, modes) if case is not None and loads is None else None
+    report = {
         "wing": label,
         "modes": list(modes),
         "u_max": float(u_max),
@@ -85,54 +100,72 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
         "aero": aero,
         "flutter_reduced_frequency": _common.finite_or_none(k_f) if found else None,
     }
+    if loads is not None:
+        tip = values[9]
+        report["static_tip_deflection_m"] = (_common.finite_or_none(0.0 - tip[0]) if found
+                                             else None)
+        report["static_tip_twist_deg"] = (_common.finite_or_none(math.degrees(float(tip[1])))
+                                          if found else None)
+        report["loads"] = _common.loads_report(loads)
+    return report
 
 
-def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None) -> tuple:
+def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None,
+                   loads=None) -> tuple:
     """Flutter and divergence of a Wing or TypicalSection as arrays: (U_F, ω_F, λ, k_F,
-    status, u_max, U_D, divergence status, closed-form U_D). ``cache``: a folder where the
-    job is kept as one compiled program (:func:`_common.cached_program`, shared by the
-    commands that solve it); None: the library calls."""
+    status, u_max, U_D, divergence status, closed-form U_D), and with ``loads`` (a
+    :class:`~aerojax.StaticLoads`: the deformed wing) the equilibrium's tip at U_F (flap w
+    [m, down], twist [rad], lag [m]) last. ``cache``: a folder where the job is kept as one
+    compiled program (:func:`_common.cached_program`, shared by the commands that solve
+    it); None: the library calls."""
     import jax
 
     from aerojax.linear.flutter import Status
 
     if cache is not None:
-        leaves, tree = jax.tree_util.tree_flatten(wing)
+        leaves, tree = jax.tree_util.tree_flatten((wing, loads))
 
         def flutter_job(*leaves):
-            return _flutter_values(tree.unflatten(leaves), modes, u_max, aero)
+            return _flutter_values(*tree.unflatten(leaves), modes, u_max, aero)
 
         program = _common.cached_program(
             cache, ("flutter", str(tree), tuple(modes), u_max, aero), flutter_job, *leaves)
         values = program(*leaves)
-        if int(values[4]) != Status.NOT_CONVERGED:
+        # the deformed wing's search is the eigenvalue grid already: nothing to fall back to
+        if loads is not None or int(values[4]) != Status.NOT_CONVERGED:
             return values
-    return _flutter_values(wing, modes, u_max, aero)  # a concrete call can fall back
+    return _flutter_values(wing, loads, modes, u_max, aero)  # a concrete call can fall back
 
 
-def _flutter_values(wing, modes, u_max, aero) -> tuple:
+def _flutter_values(wing, loads, modes, u_max, aero) -> tuple:
     """The arrays :func:`flutter_report` reads (traceable: the cached program's body)."""
     import jax
 
     import aerojax
 
-    fl = aerojax.flutter(wing, modes, u_max=u_max, aero=aero)
+    fl = aerojax.flutter(wing, modes, u_max=u_max, aero=aero, loads=loads)
     dv = aerojax.divergence(wing, modes, u_max=u_max)
     # one compiled program, not one per eager operation of the formula
     closed = jax.jit(lambda w: w.divergence_speed_closed_form)(wing)
-    return (fl.speed, fl.frequency, fl.eigenvalue, fl.reduced_frequency, fl.status, fl.u_max,
-            dv.speed, dv.status, closed)
+    values = (fl.speed, fl.frequency, fl.eigenvalue, fl.reduced_frequency, fl.status,
+              fl.u_max, dv.speed, dv.status, closed)
+    return values if loads is None else (*values, fl.static_tip)
 
 
 def build_report(args) -> dict:
     """The report of ``aerojax flutter`` for parsed ``args`` (extension point)."""
+    _common.refuse_aero_with_loads(args)
+    loads = _common.loads_from_args(args)
+    grad = getattr(args, "grad", None)
+    if grad and loads is not None:
+        raise _common.refuse("--grad", ",".join(grad), "it applies to the straight wing "
+                             f"only, not with {_common.load_options_given(args)[0]}")
     wing = _common.wing_from_args(args)
     modes = _common.modes_from_args(args)
-    grad = getattr(args, "grad", None)
     nd = gradient_wing(wing, grad) if grad else None  # checked before any search
     report = flutter_report(wing, modes, u_max=args.u_max, label=_common.wing_label(args, wing),
                             case=args.case, aero=args.aero,
-                            cache=getattr(args, "cache_folder", None))
+                            cache=getattr(args, "cache_folder", None), loads=loads)
     if grad:
         report["gradient"] = flutter_gradient(nd, modes, grad, u_max=args.u_max,
                                               aero=args.aero)
@@ -187,7 +220,7 @@ def format_text(report: dict) -> str:
     if report["flutter_frequency_hz"] is not None:
         f_hz = report["flutter_frequency_hz"]
         line = f"  {'flutter frequency':<18} f_F = {f_hz:.4f} Hz"
-        if report["wing"] == "case 1":
+        if report["wing"] == "case 1" and "loads" not in report:
             rel = _common.relative_error(f_hz, CASE1_FLUTTER_FREQUENCY_HZ)
             line = (f"{line:<{_COLUMN}}(paper §3.1: about {CASE1_FLUTTER_FREQUENCY_HZ} Hz, "
                     f"{_common.percent(rel)})")
@@ -200,10 +233,25 @@ def format_text(report: dict) -> str:
         lines.append(f"  {'(closed form)':<18} U_D = {closed:.6f} m/s")
     lines.append(f"  search range       0 < U <= {report['u_max']:.3f} m/s; "
                  f"flutter: {report['status']}, divergence: {report['divergence_status']}")
+    if "loads" in report:
+        lines.append(_static_line(report))
     for key, value in report.items():
         if key not in _BASE_KEYS:
             lines.append(f"  {key}: {value}")
     return "\n".join(lines)
+
+
+def _static_line(report: dict) -> str:
+    """The deformed wing's line: its loads and the static tip deflection and twist at U_F."""
+    ld = report["loads"]
+    loads = (f"root angle {ld['root_angle_deg']:g} deg, gravity {ld['gravity_m_s2']:g} "
+             f"m/s^2, tip force {ld['tip_force_n']:g} N, tip moment {ld['tip_moment_nm']:g} "
+             "N m")
+    if report["static_tip_deflection_m"] is None:
+        return f"  deformed wing      {loads}; static tip at U_F: none ({report['status']})"
+    return (f"  deformed wing      {loads}; static tip at U_F: deflection "
+            f"{report['static_tip_deflection_m']:.6g} m (up), twist "
+            f"{report['static_tip_twist_deg']:.6g} deg")
 
 
 def run(args) -> int:

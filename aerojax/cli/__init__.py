@@ -29,7 +29,7 @@ from pathlib import Path
 
 #: Sub-command modules of :mod:`aerojax.cli`, in the order ``aerojax --help`` lists them.
 COMMANDS = ["flutter", "table2", "stability", "paper", "validate", "lco", "bifurcation",
-            "branch", "sweep", "tune", "sensitivity", "vg"]
+            "branch", "sweep", "tune", "sensitivity", "vg", "equilibrium"]
 
 #: Exit code for bad input (argparse's convention).
 EXIT_USAGE = 2

@@ -9,6 +9,16 @@ swept fields, flutter speed [m/s] and frequency [Hz] — empty where not found �
 divergence speed, divergence_first, and ``dU_F/d<p>`` columns for ``--sensitivities``)
 and ``DIR/sweep.png``. ``--aero`` picks the aerodynamic model (default quasi_steady).
 
+Static loads (docs/theory.md §13) can be swept instead: ``--param root_angle=0:7:15``
+(degrees), ``gravity=…`` [m/s²], ``tip_force=…`` [N, up], ``tip_moment=…`` [N·m, nose up]
+give the flutter of the deformed wing at each point (:func:`load_sweep`: one compiled
+``aerojax.flutter(..., loads=...)`` called point by point, or ``jax.vmap`` of it over
+chunks of the grid); their CSV columns are
+``root_angle_deg``, ``gravity_m_s2``, ``tip_force_n``, ``tip_moment_nm``, with
+``static_tip_deflection_m`` [m, up] and ``static_tip_twist_deg`` [deg] added (the divergence
+columns are the straight wing's). A load parameter is not combined with a wing parameter,
+``--sensitivities``, ``--distributed`` or ``--aero theodorsen`` (refused).
+
 ``--distributed`` splits the grid over several processes, one per host (run the same
 command in each; only process 0 writes): ``--coordinator HOST:PORT`` (process 0's),
 ``--num-processes N`` and ``--process-id I``, each defaulting to ``$AEROJAX_COORDINATOR``,
@@ -111,6 +121,110 @@ def sweep_grid(args, nd) -> dict:
     return {n: np.linspace(a, b, k) for n, (a, b, k) in args.param}
 
 
+#: Swept load parameters: ``--param`` name -> (StaticLoads field, CSV column, unit scale
+#: from the command line's unit to the API's, allowed range).
+LOAD_PARAMS = {"root_angle": ("root_angle", "root_angle_deg", math.pi / 180, (-90.0, 90.0)),
+               "gravity": ("gravity", "gravity_m_s2", 1.0, (0.0, math.inf)),
+               "tip_force": ("tip_force", "tip_force_n", 1.0, (-math.inf, math.inf)),
+               "tip_moment": ("tip_moment", "tip_moment_nm", 1.0, (-math.inf, math.inf))}
+#: Grid points per call of :func:`load_sweep`. 1: the program of ``aerojax flutter
+#: --root-angle`` (compiled once, shared) called point by point — on a 2-core CPU 0.16 s a
+#: point against 0.40 s a point for ``jax.vmap`` over 16 (whose lax.cond and while loops
+#: run every branch and iteration for all points), and no second compilation (≈ 40 s).
+LOAD_CHUNK = 1
+
+
+def load_grid(args) -> dict | None:
+    """``{param: values}`` (command-line units) when every ``--param`` is a load parameter
+    (:data:`LOAD_PARAMS`), None when none is; a mix, or an option that does not apply to
+    load sweeps, is refused."""
+    import numpy as np
+
+    texts = _common.given_texts(args, "--param")
+    loads = [n for n, _ in args.param if n in LOAD_PARAMS]
+    if not loads:
+        return None
+    others = [n for n, _ in args.param if n not in LOAD_PARAMS]
+    if others:
+        raise _common.refuse("--param", texts[others[0]], f"a wing parameter cannot be swept "
+                             f"together with the load parameter {loads[0]} (sweep either "
+                             "wing parameters or loads: " + ", ".join(LOAD_PARAMS) + ")")
+    for option, bad in (("--sensitivities", bool(args.sensitivities)),
+                        ("--distributed", args.distributed)):
+        if bad:
+            given = ",".join(args.sensitivities) if option == "--sensitivities" else ""
+            raise _common.refuse(option, given, f"it does not apply to a load sweep "
+                                 f"(--param {texts[loads[0]]})")
+    if args.aero == "theodorsen":
+        raise _common.refuse("--aero", "theodorsen", f"with --param {texts[loads[0]]} it "
+                             "must be quasi_steady or wagner (the deformed wing is linearized "
+                             "from its time-domain equations)")
+    for n, (a, b, _) in args.param:
+        lo, hi = LOAD_PARAMS[n][3]
+        if not (lo <= a and b <= hi):
+            unit = {"root_angle": " deg", "gravity": " m/s^2"}.get(n, "")
+            raise _common.refuse("--param", texts[n], f"{n} must lie in {lo:g}..{hi:g}{unit}")
+    if math.prod(k for _, (_, _, k) in args.param) > MAX_POINTS:
+        raise _common.refuse("--param", " --param ".join(texts.values()),
+                             f"the grid must have at most {MAX_POINTS} points")
+    return {n: np.linspace(a, b, k) for n, (a, b, k) in args.param}
+
+
+def load_sweep(wing, modes, grid: dict, *, aero="quasi_steady", chunk: int = LOAD_CHUNK):
+    """Flutter of the deformed wing over a tensor grid of loads (docs/theory.md §13.3):
+    ``grid`` ``{param: values}`` in command-line units (:data:`LOAD_PARAMS`). Returns the
+    :class:`~aerojax.studies.sweep.SweepResult` (named by the CSV columns, the divergence
+    the straight wing's) and ``{column: array}`` of the static tip deflection [m, up] and
+    twist [deg] at U_F (NaN where flutter was not found). ``chunk`` > 1: one ``jax.vmap`` of
+    :func:`aerojax.flutter` per ``chunk`` points, compiled once (the last chunk padded);
+    1: :func:`aerojax.flutter` point by point (:data:`LOAD_CHUNK`)."""
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+
+    import aerojax
+    from aerojax.studies.sweep import SweepResult
+
+    names = list(grid)
+    mesh = np.meshgrid(*grid.values(), indexing="ij")
+    shape = mesh[0].shape
+    points = np.stack([m.ravel() * LOAD_PARAMS[n][2] for n, m in zip(names, mesh)], axis=-1)
+
+    def point(values):
+        loads = aerojax.StaticLoads(**{LOAD_PARAMS[n][0]: values[i]
+                                       for i, n in enumerate(names)})
+        res = aerojax.flutter(wing, modes, aero=aero, loads=loads)
+        return res.speed, res.frequency, res.status, res.static_tip
+
+    size = min(chunk, len(points))
+    parts = []
+    if size == 1:  # the jit-compiled aerojax.flutter, concrete loads
+        parts = [[np.asarray(a)[None] for a in point(values)] for values in points]
+    else:
+        batched = jax.jit(jax.vmap(point))
+        for start in range(0, len(points), size):
+            block = points[start:start + size]
+            padded = np.concatenate([block, np.repeat(block[-1:], size - len(block), axis=0)])
+            out = batched(jnp.asarray(padded))
+            parts.append([np.asarray(a)[:len(block)] for a in out])
+    speed, omega, status, tip = (np.concatenate(p) for p in zip(*parts))
+    found = status == aerojax.Status.FOUND
+    dv = aerojax.divergence(wing, modes)
+    full = functools.partial(np.full, shape)
+    result = SweepResult(
+        names=tuple(LOAD_PARAMS[n][1] for n in names),
+        axes=tuple(jnp.asarray(v) for v in grid.values()),
+        speed=jnp.asarray(speed.reshape(shape)), frequency=jnp.asarray(omega.reshape(shape)),
+        status=jnp.asarray(status.reshape(shape)),
+        divergence_speed=jnp.asarray(full(float(dv.speed))),
+        divergence_status=jnp.asarray(full(int(dv.status))), sensitivities={})
+    static = {"static_tip_deflection_m": np.where(found, 0.0 - tip[:, 0],
+                                                  np.nan).reshape(shape),
+              "static_tip_twist_deg": np.where(found, np.degrees(tip[:, 1]),
+                                               np.nan).reshape(shape)}
+    return result, static
+
+
 def run(args) -> int:
     rank = start_distributed(args)
     try:
@@ -129,11 +243,16 @@ def _run(args, rank: int) -> int:
     from aerojax.plots.sweep import sweep_figure
 
     wing = _common.wing_from_args(args)
-    nd = _common.parameters_of(wing)
-    grid = sweep_grid(args, nd)
+    loads = load_grid(args)
     sens = args.sensitivities
-    res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens,
-                        aero=args.aero, distributed=args.distributed)
+    static = {}
+    if loads is not None:
+        res, static = load_sweep(wing, _common.modes_from_args(args), loads, aero=args.aero)
+    else:
+        nd = _common.parameters_of(wing)
+        grid = sweep_grid(args, nd)
+        res = aerojax.sweep(nd, grid, _common.modes_from_args(args), sensitivities=sens,
+                            aero=args.aero, distributed=args.distributed)
     if rank != 0:  # process 0 writes the output of all
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
@@ -141,6 +260,7 @@ def _run(args, rank: int) -> int:
     cols = list(res.names) + ["flutter_speed", "flutter_frequency_hz", "status",
                               "divergence_speed", "divergence_first"] + [f"dU_F/d{s}"
                                                                          for s in sens]
+    cols += list(static)
     from aerojax.linear.flutter import status_label
 
     def num(x):
@@ -155,6 +275,7 @@ def _run(args, rank: int) -> int:
                     status_label(res.status[idx]), num(res.divergence_speed[idx]),
                     str(bool(res.divergence_first[idx]))]
             row += [num(res.sensitivities[s][idx]) for s in sens]
+            row += [num(v[idx]) for v in static.values()]
             w.writerow(row)
     if len(res.names) <= 2:
         sweep_figure(res, title=f"{_common.wing_label(args, wing)}: flutter speed ({args.aero})",

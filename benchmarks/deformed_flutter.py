@@ -14,13 +14,9 @@ cache off):
 * ``aerojax``: ONE ``jax.jit(jax.vmap(...))`` over the angles of
   ``aerojax.flutter(wing, (4, 2, 2), loads=aerojax.StaticLoads(root_angle=α₀)).speed``
   and its exact derivative (implicit function theorem on the crossing and on the
-  equilibrium, docs/theory.md §6.7) in one call: by default forward mode (``jax.jvp``,
-  one tangent per angle: the natural mode for one scalar input); ``--derivative grad``
-  uses ``jax.value_and_grad``, which under ``vmap`` currently stops with lineax's
-  "A linear solver returned non-finite (NaN or inf) output" (an aerojax bug: under vmap
-  the ``lax.cond`` of ``aerojax.static.equilibrium.solve`` runs its continuation-in-load
-  branch too, and reverse mode through that unselected branch trips the check; with
-  ``EQX_ON_ERROR=nan`` in the environment it runs and its gradients equal the jvp's).
+  equilibrium, docs/theory.md §6.7, §13.3) in one call: by default forward mode
+  (``jax.jvp``, one tangent per angle: the natural mode for one scalar input);
+  ``--derivative grad`` uses ``jax.value_and_grad`` (the same numbers).
   The statuses come out as auxiliary outputs; every one must be ``FOUND``.
 * ``scipy``: a Python loop over the angles of the plain numpy/scipy implementation below
   (no aerojax, no JAX), written from docs/theory.md: the matrices M, C(U), K(U) of
@@ -327,7 +323,7 @@ def main(argv=None) -> int:
                     help="the baseline's central-difference step in the root angle [rad]")
     ap.add_argument("--derivative", choices=("jvp", "grad"), default="jvp",
                     help="aerojax's dU_F/da: forward mode (jax.jvp, default) or reverse "
-                    "mode (jax.value_and_grad; see the module docstring)")
+                    "mode (jax.value_and_grad)")
     ap.add_argument("--child", choices=METHODS, help=argparse.SUPPRESS)
     ap.add_argument("--angles-json", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)

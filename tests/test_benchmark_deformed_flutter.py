@@ -77,11 +77,10 @@ def test_quick_run(monkeypatch, capsys):
     assert line.count("(within") == 2 and "over 4 angles" in line, line
 
 
-@pytest.mark.xfail(strict=True, reason="aerojax bug: reverse mode under vmap through the "
-                   "equilibrium's continuation-in-load branch raises lineax's non-finite check")
 def test_vmap_grad_of_equilibrium():
-    """``jax.vmap(jax.grad(...))`` of the loaded equilibrium (jvp under vmap works, and
-    the unbatched grad does): a reproduction for aerojax/static/equilibrium.py ``solve``."""
+    """``jax.vmap(jax.grad(...))`` of the loaded equilibrium equals the unbatched grad
+    (a regression: reverse mode once went through the continuation-in-load branch that
+    vmap also runs, and lineax's non-finite check stopped it)."""
     import jax
     import jax.numpy as jnp
 

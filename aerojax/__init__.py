@@ -53,7 +53,7 @@ _LAZY = {
     "studies.lco_branch": ("LCOBranch", "lco_branch"),
     "studies.lco_sensitivity": ("FoldSensitivity", "LCOSensitivity", "fold_speed",
                                 "lco_sensitivity"),
-    "studies.sweep": ("SweepResult", "initialize_distributed", "sweep"),
+    "studies.sweep": ("SweepResult", "initialize_distributed", "load_sweep", "sweep"),
     "studies.spanwise_sensitivity": ("SpanwiseSensitivity", "flutter_sensitivity"),
     "studies.tuning": ("TuningResult", "tune"),
     "studies.validation": ("format_table", "validation_table"),
@@ -79,7 +79,7 @@ __all__ = [
     "LabelledBranches", "labelled_branches", "pazy_published_vg",
     "OrbitStatus", "PeriodicOrbit", "periodic_orbit", "LCOBranch", "lco_branch",
     "FoldSensitivity", "LCOSensitivity", "fold_speed", "lco_sensitivity",
-    "StaticLoads", "Equilibrium", "EquilibriumStatus", "equilibrium",
+    "StaticLoads", "Equilibrium", "EquilibriumStatus", "equilibrium", "load_sweep",
 ]
 
 

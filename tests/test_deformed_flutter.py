@@ -87,6 +87,19 @@ def test_vmap_over_root_angles_and_the_static_tip_at_flutter():
     assert float(r.static_tip_deflection[2]) > float(r.static_tip_deflection[1]) > 0
 
 
+def test_load_sweep_is_flutter_point_by_point():
+    angles = np.radians([0.0, 0.1])
+    result, static = aj.load_sweep(WING, {"root_angle": angles}, MODES)
+    assert result.names == ("root_angle",)
+    for i, a in enumerate(angles):
+        r = aj.flutter(WING, MODES, loads=aj.StaticLoads(root_angle=a))
+        assert float(result.speed[i]) == float(r.speed)
+        assert static["static_tip_deflection_m"][i] == pytest.approx(
+            float(r.static_tip_deflection), rel=1e-12, abs=1e-15)
+    with pytest.raises(aj.AerojaxInputError, match="grid field 'mu' is not allowed"):
+        aj.load_sweep(WING, {"mu": [1.0]}, MODES)
+
+
 def test_a_lost_equilibrium_is_not_a_flutter_speed():
     """At 2° the equilibrium folds near 93 m/s, below the crossing: not certified."""
     r = aj.flutter(WING, MODES, loads=aj.StaticLoads(root_angle=np.radians(2.0)))

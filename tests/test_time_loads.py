@@ -45,3 +45,22 @@ def test_lco_about_the_trim_agrees_with_the_periodic_orbit():
     np.testing.assert_allclose(np.asarray(orbit.tip_mean), np.asarray(march.mean[:, -1]),
                                rtol=2e-2, atol=1e-6)
     assert float(np.degrees(orbit.tip_amplitude[1])) == pytest.approx(3.49, abs=0.02)
+
+
+@pytest.mark.slow
+def test_lco_branch_of_the_loaded_wing_starts_at_the_deformed_flutter_point():
+    """The branch is born at the deformed wing's Hopf point (104.656 m/s at 0.2°: case 1
+    stays subcritical, its fold near 104.58 m/s) and its orbits are periodic_orbit's."""
+    branch = aj.lco_branch(WING, MODES, loads=LOADS, max_points=7)
+    hopf = aj.flutter(WING, MODES, loads=LOADS)
+    assert branch.speed[0] == pytest.approx(float(hopf.speed), rel=1e-8)
+    assert branch.criticality == "subcritical"
+    assert len(branch.fold_speeds) >= 1
+    assert 104.5 < branch.fold_speeds[0] < float(hopf.speed)
+    last = branch.orbits[-1]
+    orbit = aj.periodic_orbit(WING, float(last.speed), MODES, loads=LOADS, guess=last)
+    assert orbit.status == aj.OrbitStatus.CONVERGED
+    np.testing.assert_allclose(np.asarray(orbit.tip_amplitude),
+                               np.asarray(last.tip_amplitude), rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(orbit.tip_mean), np.asarray(last.tip_mean),
+                               rtol=1e-6, atol=1e-12)

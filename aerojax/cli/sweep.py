@@ -171,58 +171,21 @@ def load_grid(args) -> dict | None:
 
 
 def load_sweep(wing, modes, grid: dict, *, aero="quasi_steady", chunk: int = LOAD_CHUNK):
-    """Flutter of the deformed wing over a tensor grid of loads (docs/theory.md §13.3):
-    ``grid`` ``{param: values}`` in command-line units (:data:`LOAD_PARAMS`). Returns the
-    :class:`~aerojax.studies.sweep.SweepResult` (named by the CSV columns, the divergence
-    the straight wing's) and ``{column: array}`` of the static tip deflection [m, up] and
-    twist [deg] at U_F (NaN where flutter was not found). ``chunk`` > 1: one ``jax.vmap`` of
-    :func:`aerojax.flutter` per ``chunk`` points, compiled once (the last chunk padded);
-    1: :func:`aerojax.flutter` point by point (:data:`LOAD_CHUNK`)."""
-    import jax
+    """:func:`aerojax.load_sweep` over ``grid`` ``{param: values}`` in command-line units
+    (:data:`LOAD_PARAMS`: degrees for the root angle); the result named and valued by the
+    CSV columns (``root_angle_deg``, …)."""
+    import dataclasses
+
     import jax.numpy as jnp
-    import numpy as np
 
-    import aerojax
-    from aerojax.studies.sweep import SweepResult
+    from aerojax.studies.sweep import load_sweep as sweep_loads
 
-    names = list(grid)
-    mesh = np.meshgrid(*grid.values(), indexing="ij")
-    shape = mesh[0].shape
-    points = np.stack([m.ravel() * LOAD_PARAMS[n][2] for n, m in zip(names, mesh)], axis=-1)
-
-    def point(values):
-        loads = aerojax.StaticLoads(**{LOAD_PARAMS[n][0]: values[i]
-                                       for i, n in enumerate(names)})
-        res = aerojax.flutter(wing, modes, aero=aero, loads=loads)
-        return res.speed, res.frequency, res.status, res.static_tip
-
-    size = min(chunk, len(points))
-    parts = []
-    if size == 1:  # the jit-compiled aerojax.flutter, concrete loads
-        parts = [[np.asarray(a)[None] for a in point(values)] for values in points]
-    else:
-        batched = jax.jit(jax.vmap(point))
-        for start in range(0, len(points), size):
-            block = points[start:start + size]
-            padded = np.concatenate([block, np.repeat(block[-1:], size - len(block), axis=0)])
-            out = batched(jnp.asarray(padded))
-            parts.append([np.asarray(a)[:len(block)] for a in out])
-    speed, omega, status, tip = (np.concatenate(p) for p in zip(*parts))
-    found = status == aerojax.Status.FOUND
-    dv = aerojax.divergence(wing, modes)
-    full = functools.partial(np.full, shape)
-    result = SweepResult(
-        names=tuple(LOAD_PARAMS[n][1] for n in names),
-        axes=tuple(jnp.asarray(v) for v in grid.values()),
-        speed=jnp.asarray(speed.reshape(shape)), frequency=jnp.asarray(omega.reshape(shape)),
-        status=jnp.asarray(status.reshape(shape)),
-        divergence_speed=jnp.asarray(full(float(dv.speed))),
-        divergence_status=jnp.asarray(full(int(dv.status))), sensitivities={})
-    static = {"static_tip_deflection_m": np.where(found, 0.0 - tip[:, 0],
-                                                  np.nan).reshape(shape),
-              "static_tip_twist_deg": np.where(found, np.degrees(tip[:, 1]),
-                                               np.nan).reshape(shape)}
-    return result, static
+    si = {LOAD_PARAMS[n][0]: [v * LOAD_PARAMS[n][2] for v in values]
+          for n, values in grid.items()}
+    result, static = sweep_loads(wing, si, modes, aero=aero, chunk=chunk)
+    return dataclasses.replace(
+        result, names=tuple(LOAD_PARAMS[n][1] for n in grid),
+        axes=tuple(jnp.asarray(v, dtype=jnp.float64) for v in grid.values())), static
 
 
 def run(args) -> int:

@@ -38,6 +38,7 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from aerojax.aero.loads import applied_loads
 from aerojax.aero.models import as_time_domain_aero
 from aerojax.core.compile import THROUGHPUT, jit
 from aerojax.core.errors import AerojaxInputError, check_scalar, check_static_number
@@ -58,6 +59,8 @@ from aerojax.nonlinear.periodic import (
     orbit_field,
     resample,
 )
+from aerojax.static.equilibrium import check_loads
+from aerojax.static.equilibrium import solve as solve_equilibrium
 from aerojax.studies import parameters
 
 #: Event labels of a branch point (None: a regular point).
@@ -180,13 +183,15 @@ class LCOBranch:
         return json.dumps(dict(self.summary(), rows=self.rows()), indent=2)
 
 
-def hopf_orbit(model, speed, omega, modes, aero, harmonics):
+def hopf_orbit(model, speed, omega, modes, aero, harmonics, rest=None):
     """The flutter mode at (U_F, ω_F) as a unit orbit: samples (N, m) of
-    ``Re(v e^{iθ_j})``, v the eigenvector of the linearized equations ∂f/∂y at rest with
-    the eigenvalue nearest iω_F, scaled so that its tip |w|/L + |θ| amplitude is 1."""
+    ``Re(v e^{iθ_j})``, v the eigenvector of the linearized equations ∂f/∂y at ``rest``
+    (default zero; with loads the equilibrium, docs/theory.md §13.3) with the eigenvalue
+    nearest iω_F, scaled so that its tip |w|/L + |θ| amplitude is 1."""
     rhs, _ = aero.first_order_rhs(model, speed, modes)
-    size = 2 * modes.total + aero.lag_states * model.strip_count * modes.linear
-    jac = np.asarray(jax.jacfwd(lambda y: rhs(0.0, y))(jnp.zeros(size)))
+    size = aero.state_size(model, modes)
+    rest = jnp.zeros(size) if rest is None else rest
+    jac = np.asarray(jax.jacfwd(lambda y: rhs(0.0, y))(rest))
     lam, vec = np.linalg.eig(jac)
     i = int(np.argmin(np.abs(lam - 1j * omega)))
     n = 2 * harmonics + 1
@@ -219,8 +224,14 @@ def system_at(base, value, parameter: str, fixed_speed, modes):
     return as_model(design).prepared(modes), fixed_speed
 
 
+def _force(model, speed, modes, loads):
+    """The constant generalized force of ``loads`` at ``speed`` (None without loads)."""
+    return None if loads is None else applied_loads(model, speed, modes, loads)
+
+
 def _corrector(base, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref,
-               modes, aero, harmonics, max_steps, parameter="speed", fixed_speed=0.0):
+               modes, aero, harmonics, max_steps, parameter="speed", fixed_speed=0.0,
+               loads=None):
     """Newton on the orbit, phase and arclength equations from ``x_guess``, then the new
     tangent (bordered solve, oriented along ``tangent``). Unknowns
     ``x = (Y/S flattened, ω/ω_ref, p/p_ref)`` with p the continued parameter
@@ -233,7 +244,7 @@ def _corrector(base, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, 
     def orbit_equations(x, base_):
         y, omega, value = _unpack(x, n, scale, omega_ref, value_ref)
         model_, speed = system_at(base_, value, parameter, fixed_speed, modes)
-        field = orbit_field(model_, speed, modes, aero)
+        field = orbit_field(model_, speed, modes, aero, _force(model_, speed, modes, loads))
         residual = collocation_residual(y, omega, field, derivative) / (omega_ref * scale)
         phase = jnp.sum(x[: n * m].reshape(n, m) * phase_ref) / n
         return jnp.concatenate([residual.ravel(), phase[None]])
@@ -265,13 +276,14 @@ def _unpack(x, n, scale, omega_ref, value_ref):
 
 
 def _point(base, x, ok, steps, tangent, scale, omega_ref, value_ref, modes, aero, harmonics,
-           closure_tol, runaway_limit, parameter, fixed_speed):
+           closure_tol, runaway_limit, parameter, fixed_speed, loads=None):
     """A branch point: the corrector's answer with its certificate and measurements."""
     y, omega, value = _unpack(x, 2 * harmonics + 1, scale, omega_ref, value_ref)
     model, speed = system_at(base, value, parameter, fixed_speed, modes)
     status, multipliers, closure, amplitude, mean = certify(
         model, speed, modes, aero, y, omega, closure_tol=closure_tol,
-        runaway_limit=runaway_limit, newton_ok=ok, scale_ref=scale)
+        runaway_limit=runaway_limit, newton_ok=ok, scale_ref=scale,
+        force=_force(model, speed, modes, loads))
     return dict(x=x, ok=ok, steps=steps, tangent=tangent, status=status,
                 multipliers=multipliers, closure=closure, amplitude=amplitude, mean=mean,
                 states=y, omega=omega, speed=jnp.asarray(speed, dtype=jnp.float64),
@@ -284,25 +296,26 @@ _STATIC = ("modes", "aero", "harmonics", "max_steps", "parameter")
 @partial(jit, profile=THROUGHPUT, static_argnames=_STATIC)
 def _step(base, x_guess, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref,
           modes, aero, harmonics, max_steps, closure_tol, runaway_limit, parameter="speed",
-          fixed_speed=0.0):
+          fixed_speed=0.0, loads=None):
     """One continuation step: predictor ``x_guess``, corrector, certificate."""
     x, ok, steps, new_tangent = _corrector(base, x_guess, x_prev, tangent, ds, phase_ref,
                                            scale, omega_ref, value_ref, modes, aero,
-                                           harmonics, max_steps, parameter, fixed_speed)
+                                           harmonics, max_steps, parameter, fixed_speed,
+                                           loads)
     return _point(base, x, ok, steps, new_tangent, scale, omega_ref, value_ref, modes, aero,
-                  harmonics, closure_tol, runaway_limit, parameter, fixed_speed)
+                  harmonics, closure_tol, runaway_limit, parameter, fixed_speed, loads)
 
 
 @partial(jit, profile=THROUGHPUT, static_argnames=_STATIC)
 def _fold(base, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref, modes, aero,
           harmonics, max_steps, closure_tol, runaway_limit, parameter="speed",
-          fixed_speed=0.0):
+          fixed_speed=0.0, loads=None):
     """The turning point between ``x_prev`` (arclength 0) and the point ``ds`` along
     ``tangent``: the arclength where dp/ds = 0 (Illinois on the tangent's parameter part)."""
     def solve(s):
         return _corrector(base, x_prev + s * tangent, x_prev, tangent, s, phase_ref, scale,
                           omega_ref, value_ref, modes, aero, harmonics, max_steps, parameter,
-                          fixed_speed)
+                          fixed_speed, loads)
 
     def speed_slope(s):
         return solve(s)[3][-1]
@@ -314,7 +327,7 @@ def _fold(base, x_prev, tangent, ds, phase_ref, scale, omega_ref, value_ref, mod
     x, ok, steps, new_tangent = solve(refined.root)
     return _point(base, x, ok & refined.converged, steps, new_tangent, scale, omega_ref,
                   value_ref, modes, aero, harmonics, closure_tol, runaway_limit, parameter,
-                  fixed_speed)
+                  fixed_speed, loads)
 
 
 def _others(point: dict) -> np.ndarray:
@@ -342,7 +355,7 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
                start_amplitude=DEFAULT_START_AMPLITUDE, closure_tol=DEFAULT_CLOSURE_TOL,
                runaway_limit=None, hopf=None, parameter: str = "speed", start=None,
                value_range=None, direction: int = 1,
-               progress: Callable[[str], None] | None = None) -> LCOBranch:
+               progress: Callable[[str], None] | None = None, loads=None) -> LCOBranch:
     """The branch of limit cycles born at the flutter speed, followed in speed through
     folds — or, from a given orbit, in any scalar parameter of the wing at its speed
     (docs/theory.md §12.3).
@@ -372,6 +385,10 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
         value_range: ``(low, high)`` of the parameter (default: unbounded).
         direction: +1 or −1, the sense in which the parameter first moves from ``start``.
         progress: called with one line per branch point (e.g. ``print``).
+        loads: :class:`~aerojax.StaticLoads`: the branch of the loaded wing, born at the
+            flutter point of the deformed wing (``aerojax.flutter(..., loads=loads)``) and
+            oscillating about its equilibrium (docs/theory.md §13.4); ``start`` must then
+            be an orbit with the same loads.
 
     Returns:
         :class:`LCOBranch`.
@@ -386,16 +403,17 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
         check_scalar(name, value, positive=True, scalar=True)
     runaway_limit = model.runaway_limit if runaway_limit is None else runaway_limit
     check_scalar("runaway_limit", runaway_limit, positive=True, scalar=True)
+    loads = None if loads is None else check_loads(loads)
     if parameter != "speed":
         return _parameter_branch(wing, model, layout, aero, harmonics, parameter, start,
                                  value_range, direction, max_points, step, max_step,
-                                 closure_tol, runaway_limit, progress)
+                                 closure_tol, runaway_limit, progress, loads)
     if start is not None:
         raise AerojaxInputError(
             "start is not allowed with parameter = 'speed': a speed branch starts at the "
             "Hopf point (give parameter to continue an orbit in a wing parameter)")
     if hopf is None:
-        hopf = flutter(wing, modes, aero=aero)
+        hopf = flutter(wing, modes, aero=aero, loads=loads)
     if not bool(np.asarray(hopf.found)):
         raise AerojaxInputError(
             f"the wing has no flutter point to start an LCO branch from (flutter status "
@@ -408,13 +426,17 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
             f"speed_range = ({low}, {high}) is not allowed: it must hold the flutter speed "
             f"{u_f:.6g} m/s")
     model = model.prepared(layout)
-    unit, eigenvalue = hopf_orbit(model, u_f, omega_f, layout, aero, harmonics)
+    rest = jnp.zeros(aero.state_size(model, layout))
+    if loads is not None:  # the Hopf point of the deformed wing, about its equilibrium
+        q_star = solve_equilibrium(model, u_f, layout, loads)[0]
+        rest = rest.at[: layout.total].set(q_star)
+    unit, eigenvalue = hopf_orbit(model, u_f, omega_f, layout, aero, harmonics, rest)
     scale = block_scale(unit, block_sizes(layout, unit.shape[1]))
     n, m = unit.shape
     weights = np.asarray(_weights(n, m))
     unit_x = np.concatenate([(unit / scale).ravel(), [0.0, 0.0]])
     tangent = unit_x / np.sqrt(np.sum(weights * unit_x**2))
-    x_start = np.concatenate([np.zeros(n * m), [1.0, 1.0]])
+    x_start = np.concatenate([np.tile(np.asarray(rest) / scale, n), [1.0, 1.0]])
     ds0 = float(start_amplitude) * math.sqrt(np.sum(weights * unit_x**2))
     step_args = dict(scale=jnp.asarray(scale), omega_ref=float(eigenvalue.imag),
                      value_ref=u_f, modes=layout, aero=aero, harmonics=harmonics,
@@ -423,7 +445,8 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
     zero_size = 10 * float(start_amplitude) * float(np.max(np.abs(unit_x)))
     points, events, stop = _continue(
         model, x_start, tangent, ds0, unit / scale, step_args, "speed", 0.0, (low, high),
-        "speed_range", max_points, step, max_step, harmonics, progress, zero_size, "hopf")
+        "speed_range", max_points, step, max_step, harmonics, progress, zero_size, "hopf",
+        loads)
     continuation = dict(x=np.stack([np.asarray(p["x"]) for p in points]),
                         tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
                         **step_args)
@@ -432,7 +455,7 @@ def lco_branch(wing, modes=(4, 2, 2), *, aero="quasi_steady", harmonics: int =
 
 def _parameter_branch(wing, model, layout, aero, harmonics, parameter, start, value_range,
                       direction, max_points, step, max_step, closure_tol, runaway_limit,
-                      progress) -> LCOBranch:
+                      progress, loads=None) -> LCOBranch:
     """:func:`lco_branch` in a wing parameter from the orbit ``start``."""
     parameters.check_name(wing, parameter, "parameter")
     if not isinstance(start, PeriodicOrbit) or int(np.asarray(start.status)) != \
@@ -468,7 +491,7 @@ def _parameter_branch(wing, model, layout, aero, harmonics, parameter, start, va
     points, events, stop = _continue(
         wing, x_start, tangent, 0.0, states / scale, step_args, parameter, speed,
         (low, high), "value_range", max_points, step, max_step, harmonics, progress, 0.0,
-        None)
+        None, loads)
     continuation = dict(x=np.stack([np.asarray(p["x"]) for p in points]),
                         tangent=np.stack([np.asarray(p["tangent"]) for p in points]),
                         parameter=parameter, fixed_speed=speed, **step_args)
@@ -481,12 +504,12 @@ def _parameter_branch(wing, model, layout, aero, harmonics, parameter, start, va
 
 def _continue(base, x_prev, tangent, ds, phase_states, step_args, parameter, fixed_speed,
               bounds, bounds_name, max_points, step, max_step, harmonics, progress,
-              zero_size, first_event):
+              zero_size, first_event, loads=None):
     """The predictor–corrector loop: ``(points, events, why it stopped)``."""
     derivative = fourier_derivative_matrix(2 * harmonics + 1)
     phase_ref = derivative @ phase_states
     nm = phase_states.size
-    system = dict(parameter=parameter, fixed_speed=fixed_speed)
+    system = dict(parameter=parameter, fixed_speed=fixed_speed, loads=loads)
     points: list[dict] = []
     events: list = []
     stop = f"max_points = {max_points} reached"
@@ -534,7 +557,8 @@ def _continue(base, x_prev, tangent, ds, phase_states, step_args, parameter, fix
         if not bounds[0] <= value <= bounds[1]:
             stop = f"the branch left {bounds_name} at {what} = {value:.6g}"
             break
-        if len(points) > 2 and float(np.max(np.abs(r["x"][:nm]))) < zero_size:
+        swing = np.asarray(r["x"][:nm]).reshape(phase_states.shape)
+        if len(points) > 2 and float(np.max(np.abs(swing - swing.mean(0)))) < zero_size:
             stop = "the branch returned to zero amplitude"
             break
         x_prev, tangent = np.asarray(r["x"]), np.asarray(r["tangent"])

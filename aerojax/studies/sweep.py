@@ -39,6 +39,7 @@ from aerojax.core.precision import require_x64
 from aerojax.linear.boundary import FALLBACK_N_GRID
 from aerojax.linear.flutter import DEFAULT_N_GRID, Status, check_search, divergence, flutter
 from aerojax.model.assembly import check_modes
+from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import ModelDescription
 from aerojax.studies import parameters
 
@@ -426,3 +427,70 @@ def sweep(base: ModelDescription, grid: Mapping[str, Sequence[float]],
         divergence_speed=jnp.asarray(div), divergence_status=jnp.asarray(div_status),
         sensitivities={k: jnp.asarray(v) for k, v in grads.items()},
     )
+
+
+#: The fields of :class:`~aerojax.StaticLoads` a load sweep can vary.
+LOAD_FIELDS = ("root_angle", "gravity", "tip_force", "tip_moment")
+
+
+def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
+               aero="quasi_steady", chunk: int = 1) -> tuple[SweepResult, dict]:
+    """Flutter of the deformed wing over a tensor grid of static loads (docs/theory.md
+    §13.3): ``grid`` ``{field: 1-D values}`` of :data:`LOAD_FIELDS` in SI units and
+    radians, e.g. ``{"root_angle": np.radians(np.linspace(0, 0.3, 7))}``.
+
+    Returns ``(SweepResult, static)``: the result (its divergence the straight wing's) and
+    ``{"static_tip_deflection_m": …, "static_tip_twist_deg": …}`` at U_F (NaN where flutter
+    was not found). ``chunk`` > 1: one ``jax.vmap`` of :func:`aerojax.flutter` per
+    ``chunk`` points, compiled once (the last chunk padded); 1 (default): point by point,
+    which reuses one compiled program and was faster on CPU (0.16 vs 0.40 s a point).
+    """
+    if not isinstance(grid, Mapping) or not grid:
+        raise AerojaxInputError(f"grid = {grid!r} is not allowed: it must be a non-empty "
+                                "mapping {load field: 1-D values}")
+    for name in grid:
+        if name not in LOAD_FIELDS:
+            raise AerojaxInputError(
+                f"grid field {name!r} is not allowed: a load sweep varies "
+                f"{', '.join(LOAD_FIELDS)}")
+    if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
+        raise AerojaxInputError(f"chunk = {chunk!r} is not allowed: it must be an integer >= 1")
+    names = list(grid)
+    axes = [np.asarray(grid[n], dtype=np.float64) for n in names]
+    for n, a in zip(names, axes):
+        if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)):
+            raise AerojaxInputError(
+                f"grid[{n!r}] = {grid[n]!r} is not allowed: it must be a non-empty 1-D "
+                "array of finite values")
+    mesh = np.meshgrid(*axes, indexing="ij")
+    shape = mesh[0].shape
+    points = np.stack([m.ravel() for m in mesh], axis=-1)
+
+    def point(values):
+        res = flutter(wing, modes, aero=aero, loads=StaticLoads(
+            **{n: values[i] for i, n in enumerate(names)}))
+        return res.speed, res.frequency, res.status, res.static_tip
+
+    size = min(chunk, len(points))
+    if size == 1:  # the jit-compiled aerojax.flutter, concrete loads
+        parts = [[np.asarray(a)[None] for a in point(values)] for values in points]
+    else:
+        batched = jax.jit(jax.vmap(point))
+        parts = []
+        for start in range(0, len(points), size):
+            block = points[start:start + size]
+            padded = np.concatenate([block, np.repeat(block[-1:], size - len(block), axis=0)])
+            parts.append([np.asarray(a)[:len(block)] for a in batched(jnp.asarray(padded))])
+    speed, omega, status, tip = (np.concatenate(p) for p in zip(*parts))
+    found = status == Status.FOUND
+    dv = divergence(wing, modes)
+    result = SweepResult(
+        names=tuple(names), axes=tuple(jnp.asarray(a) for a in axes),
+        speed=jnp.asarray(speed.reshape(shape)), frequency=jnp.asarray(omega.reshape(shape)),
+        status=jnp.asarray(status.reshape(shape)),
+        divergence_speed=jnp.full(shape, float(dv.speed)),
+        divergence_status=jnp.full(shape, int(dv.status)), sensitivities={})
+    static = {"static_tip_deflection_m": np.where(found, -tip[:, 0], np.nan).reshape(shape),
+              "static_tip_twist_deg": np.where(found, np.degrees(tip[:, 1]),
+                                               np.nan).reshape(shape)}
+    return result, static

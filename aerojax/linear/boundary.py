@@ -18,7 +18,7 @@ from aerojax.aero.quasi_steady import assemble
 from aerojax.core import dense
 from aerojax.core.implicit import eigenpair, implicit_root
 from aerojax.core.root import first_root, local_peaks
-from aerojax.linear.results import Status
+from aerojax.linear.results import FlutterResult, Status
 from aerojax.linear.routh import segment_speeds
 from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.assembly import Modes
@@ -162,3 +162,23 @@ def not_found_speed(status):
     """0 where found, inf where not (stable to u_max, ...), NaN for invalid input."""
     return jnp.where(status == Status.FOUND, 0.0,
                      jnp.where(status == Status.INVALID_INPUT, jnp.nan, jnp.inf))
+
+
+def crossing_result(model, root, status, lam, vec, u_max, size, **extra) -> FlutterResult:
+    """The :class:`FlutterResult` of a crossing at ``root`` with eigenpair ``(lam, vec)``:
+    the first ``size`` entries of the eigenvector as the mode shape (largest entry 1), and
+    ``x + nan`` (not ``where``) where not found, so that derivatives there are NaN, not 0
+    (``extra`` fields, e.g. ``static_tip``, get the same)."""
+    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
+    shape = vec[:size]
+    shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
+    return FlutterResult(
+        speed=root + not_found_speed(status),
+        frequency=lam.imag + nan,
+        reduced_frequency=lam.imag * model.semichord / root + nan,
+        eigenvalue=lam + nan,
+        eigenvector=shape + nan,
+        status=status,
+        u_max=u_max,
+        **{k: v + nan for k, v in extra.items()},
+    )

@@ -28,13 +28,13 @@ from aerojax.core.root import first_root, local_peaks
 from aerojax.linear.boundary import (
     GRID_HUMPS,
     OSCILLATORY,
+    crossing_result,
     grid_speeds,
     implicit_boundary,
     mark_invalid,
-    not_found_speed,
     screen,
 )
-from aerojax.linear.results import FlutterResult, Status
+from aerojax.linear.results import Status
 from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import StructuralModel
 from aerojax.static.equilibrium import EquilibriumStatus, solve
@@ -145,16 +145,5 @@ def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
     status = jnp.where((status == Status.FOUND) & (static_status != EquilibriumStatus.CONVERGED),
                        Status.NOT_CONVERGED, status)
     status = mark_invalid(status, invalid | bad_loads)
-    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
-    shape = vec[: modes.total]
-    shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
-    return FlutterResult(
-        speed=root + not_found_speed(status),
-        frequency=lam.imag + nan,
-        reduced_frequency=lam.imag * model.semichord / root + nan,
-        eigenvalue=lam + nan,
-        eigenvector=shape + nan,
-        status=status,
-        u_max=u_max,
-        static_tip=model.tip_shapes(modes) @ q + nan,
-    )
+    return crossing_result(model, root, status, lam, vec, u_max, modes.total,
+                           static_tip=model.tip_shapes(modes) @ q)

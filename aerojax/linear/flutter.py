@@ -35,6 +35,7 @@ from aerojax.core.root import first_root
 from aerojax.linear.boundary import (
     FALLBACK_N_GRID,
     critical_eigenpair,
+    crossing_result,
     divergence_margin,
     flutter_grid_search,
     implicit_boundary,
@@ -109,29 +110,16 @@ def _flutter(wing, modes, u_max, n_grid, rtol, aero=QuasiSteady(), method="grid"
     def critical(w, u, m, *omega):
         return pair(w, u, m, *(1j * jax.lax.stop_gradient(o) for o in omega))
 
-    root, status, nan, *omega = implicit_boundary(search, lambda *a: critical(*a)[0].real,
-                                          wing, modes, u_max, n_grid, rtol)
+    root, status, _, *omega = implicit_boundary(search, lambda *a: critical(*a)[0].real,
+                                        wing, modes, u_max, n_grid, rtol)
     lam, vec = critical(wing, root, modes, *omega)
     if method == "routh":
         off_axis = jnp.abs(lam.real) > _ROUTH_CHECK * jnp.abs(lam)
         status = jnp.where((status == Status.FOUND) & off_axis, Status.NOT_CONVERGED,
                            status).astype(jnp.int32)
-        nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
         root = nan_tangent_unless(status == Status.FOUND, root)
     status = mark_invalid(status, invalid)
-    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
-    shape = vec[: modes.linear]
-    shape = shape / shape[jnp.argmax(jnp.abs(jax.lax.stop_gradient(shape)))]
-    # ``x + nan`` (not ``where``) so that derivatives where not found are NaN, not 0.
-    return FlutterResult(
-        speed=root + not_found_speed(status),
-        frequency=lam.imag + nan,
-        reduced_frequency=lam.imag * wing.semichord / root + nan,
-        eigenvalue=lam + nan,
-        eigenvector=shape + nan,
-        status=status,
-        u_max=u_max,
-    )
+    return crossing_result(wing, root, status, lam, vec, u_max, modes.linear)
 
 
 @partial(jit, static_argnames=("modes", "n_grid"))

@@ -59,7 +59,6 @@ import math
 import os
 import pathlib
 import statistics
-import subprocess
 import sys
 import time
 
@@ -68,6 +67,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # 16x16 matrices: BLAS threa
 import numpy as np  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import fresh_process  # noqa: E402
+from fresh_process import emit, ratio  # noqa: E402
+
 MODES = (4, 2, 2)
 CASE = 1
 MAX_ANGLE_DEG = 0.25  #: the largest root angle [deg]
@@ -219,7 +222,7 @@ def child_scipy(angles, args) -> None:
         grad.append((baseline_flutter(eq, a + h, u_max, rtol=BASELINE_RTOL)
                      - baseline_flutter(eq, a - h, u_max, rtol=BASELINE_RTOL)) / (2 * h))
     loop = time.perf_counter() - t0
-    _emit(dict(method="scipy", import_s=t_import, first_s=loop, steady_s=[loop],
+    emit(dict(method="scipy", import_s=t_import, first_s=loop, steady_s=[loop],
                speed=speed, gradient=grad, fsolve_calls=eq.solves,
                fsolve_failures=eq.failures))
 
@@ -252,14 +255,14 @@ def child_aerojax(angles, args) -> None:
     t0 = time.perf_counter()
     out = jax.block_until_ready(run(angles_j))
     first = time.perf_counter() - t0
-    _emit({"answered": True})  # the parent's launch-to-answer clock stops here
+    emit({"answered": True})  # the parent's launch-to-answer clock stops here
     times = []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
         out = jax.block_until_ready(run(angles_j))
         times.append(time.perf_counter() - t0)
     (u_f, (status, freq, tip)), grad = out
-    _emit(dict(method="aerojax", import_s=t_import, first_s=first, steady_s=times,
+    emit(dict(method="aerojax", import_s=t_import, first_s=first, steady_s=times,
                speed=np.asarray(u_f).tolist(), gradient=np.asarray(grad).tolist(),
                status=[aerojax.Status.label_of(int(s)) for s in np.asarray(status)],
                found=(np.asarray(status) == int(aerojax.Status.FOUND)).tolist(),
@@ -267,38 +270,14 @@ def child_aerojax(angles, args) -> None:
                static_tip=np.asarray(tip).tolist()))
 
 
-def _emit(record: dict) -> None:
-    print(json.dumps(record), flush=True)
-
-
 # --- driver ----------------------------------------------------------------------------------
 
 def run_child(method: str, angles, args) -> dict:
     """Run one method in a fresh process; adds ``process_s`` (launch to first answer)."""
-    env = dict(os.environ, AEROJAX_CACHE_DIR="off")
-    env.pop("JAX_COMPILATION_CACHE_DIR", None)
-    root = str(HERE.parent)  # the aerojax next to this script
-    env["PYTHONPATH"] = os.pathsep.join([root] + [p for p in env.get(
-        "PYTHONPATH", "").split(os.pathsep) if p])
-    cmd = [sys.executable, str(pathlib.Path(__file__).resolve()), "--child", method,
-           "--angles-json", json.dumps([float(a) for a in angles]), "--repeats",
-           str(args.repeats), "--fd-step", repr(args.fd_step), "--derivative",
-           args.derivative]
-    t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env, cwd=HERE)
-    first_line = proc.stdout.readline()  # the first answer (aerojax: before the repeats)
-    process_s = time.perf_counter() - t0
-    out, err = proc.communicate()
-    if proc.returncode != 0:
-        raise RuntimeError(f"{method} process failed:\n{err[-3000:]}")
-    record = json.loads((first_line + out).strip().splitlines()[-1])
-    record["process_s"] = process_s
-    return record
-
-
-def _ratio(a, b) -> str:
-    return f"{a / b:.1f}x"
+    return fresh_process.run_child(__file__, method, [
+        "--angles-json", json.dumps([float(a) for a in angles]), "--repeats",
+        str(args.repeats), "--fd-step", repr(args.fd_step), "--derivative",
+        args.derivative])
 
 
 def compare(ax: dict, sp: dict) -> tuple[float, float]:
@@ -383,9 +362,9 @@ def main(argv=None) -> int:
           f"over {n} angles")
     a_st, s_loop = statistics.median(ax["steady_s"]), statistics.median(sp["steady_s"])
     print(f"speed-up of aerojax (U_F and dU_F/da, {n} angles, one vmapped call) over the "
-          f"scipy loop ({3 * n} flutter solves): steady {_ratio(s_loop, a_st)}; including "
-          f"compile {_ratio(s_loop, ax['first_s'])}; whole process "
-          f"{_ratio(sp['process_s'], ax['process_s'])}")
+          f"scipy loop ({3 * n} flutter solves): steady {ratio(s_loop, a_st)}; including "
+          f"compile {ratio(s_loop, ax['first_s'])}; whole process "
+          f"{ratio(sp['process_s'], ax['process_s'])}")
     return 0
 
 

@@ -50,7 +50,6 @@ import json
 import os
 import pathlib
 import statistics
-import subprocess
 import sys
 import time
 
@@ -59,6 +58,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # 24x24 matrices: BLAS threa
 import numpy as np  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import fresh_process  # noqa: E402
+from fresh_process import emit, ratio  # noqa: E402
+
 MODES = (4, 2, 2)
 HARMONICS = 12  #: of the branch (it must resolve the orbits up to the upper fold)
 #: of the 16 orbit solves: H = 8 certifies them (closure <= 4e-7) and agrees with H = 12
@@ -144,7 +147,7 @@ def child_scipy(speeds, args) -> None:
     out = [scipy_lco(bl, params, u, args.disturbance, args.t_max, args.lco_rtol)
            for u in speeds]
     loop = time.perf_counter() - t0
-    _emit(dict(method="scipy", import_s=t_import, first_s=loop, steady_s=[loop],
+    emit(dict(method="scipy", import_s=t_import, first_s=loop, steady_s=[loop],
                status=[o[0] for o in out], amplitude=[o[1].tolist() for o in out],
                t_end=[o[2] for o in out]))
 
@@ -158,7 +161,7 @@ def _timed(fn, repeats):
     t0 = time.perf_counter()
     res = jax.block_until_ready(fn())
     first = time.perf_counter() - t0
-    _emit({"answered": True})  # the parent's launch-to-answer clock stops here
+    emit({"answered": True})  # the parent's launch-to-answer clock stops here
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -187,7 +190,7 @@ def child_orbits(speeds, args) -> None:
     speeds_j = jnp.asarray(speeds)
     first, times, orb = _timed(lambda: run(speeds_j, states, periods), args.repeats)
     status = [aerojax.OrbitStatus.label_of(int(s)) for s in np.asarray(orb.status)]
-    _emit(dict(method="orbits", import_s=t_import, branch_s=t_branch, first_s=first,
+    emit(dict(method="orbits", import_s=t_import, branch_s=t_branch, first_s=first,
                steady_s=times, status=status, stable=np.asarray(orb.stable).tolist(),
                amplitude=np.asarray(orb.tip_amplitude).tolist(),
                newton_steps=np.asarray(orb.newton_steps).tolist(),
@@ -215,45 +218,19 @@ def child_march(speeds, args) -> None:
     speeds_j = jnp.asarray(speeds)
     first, times, res = _timed(lambda: run(speeds_j), args.repeats)
     status = [aerojax.LCOStatus.label_of(int(s)).lower() for s in np.asarray(res.status)]
-    _emit(dict(method="march", import_s=t_import, first_s=first, steady_s=times,
+    emit(dict(method="march", import_s=t_import, first_s=first, steady_s=times,
                status=status, amplitude=np.asarray(res.tip_amplitude).tolist(),
                t_end=np.asarray(res.t_end).tolist()))
-
-
-def _emit(record: dict) -> None:
-    print(json.dumps(record), flush=True)
 
 
 # --- driver ----------------------------------------------------------------------------------
 
 def run_child(method: str, speeds, args) -> dict:
     """Run one method in a fresh process; adds ``process_s`` (launch to answer)."""
-    import aerojax
-
-    env = dict(os.environ, AEROJAX_CACHE_DIR="off")
-    env.pop("JAX_COMPILATION_CACHE_DIR", None)
-    root = str(pathlib.Path(aerojax.__file__).resolve().parents[1])  # the same aerojax
-    env["PYTHONPATH"] = os.pathsep.join([root] + [p for p in env.get(
-        "PYTHONPATH", "").split(os.pathsep) if p])
-    cmd = [sys.executable, str(pathlib.Path(__file__).resolve()), "--child", method,
-           "--speeds", json.dumps([float(u) for u in speeds]), "--repeats",
-           str(args.repeats), "--lco-rtol", repr(args.lco_rtol), "--t-max", repr(args.t_max),
-           "--disturbance", repr(args.disturbance), "--harmonics", str(args.harmonics)]
-    t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env, cwd=HERE)
-    first_line = proc.stdout.readline()  # the first answer (aerojax: before the repeats)
-    process_s = time.perf_counter() - t0
-    out, err = proc.communicate()
-    if proc.returncode != 0:
-        raise RuntimeError(f"{method} process failed:\n{err[-3000:]}")
-    record = json.loads((first_line + out).strip().splitlines()[-1])
-    record["process_s"] = process_s
-    return record
-
-
-def _ratio(a, b) -> str:
-    return f"{a / b:.1f}x"
+    return fresh_process.run_child(__file__, method, [
+        "--speeds", json.dumps([float(u) for u in speeds]), "--repeats",
+        str(args.repeats), "--lco-rtol", repr(args.lco_rtol), "--t-max", repr(args.t_max),
+        "--disturbance", repr(args.disturbance), "--harmonics", str(args.harmonics)])
 
 
 def main(argv=None) -> int:
@@ -356,16 +333,16 @@ def main(argv=None) -> int:
 
     o_st, m_st, s_loop = (statistics.median(r["steady_s"]) for r in (o, m, s))
     print("speed-up of the periodic orbits (vmapped periodic_orbit, guesses from the branch):")
-    print(f"  vs scipy loop: steady {_ratio(s_loop, o_st)}; including compile "
-          f"{_ratio(s_loop, o['first_s'])}; including compile and lco_branch "
-          f"{_ratio(s_loop, o['first_s'] + o['branch_s'])}; whole process "
-          f"{_ratio(s['process_s'], o['process_s'])}")
-    print(f"  vs aerojax marching: steady {_ratio(m_st, o_st)}; including compile "
-          f"{_ratio(m['first_s'], o['first_s'])}; including compile and lco_branch "
-          f"{_ratio(m['first_s'], o['first_s'] + o['branch_s'])}; whole process "
-          f"{_ratio(m['process_s'], o['process_s'])}")
-    print(f"aerojax marching vs scipy loop: steady {_ratio(s_loop, m_st)}; including compile "
-          f"{_ratio(s_loop, m['first_s'])}")
+    print(f"  vs scipy loop: steady {ratio(s_loop, o_st)}; including compile "
+          f"{ratio(s_loop, o['first_s'])}; including compile and lco_branch "
+          f"{ratio(s_loop, o['first_s'] + o['branch_s'])}; whole process "
+          f"{ratio(s['process_s'], o['process_s'])}")
+    print(f"  vs aerojax marching: steady {ratio(m_st, o_st)}; including compile "
+          f"{ratio(m['first_s'], o['first_s'])}; including compile and lco_branch "
+          f"{ratio(m['first_s'], o['first_s'] + o['branch_s'])}; whole process "
+          f"{ratio(m['process_s'], o['process_s'])}")
+    print(f"aerojax marching vs scipy loop: steady {ratio(s_loop, m_st)}; including compile "
+          f"{ratio(s_loop, m['first_s'])}")
     return 0
 
 

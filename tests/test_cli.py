@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_support import no_persistent_cache, run_main  # noqa: F401 (autouse fixture)
 
 import aerojax
 from aerojax.cli import COMMANDS, main
@@ -24,24 +25,12 @@ EXAMPLES = ROOT / "examples"
 MODES = (4, 2, 2)
 
 
-@pytest.fixture(autouse=True)
-def no_persistent_cache(monkeypatch):
-    """In-process runs must not switch on the compilation cache for the whole test session."""
-    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
-
-
 @pytest.fixture(scope="module")
 def case1():
     # the CLI solves under the neutral name "cli wing" (a static field): the same name here
     # shares its compilations
     wing = aerojax.paper_wing(1).replace(name="cli wing")
     return aerojax.flutter(wing, MODES), aerojax.divergence(wing, MODES)
-
-
-def run_main(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_commands_registered():

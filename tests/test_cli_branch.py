@@ -4,24 +4,14 @@ import csv
 import json
 
 import pytest
+from cli_support import no_persistent_cache, run_main  # noqa: F401 (autouse fixture)
 
-from aerojax.cli import COMMANDS, main
+from aerojax.cli import COMMANDS
 
 ROW_KEYS = {"speed", "speed_ratio", "tip_flap_amplitude_m", "tip_twist_amplitude_deg",
             "tip_lag_amplitude_m", "tip_lag_mean_m", "frequency_hz", "max_multiplier",
             "stable", "event", "status"}
 EVENTS = {None, "hopf", "fold", "period_doubling", "neimark_sacker"}
-
-
-@pytest.fixture(autouse=True)
-def no_persistent_cache(monkeypatch):
-    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
-
-
-def run_main(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_registered():

@@ -5,20 +5,10 @@ import csv
 import json
 
 import pytest
+from cli_support import no_persistent_cache, run_main  # noqa: F401 (autouse fixture)
 
 import aerojax
-from aerojax.cli import COMMANDS, main
-
-
-@pytest.fixture(autouse=True)
-def no_persistent_cache(monkeypatch):
-    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
-
-
-def run_main(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
+from aerojax.cli import COMMANDS
 
 
 def test_registered():

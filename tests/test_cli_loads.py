@@ -11,24 +11,13 @@ import math
 
 import numpy as np
 import pytest
+from cli_support import no_persistent_cache, run_main  # noqa: F401 (autouse fixture)
 
 import aerojax
-from aerojax.cli import COMMANDS, main
+from aerojax.cli import COMMANDS
 from aerojax.model.loads import STANDARD_GRAVITY
 
 MODES = (4, 2, 2)
-
-
-@pytest.fixture(autouse=True)
-def no_persistent_cache(monkeypatch):
-    """In-process runs must not switch on the compilation cache for the whole test session."""
-    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
-
-
-def run_main(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture(scope="module")

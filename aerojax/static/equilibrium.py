@@ -132,36 +132,47 @@ def static_stiffness(model, speed, modes) -> Float[Array, "n n"]:
     return assemble(model, speed, modes).stiffness
 
 
+def residual_with(model, modes, stiffness, force, q) -> Float[Array, " n"]:
+    """``K q + f_nl(q) − F`` with K and F already assembled."""
+    return stiffness @ q + model.nonlinear_force(q, modes) - force
+
+
+def tangent_with(model, modes, stiffness, q) -> Float[Array, "n n"]:
+    """``K + ∂f_nl/∂q`` at q with K already assembled (autodiff of the same force)."""
+    return stiffness + jax.jacfwd(lambda q_: model.nonlinear_force(q_, modes))(q)
+
+
 def static_residual(model, speed, modes, loads: StaticLoads, q) -> Float[Array, " n"]:
     """R(q) = K(U) q + f_nl(q) − F(U) (docs/theory.md §13.2) [N, N·m]."""
-    return (static_stiffness(model, speed, modes) @ q + model.nonlinear_force(q, modes)
-            - applied_loads(model, speed, modes, loads))
+    return residual_with(model, modes, static_stiffness(model, speed, modes),
+                         applied_loads(model, speed, modes, loads), q)
 
 
 def tangent_stiffness(model, speed, modes, q) -> Float[Array, "n n"]:
     """∂R/∂q = K(U) + ∂f_nl/∂q at q (by autodiff of the same force)."""
-    return static_stiffness(model, speed, modes) + jax.jacfwd(
-        lambda q_: model.nonlinear_force(q_, modes))(q)
+    return tangent_with(model, modes, static_stiffness(model, speed, modes), q)
 
 
-def stiffness_margin(model, modes, stiffness) -> jax.Array:
-    """The smallest real part of the eigenvalues of K_s⁻¹ K: 1 at U = 0 and no load,
-    0 where the static system diverges (docs/theory.md §6.2, §13.2)."""
-    k_s = model.structural_system(modes).stiffness  # a status: no derivatives wanted
-    matrix = jax.lax.stop_gradient(dense.solve_matrix(k_s, stiffness))
+def stiffness_margin(structural, stiffness) -> jax.Array:
+    """The smallest real part of the eigenvalues of K_s⁻¹ K (``structural`` = K_s): 1 at
+    U = 0 and no load, 0 where the static system diverges (docs/theory.md §6.2, §13.2).
+    A status: no derivatives flow through it."""
+    matrix = jax.lax.stop_gradient(dense.solve_matrix(structural, stiffness))
     return jnp.min(dense.eigvals(matrix).real)
 
 
-def _newton(model, speed, modes, loads, guess, scale, force_scale, rtol, max_steps):
-    """One optimistix Newton solve of R(q) = 0 on q/scale from ``guess``: (q, ok, steps)."""
+def _newton(model, modes, stiffness, force, guess, scale, force_scale, rtol, max_steps):
+    """One optimistix Newton solve of ``K q + f_nl(q) = F`` on q/scale from ``guess``, K
+    and F assembled once (their derivatives reach the model, the speed and the loads
+    through the implicit adjoint's ``args``): (q, ok, steps)."""
     import optimistix as optx  # here, not at import: the straight-wing commands never load it
 
     def equations(x, args):
-        model_, speed_, loads_ = args
-        return static_residual(model_, speed_, modes, loads_, x * scale) / force_scale
+        model_, stiffness_, force_ = args
+        return residual_with(model_, modes, stiffness_, force_, x * scale) / force_scale
 
     solver = optx.Newton(rtol=rtol, atol=rtol * 1e-3)
-    sol = optx.root_find(equations, solver, guess / scale, args=(model, speed, loads),
+    sol = optx.root_find(equations, solver, guess / scale, args=(model, stiffness, force),
                          max_steps=max_steps, throw=False)
     return sol.value * scale, sol.result == optx.RESULTS.successful, sol.stats["num_steps"]
 
@@ -172,6 +183,7 @@ def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_R
     model already prepared for ``modes``). ``guess``: a starting deflection (default the
     linear solution K(U)⁻¹F). ``check_stability=False`` skips the two eigenvalue tests
     of NO_EQUILIBRIUM (inside a search that only needs q*)."""
+    k_s = model.structural_system(modes).stiffness
     k_u = static_stiffness(model, speed, modes)
     force = applied_loads(model, speed, modes, loads)
     linear = dense.solve(k_u, force)
@@ -184,20 +196,22 @@ def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_R
     # frozen inputs, so that no reverse pass ever goes through an abandoned branch (under
     # vmap both branches of the cond run, and a failed one may hold a singular Jacobian).
     options = dict(scale=scale, force_scale=force_scale, rtol=rtol, max_steps=max_steps)
-    f_model, f_speed, f_loads = jax.lax.stop_gradient((model, speed, loads))
-    search = partial(_newton, f_model, f_speed, modes, **options)
-    q, ok, steps = search(f_loads, jax.lax.stop_gradient(start))
+    f_model, f_speed, f_loads, f_k_s, f_k_u, f_force = jax.lax.stop_gradient(
+        (model, speed, loads, k_s, k_u, force))
+    search = partial(_newton, f_model, modes, f_k_u, **options)
+    q, ok, steps = search(f_force, jax.lax.stop_gradient(start))
 
     def margin_at(q_):
         if not check_stability:
             return jnp.zeros(())
-        return stiffness_margin(f_model, modes, tangent_stiffness(
-            f_model, f_speed, modes, jax.lax.stop_gradient(q_)))
+        return stiffness_margin(f_k_s, tangent_with(f_model, modes, f_k_u,
+                                                    jax.lax.stop_gradient(q_)))
 
     def by_continuation(_):
         def step(carry, factor):
             q_prev, ok_prev, margin_prev = carry
-            q_next, ok_next, n = search(f_loads.scaled(factor), q_prev)
+            part = applied_loads(f_model, f_speed, modes, f_loads.scaled(factor))
+            q_next, ok_next, n = search(part, q_prev)
             ok_next = ok_prev & ok_next
             margin_next = jnp.where(ok_next, margin_at(q_next), margin_prev)
             return (jnp.where(ok_next, q_next, q_prev), ok_next, margin_next), n
@@ -210,16 +224,16 @@ def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_R
     q, ok, steps, last_margin = jax.lax.cond(
         ok, lambda _: (q, ok, steps, jnp.ones(())), by_continuation, None)
     q = jax.lax.stop_gradient(jnp.where(jnp.all(jnp.isfinite(q)), q, 0.0))
-    q, polished, polish_steps = _newton(model, speed, modes, loads, q, **options)
+    q, polished, polish_steps = _newton(model, modes, k_u, force, q, **options)
     ok, steps = ok & polished, steps + polish_steps
-    residual = jnp.linalg.norm(static_residual(model, speed, modes, loads, q)) / jnp.maximum(
-        jnp.linalg.norm(force), jnp.linalg.norm(model.structural_system(modes).stiffness @ q))
+    residual = jnp.linalg.norm(residual_with(model, modes, k_u, force, q)) / jnp.maximum(
+        jnp.linalg.norm(force), jnp.linalg.norm(k_s @ q))
     residual = jnp.where(jnp.linalg.norm(force) > 0, residual, jnp.linalg.norm(q))
     stable = True
     if check_stability:
         # a statically unstable state, or a continuation in load that stopped where the
         # tangent stiffness was nearly singular (the branch folds: a static limit point)
-        stable = ((stiffness_margin(model, modes, k_u) > 0) & (margin_at(q) > 0)
+        stable = ((stiffness_margin(f_k_s, f_k_u) > 0) & (margin_at(q) > 0)
                   & (ok | (last_margin > FOLD_MARGIN)))
     status = jnp.where(
         ~stable, EquilibriumStatus.NO_EQUILIBRIUM,

@@ -43,6 +43,7 @@ _LAZY = {
     "aero.quasi_steady": ("assemble",),
     "aero.theodorsen": ("jones_approximation", "theodorsen"),
     "static.equilibrium": ("Equilibrium", "EquilibriumStatus", "equilibrium"),
+    "static.limit": ("StaticLimit", "static_limit"),
     "linear.flutter": ("divergence", "flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
@@ -80,6 +81,7 @@ __all__ = [
     "OrbitStatus", "PeriodicOrbit", "periodic_orbit", "LCOBranch", "lco_branch",
     "FoldSensitivity", "LCOSensitivity", "fold_speed", "lco_sensitivity",
     "StaticLoads", "Equilibrium", "EquilibriumStatus", "equilibrium", "load_sweep",
+    "StaticLimit", "static_limit",
 ]
 
 

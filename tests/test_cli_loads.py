@@ -44,6 +44,9 @@ def test_flutter_json_root_angle(capsys, straight_case1):
     assert report["static_tip_twist_deg"] == pytest.approx(
         math.degrees(float(ref.static_tip_twist)), rel=1e-10)
     assert report["static_tip_deflection_m"] > 0  # the lift bends the wing up
+    limit = aerojax.static_limit(aerojax.paper_wing(1), MODES, loads)
+    assert report["divergence_status"] == "found"  # the loaded wing's: its static limit
+    assert report["divergence_speed"] == pytest.approx(float(limit.speed), rel=1e-12)
     assert report["loads"] == {"root_angle_deg": pytest.approx(0.1), "gravity_m_s2": 0.0,
                                "tip_force_n": 0.0, "tip_moment_nm": 0.0}
     assert report["paper"] is None  # Table 2 is the straight wing's
@@ -80,8 +83,6 @@ def test_equilibrium_json_tang_dowell_gravity(capsys):
     (["flutter", "--case", "1", "--root-angle", "100", "--json"], "--root-angle"),
     (["flutter", "--case", "1", "--gravity", "-1", "--json"], "--gravity"),
     (["flutter", "--case", "1", "--tip-force", "inf"], "--tip-force"),
-    (["flutter", "--case", "1", "--aero", "theodorsen", "--root-angle", "0.1", "--json"],
-     "--aero"),
     (["flutter", "--case", "1", "--grad", "mu", "--root-angle", "0.1"], "--grad"),
     (["equilibrium", "--case", "1", "--speed", "-1", "--gravity"], "--speed"),
     (["equilibrium", "--case", "1", "--speeds", "-10:10:3", "--gravity"], "--speeds"),
@@ -90,8 +91,6 @@ def test_equilibrium_json_tang_dowell_gravity(capsys):
     (["sweep", "--case", "1", "--param", "gravity=-1:1:3", "--out", "{out}"], "--param"),
     (["sweep", "--case", "1", "--param", "root_angle=0:1:3", "--param", "mu=20:30:2",
       "--out", "{out}"], "--param"),
-    (["sweep", "--case", "1", "--param", "root_angle=0:1:3", "--aero", "theodorsen",
-      "--out", "{out}"], "--aero"),
     (["sweep", "--case", "1", "--param", "root_angle=0:1:3", "--sensitivities", "mu",
       "--out", "{out}"], "--sensitivities"),
 ])
@@ -125,6 +124,12 @@ def test_sweep_root_angle(capsys, tmp_path, straight_case1):
     assert float(rows[2]["static_tip_deflection_m"]) == pytest.approx(
         float(ref.static_tip_deflection), rel=1e-10)
     assert float(rows[0]["static_tip_deflection_m"]) == pytest.approx(0.0, abs=1e-12)
+    # the divergence columns are each loaded wing's static limit: at 0° the divergence
+    # speed, under a root angle the fold of the equilibrium (lower)
+    limits = [float(r["divergence_speed"]) for r in rows]
+    assert limits[0] == pytest.approx(float(aerojax.divergence(aerojax.paper_wing(1),
+                                                               MODES).speed), rel=1e-9)
+    assert limits[2] < limits[0]
     assert (out_dir / "sweep.png").exists()
 
 

@@ -107,9 +107,84 @@ def test_a_lost_equilibrium_is_not_a_flutter_speed():
     assert not np.isfinite(float(r.speed))
 
 
+def test_theodorsen_about_the_deformed_wing():
+    """Theodorsen's C(k) about the equilibrium (the deformed Wagner crossing continued to
+    the matched point): zero loads give the straight wing's p-k answer exactly; at 0.2°
+    the speed is found, close to the deformed Wagner model's (R.T. Jones' approximation of
+    the same C(k)), with the equilibrium's static tip."""
+    straight = aj.flutter(WING, MODES, aero="theodorsen")
+    zero = aj.flutter(WING, MODES, aero="theodorsen", loads=aj.StaticLoads())
+    assert zero.status == aj.Status.FOUND
+    assert float(zero.speed) == pytest.approx(float(straight.speed), rel=1e-12)
+    assert float(zero.frequency) == pytest.approx(float(straight.frequency), rel=1e-12)
+    loads = aj.StaticLoads(root_angle=np.radians(0.2))
+    r = aj.flutter(WING, MODES, aero="theodorsen", loads=loads)
+    wagner = aj.flutter(WING, MODES, aero="wagner", loads=loads)
+    assert r.status == aj.Status.FOUND and wagner.status == aj.Status.FOUND
+    assert float(r.speed) < float(straight.speed)  # the deformed wing flutters earlier
+    assert float(r.speed) == pytest.approx(float(wagner.speed), rel=5e-3)
+    e = aj.equilibrium(WING, float(r.speed), MODES, loads)
+    np.testing.assert_allclose(np.asarray(r.static_tip), np.asarray(e.tip), rtol=1e-8)
+
+
+@pytest.mark.slow
+def test_theodorsen_deformed_march_gradient_and_vmap():
+    """The p-k march (method="grid") certifies the same matched point; dU_F/dα₀ and dU_F/dGJ
+    through the equilibrium and the matched-point equations against central differences;
+    vmap over root angles (≈ 3 min of compilation)."""
+    a0 = np.radians(0.2)
+    auto = aj.flutter(WING, MODES, aero="theodorsen", loads=aj.StaticLoads(root_angle=a0))
+    march = aj.flutter(WING, MODES, aero="theodorsen", loads=aj.StaticLoads(root_angle=a0),
+                       method="grid")
+    assert march.status == aj.Status.FOUND
+    assert float(march.speed) == pytest.approx(float(auto.speed), rel=1e-10)
+
+    def f(p):
+        return aj.flutter(WING.replace(gj=p[1]), MODES, aero="theodorsen",
+                          loads=aj.StaticLoads(root_angle=p[0])).speed
+
+    p = jnp.array([a0, float(WING.gj)])
+    exact = np.asarray(jax.grad(f)(p))
+    for i, h in enumerate([1e-6, 1e-7 * float(WING.gj)]):
+        step = np.zeros(2)
+        step[i] = h
+        fd = (float(f(p + step)) - float(f(p - step))) / (2 * h)
+        assert exact[i] == pytest.approx(fd, rel=1e-6), i
+    angles = jnp.radians(jnp.array([0.0, 0.2]))
+    batch = jax.vmap(lambda a: aj.flutter(WING, MODES, aero="theodorsen",
+                                          loads=aj.StaticLoads(root_angle=a)))(angles)
+    np.testing.assert_allclose(np.asarray(batch.speed),
+                               [float(aj.flutter(WING, MODES, aero="theodorsen").speed),
+                                float(auto.speed)], rtol=1e-10)
+
+
+@pytest.mark.slow
+def test_theodorsen_eigenvalues_about_the_deformed_wing():
+    """The p-k roots of the loaded wing on all coordinates: at zero load the straight
+    wing's p-k roots and its lag modes; under load they follow the deformed Wagner model's
+    oscillatory roots (Jones' approximation of the same C(k)) to a few per cent, where they
+    are lightly damped (p-k's damping has its meaning only near Re p = 0)."""
+    speeds = jnp.array([20.0, 60.0, 100.0])
+    straight = np.asarray(aj.eigenvalues(WING, speeds, MODES, aero="theodorsen").values)
+    zero = np.asarray(aj.eigenvalues(WING, speeds, MODES, aero="theodorsen",
+                                     loads=aj.StaticLoads()).values)
+    assert zero.shape == (3, 8)
+    for s in range(3):
+        distance = np.abs(straight[s][:, None] - zero[s][None, :]).min(axis=1)
+        assert distance.max() < 1e-9 * np.abs(straight[s]).max()
+    loads = aj.StaticLoads(root_angle=np.radians(0.2))
+    pk = np.asarray(aj.eigenvalues(WING, speeds, MODES, aero="theodorsen", loads=loads).values)
+    wagner = np.asarray(aj.eigenvalues(WING, speeds, MODES, aero="wagner", loads=loads,
+                                       track=False).values)
+    for s in range(3):
+        oscillatory = wagner[s][wagner[s].imag > 1.0]
+        light = pk[s][np.abs(pk[s].real) < 0.05 * np.abs(pk[s])]
+        assert light.size >= 6
+        distance = np.abs(light[:, None] - oscillatory[None, :]).min(axis=1)
+        assert (distance < 0.03 * np.abs(light)).all(), s
+
+
 def test_loads_are_refused_where_they_cannot_apply():
-    with pytest.raises(aj.AerojaxInputError, match="aero = 'theodorsen' is not allowed with"):
-        aj.flutter(WING, MODES, aero="theodorsen", loads=aj.StaticLoads())
     with pytest.raises(aj.AerojaxInputError, match="method = 'routh' is not allowed with"):
         aj.flutter(WING, MODES, method="routh", loads=aj.StaticLoads())
     with pytest.raises(aj.AerojaxInputError, match="loads = 3 is not allowed"):

@@ -114,16 +114,6 @@ def loads_report(loads) -> dict:
             "tip_moment_nm": float(loads.tip_moment)}
 
 
-def refuse_aero_with_loads(args) -> None:
-    """Refuse ``--aero theodorsen`` with a load option (the deformed wing is linearized
-    from its time-domain equations)."""
-    given = load_options_given(args)
-    if given and getattr(args, "aero", None) == "theodorsen":
-        raise refuse("--aero", "theodorsen", f"with {given[0]} it must be quasi_steady or "
-                     "wagner (the deformed wing is linearized from its time-domain "
-                     "equations; Theodorsen's C(k) has none)")
-
-
 def wing_from_args(args):
     """The wing chosen by ``--case`` / ``--wing`` (a Wing, NondimensionalWing or
     TypicalSection); a bad wing file is refused naming ``--wing``."""

@@ -66,10 +66,12 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
     as one compiled program (:func:`_common.cached_program`); None: the library calls.
     ``loads``: :class:`~aerojax.StaticLoads` — the flutter of the deformed wing
-    (docs/theory.md §13.3; the divergence keys stay the straight wing's det K(U) = 0), and
-    the keys ``static_tip_deflection_m`` [m, up] and ``static_tip_twist_deg`` [deg, nose
-    up] (the equilibrium's tip at U_F, null where flutter was not found) and ``loads``
-    (:func:`_common.loads_report`).
+    (docs/theory.md §13.3) whose ``divergence_speed`` and ``divergence_status`` are its
+    static limit (:func:`aerojax.static_limit`: the lowest speed without a stable
+    equilibrium, det K(U) = 0 at zero load; the closed form stays the straight wing's),
+    and the keys ``static_tip_deflection_m`` [m, up] and ``static_tip_twist_deg`` [deg,
+    nose up] (the equilibrium's tip at U_F, null where flutter was not found) and
+    ``loads`` (:func:`_common.loads_report`).
     """
     from aerojax.linear.flutter import Status, status_label
     from aerojax.model.paper_data import table2
@@ -131,8 +133,8 @@ def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None,
         program = _common.cached_program(
             cache, ("flutter", str(tree), tuple(modes), u_max, aero), flutter_job, *leaves)
         values = program(*leaves)
-        # the deformed wing's search is the eigenvalue grid already: nothing to fall back to
-        if loads is not None or int(values[4]) != Status.NOT_CONVERGED:
+        # the deformed wing's eigenvalue grid has nothing to fall back to (p-k has the march)
+        if (loads is not None and aero != "theodorsen") or int(values[4]) != Status.NOT_CONVERGED:
             return values
     return _flutter_values(wing, loads, modes, u_max, aero)  # a concrete call can fall back
 
@@ -144,7 +146,9 @@ def _flutter_values(wing, loads, modes, u_max, aero) -> tuple:
     import aerojax
 
     fl = aerojax.flutter(wing, modes, u_max=u_max, aero=aero, loads=loads)
-    dv = aerojax.divergence(wing, modes, u_max=u_max)
+    # the loaded wing diverges where its stable equilibrium ends (its static limit)
+    dv = (aerojax.divergence(wing, modes, u_max=u_max) if loads is None
+          else aerojax.static_limit(wing, modes, loads, u_max=u_max))
     # one compiled program, not one per eager operation of the formula
     closed = jax.jit(lambda w: w.divergence_speed_closed_form)(wing)
     values = (fl.speed, fl.frequency, fl.eigenvalue, fl.reduced_frequency, fl.status,
@@ -154,7 +158,6 @@ def _flutter_values(wing, loads, modes, u_max, aero) -> tuple:
 
 def build_report(args) -> dict:
     """The report of ``aerojax flutter`` for parsed ``args`` (extension point)."""
-    _common.refuse_aero_with_loads(args)
     loads = _common.loads_from_args(args)
     grad = getattr(args, "grad", None)
     if grad and loads is not None:

@@ -15,9 +15,11 @@ give the flutter of the deformed wing at each point (:func:`load_sweep`: one com
 ``aerojax.flutter(..., loads=...)`` called point by point, or ``jax.vmap`` of it over
 chunks of the grid); their CSV columns are
 ``root_angle_deg``, ``gravity_m_s2``, ``tip_force_n``, ``tip_moment_nm``, with
-``static_tip_deflection_m`` [m, up] and ``static_tip_twist_deg`` [deg] added (the divergence
-columns are the straight wing's). A load parameter is not combined with a wing parameter,
-``--sensitivities``, ``--distributed`` or ``--aero theodorsen`` (refused).
+``static_tip_deflection_m`` [m, up] and ``static_tip_twist_deg`` [deg] added; the
+divergence columns are each loaded wing's static limit (the lowest speed without a stable
+equilibrium, :func:`aerojax.static_limit`; det K(U) = 0 at zero load). A load
+parameter is not combined with a wing parameter, ``--sensitivities`` or ``--distributed``
+(refused).
 
 ``--distributed`` splits the grid over several processes, one per host (run the same
 command in each; only process 0 writes): ``--coordinator HOST:PORT`` (process 0's),
@@ -155,10 +157,6 @@ def load_grid(args) -> dict | None:
             given = ",".join(args.sensitivities) if option == "--sensitivities" else ""
             raise _common.refuse(option, given, f"it does not apply to a load sweep "
                                  f"(--param {texts[loads[0]]})")
-    if args.aero == "theodorsen":
-        raise _common.refuse("--aero", "theodorsen", f"with --param {texts[loads[0]]} it "
-                             "must be quasi_steady or wagner (the deformed wing is linearized "
-                             "from its time-domain equations)")
     for n, (a, b, _) in args.param:
         lo, hi = LOAD_PARAMS[n][3]
         if not (lo <= a and b <= hi):

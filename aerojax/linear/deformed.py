@@ -17,10 +17,10 @@ from __future__ import annotations
 
 from functools import partial
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from aerojax.aero.models import Wagner
 from aerojax.core import dense
 from aerojax.core.compile import jit
 from aerojax.core.implicit import eigenpair_near
@@ -34,26 +34,17 @@ from aerojax.linear.boundary import (
     mark_invalid,
     screen,
 )
+from aerojax.linear.pk import (
+    FALLBACK_N_GRID,
+    matched_point_search,
+    matched_result,
+    pk_branches,
+    with_march_fallback,
+)
 from aerojax.linear.results import Status
-from aerojax.model.loads import StaticLoads
-from aerojax.model.structure import StructuralModel
 from aerojax.static.equilibrium import EquilibriumStatus, solve
 from aerojax.static.linearization import linearized_state_matrix
-
-
-class LoadedWing(eqx.Module):
-    """A structural model with its static loads: the differentiable "wing" of the
-    deformed-wing searches (every field of both is a parameter)."""
-
-    model: StructuralModel
-    loads: StaticLoads
-
-    def reference_speed(self):
-        return self.model.reference_speed()
-
-    @property
-    def semichord(self):
-        return self.model.semichord
+from aerojax.static.loaded import NEUTRAL, LoadedWing
 
 
 def deformed_state_matrix(loaded: LoadedWing, speed, modes, aero):
@@ -63,17 +54,16 @@ def deformed_state_matrix(loaded: LoadedWing, speed, modes, aero):
 
 
 def deformed_eigenvalues(model, loads, speeds, modes, aero):
-    """Eigenvalues of :func:`deformed_state_matrix` at each speed (the model prepared)."""
+    """Eigenvalues of :func:`deformed_state_matrix` at each speed (the model prepared);
+    for Theodorsen's C(k) the p-k roots of the loaded wing continued along ``speeds``
+    (:func:`aerojax.linear.pk.pk_branches`, all coordinates)."""
     loaded = LoadedWing(model, loads)
+    if not aero.has_state_matrix:
+        return pk_branches(loaded, speeds, modes, aero)
     return jax.vmap(lambda u: dense.eigvals(deformed_state_matrix(loaded, u, modes, aero)))(
         speeds)
 
 
-#: Oscillatory eigenvalues within this fraction of |λ| of the imaginary axis count as
-#: neutral, not unstable, while bracketing the crossing: an undamped mode that no load
-#: couples (the lag modes at low speed, where the equilibrium is still the straight wing)
-#: sits on the axis to rounding. The bracketed crossing is then polished to Re λ = 0.
-NEUTRAL = 1e-9
 #: Newton steps that polish the crossing on the tracked eigenvalue.
 POLISH_STEPS = 4
 
@@ -124,14 +114,27 @@ def crossing_search(state, loaded, modes, u_max, n_grid, rtol):
 POLISH_CHECK = 1e-11
 
 
-@partial(jit, static_argnames=("modes", "n_grid", "aero"))
-def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
-    """Flutter of the wing linearized about its equilibrium at each speed: the
-    :class:`FlutterResult` with ``static_tip`` the equilibrium's tip deflection at U_F;
-    ``NOT_CONVERGED`` where that equilibrium is not converged or does not exist."""
+def _at_equilibrium(model, loads, modes, root, status, invalid):
+    """``(status, static tip)``: ``NOT_CONVERGED`` where the crossing's equilibrium is not
+    converged or does not exist, ``INVALID_INPUT`` where ``invalid``."""
+    q, static_status, _, _ = solve(model, root, modes, loads)
+    status = jnp.where((status == Status.FOUND) & (static_status != EquilibriumStatus.CONVERGED),
+                       Status.NOT_CONVERGED, status)
+    return mark_invalid(status, invalid), model.tip_shapes(modes) @ q
+
+
+def _screened(model, loads, u_max, rtol, modes):
+    """:func:`aerojax.linear.boundary.screen` and the loads' own screening:
+    ``(loaded wing, u_max, rtol, invalid)``."""
     model, u_max, rtol, invalid = screen(model, u_max, rtol, modes)
     bad_loads = loads.invalid_input()
-    loaded = LoadedWing(model, loads.neutralized(bad_loads))
+    return LoadedWing(model, loads.neutralized(bad_loads)), u_max, rtol, invalid | bad_loads
+
+
+@partial(jit, static_argnames=("modes", "n_grid", "aero"))
+def _eigenvalue_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
+    """Flutter of a time-domain ``aero`` on the eigenvalue grid of the deformed wing."""
+    loaded, u_max, rtol, invalid = _screened(model, loads, u_max, rtol, modes)
     state = partial(deformed_state_matrix, aero=aero)
 
     def pair(w, u, m, shift):
@@ -141,9 +144,45 @@ def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
         partial(crossing_search, state), lambda w, u, m, c: pair(w, u, m, c)[0].real,
         loaded, modes, u_max, n_grid, rtol)
     lam, vec = pair(loaded, root, modes, shift)
-    q, static_status, _, _ = solve(model, root, modes, loaded.loads)
-    status = jnp.where((status == Status.FOUND) & (static_status != EquilibriumStatus.CONVERGED),
-                       Status.NOT_CONVERGED, status)
-    status = mark_invalid(status, invalid | bad_loads)
-    return crossing_result(model, root, status, lam, vec, u_max, modes.total,
-                           static_tip=model.tip_shapes(modes) @ q)
+    status, tip = _at_equilibrium(loaded.model, loaded.loads, modes, root, status, invalid)
+    return crossing_result(loaded.model, root, status, lam, vec, u_max, modes.total,
+                           static_tip=tip)
+
+
+_WAGNER_STATE = partial(deformed_state_matrix, aero=Wagner())
+
+
+def wagner_crossing(loaded, modes, u_max, n_grid, rtol):
+    """``(U, status, λ)``: the deformed wing's first crossing with Wagner aerodynamics
+    (:func:`crossing_search`), where the continuation to Theodorsen's matched point starts."""
+    return crossing_search(_WAGNER_STATE, loaded, modes, u_max, n_grid, rtol)
+
+
+@partial(jit, static_argnames=("modes", "n_grid", "aero", "march"))
+def _matched_point_flutter(model, loads, modes, u_max, n_grid, rtol, aero, march=False):
+    """Flutter of a frequency-domain ``aero`` (Theodorsen's C(k)) about the equilibrium:
+    :func:`aerojax.linear.pk.matched_point_search` on the loaded wing."""
+    loaded, u_max, rtol, invalid = _screened(model, loads, u_max, rtol, modes)
+    y, status, shape = matched_point_search(loaded, modes, aero, u_max, n_grid, rtol,
+                                            march=march, start=wagner_crossing)
+    status, tip = _at_equilibrium(loaded.model, loaded.loads, modes, y[0], status, invalid)
+    return matched_result(loaded.model, y, status, shape, u_max, static_tip=tip)
+
+
+def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero, method="auto"):
+    """Flutter of the wing linearized about its equilibrium at each speed: the
+    :class:`FlutterResult` with ``static_tip`` the equilibrium's tip deflection at U_F;
+    ``NOT_CONVERGED`` where that equilibrium is not converged or does not exist.
+
+    A time-domain ``aero`` runs on the eigenvalue grid; Theodorsen's C(k) continues the
+    Wagner crossing to its matched point (``method="auto"``; where that is not
+    certified and the call is concrete, the p-k march on :data:`FALLBACK_N_GRID` speeds)
+    or marches p-k on ``n_grid`` speeds (``method="grid"``), as for the straight wing."""
+    if aero.has_state_matrix:
+        return _eigenvalue_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
+    if method == "grid":
+        return _matched_point_flutter(model, loads, modes, u_max, n_grid, rtol, aero,
+                                      march=True)
+    result = _matched_point_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
+    return with_march_fallback(result, lambda: _matched_point_flutter(
+        model, loads, modes, u_max, max(n_grid, FALLBACK_N_GRID), rtol, aero, march=True))

@@ -196,10 +196,11 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
         loads: :class:`~aerojax.StaticLoads` (root angle, gravity, concentrated loads):
             the flutter of the deformed wing, linearized about its static equilibrium at
             each speed (:mod:`aerojax.linear.deformed`, docs/theory.md §13.3) on all
-            coordinates, lag included; the eigenvalue grid (``method`` "auto" or "grid")
-            with a time-domain ``aero`` ("quasi_steady" or "wagner"). ``static_tip`` of
-            the result is the equilibrium's tip deflection at U_F. None (default): the
-            straight wing.
+            coordinates, lag included: the eigenvalue grid (``method`` "auto" or "grid")
+            with "quasi_steady" or "wagner"; with "theodorsen" the deformed Wagner crossing
+            continued to Theodorsen's matched point ("auto") or the p-k march ("grid"), as
+            for the straight wing. ``static_tip`` of the result is the equilibrium's tip
+            deflection at U_F. None (default): the straight wing.
 
     Returns:
         :class:`FlutterResult`; ``status`` says whether flutter was found below u_max.
@@ -222,15 +223,11 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
 def _loaded_flutter(model, modes, loads, u_max, n_grid, rtol, aero, method):
     """Flutter of the deformed wing (:func:`aerojax.linear.deformed.deformed_flutter`)."""
     loads = check_loads(loads)
-    if not aero.time_domain:
-        raise AerojaxInputError(
-            f"aero = {aero.name!r} is not allowed with loads: the deformed wing is "
-            "linearized from its time-domain equations ('quasi_steady' or 'wagner')")
     if method not in ("auto", "grid"):
         raise AerojaxInputError(
             f"method = {method!r} is not allowed with loads: the deformed wing is searched "
-            "on the eigenvalue grid ('auto' or 'grid')")
-    return deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
+            "on the eigenvalue grid or by p-k ('auto' or 'grid')")
+    return deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero, method)
 
 
 def fall_back_to_grid(result, model, modes, u_max, n_grid, rtol):

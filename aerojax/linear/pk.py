@@ -30,7 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from aerojax.aero.models import QuasiSteady, Wagner, as_aero
-from aerojax.aero.unsteady import block_sizes, frequency_matrix, split_system
+from aerojax.aero.unsteady import frequency_matrix
 from aerojax.core.compile import jit
 from aerojax.core.dense import det as dense_det
 from aerojax.core.dense import eigvals as dense_eigvals
@@ -53,6 +53,7 @@ from aerojax.linear.boundary import (
 from aerojax.linear.results import FlutterResult, Status
 from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.assembly import ModalSystem, Modes, state_matrix
+from aerojax.static.loaded import harmonic_system, neutral_band, still_air_stiffness
 
 #: Fixed-point iterations of the p-k method per speed (converges in ~5–15).
 PK_ITERATIONS = 40
@@ -96,23 +97,23 @@ def pk_eigenvalues(model, speed, modes: Modes, aero, guess, iterations=PK_ITERAT
     Returns ``(p, residual)``: the converged eigenvalues and each branch's last relative
     change of k.
     """
-    split = split_system(model, speed, modes)
+    split = harmonic_system(model, speed, modes)
     return jax.vmap(lambda p: _pk_branch(split, aero, p, iterations))(guess)
 
 
-def _initial_branches(model, speed, modes, n):
-    """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0)."""
-    split = split_system(model, speed, modes)
+def _initial_branches(model, speed, modes):
+    """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0), one per
+    coordinate of :func:`~aerojax.static.loaded.harmonic_system`."""
+    split = harmonic_system(model, speed, modes)
     lam = dense_eigvals(pk_state_matrix(split, QuasiSteady(), 0.0))
-    return lam[jnp.argsort(-lam.imag)[:n]]
+    return lam[jnp.argsort(-lam.imag)[: split.mass.shape[0]]]
 
 
 def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
     """p-k roots (s × n, Im p > 0) continued along ``speeds`` from the quasi-steady roots
     at ``speeds[0]``: the V-g / V-ω data of the frequency-domain model."""
     aero = as_aero(aero)
-    n = sum(block_sizes(model, modes))
-    guess = _initial_branches(model, speeds[0], modes, n)
+    guess = _initial_branches(model, speeds[0], modes)
 
     def step(p, u):
         p_new, _ = pk_eigenvalues(model, u, modes, aero, p)
@@ -121,9 +122,11 @@ def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
     return jax.lax.scan(step, guess, speeds)[1]
 
 
-def _margin(p):
+def _margin(p, neutral=0.0):
+    """``max(Re p − neutral·|p|)`` over the oscillatory roots (``neutral``:
+    :func:`~aerojax.static.loaded.neutral_band`)."""
     oscillatory = p.imag > OSCILLATORY * jnp.abs(p)
-    return jnp.max(jnp.where(oscillatory, p.real, -jnp.inf))
+    return jnp.max(jnp.where(oscillatory, p.real - neutral * jnp.abs(p), -jnp.inf))
 
 
 def matched_point_residual(model, modes, aero, y):
@@ -132,9 +135,9 @@ def matched_point_residual(model, modes, aero, y):
     ``K_s`` (the still-air stiffness, structural only) just scales the determinant.
     """
     speed, omega = y[0], y[1]
-    split = split_system(model, speed, modes)
+    split = harmonic_system(model, speed, modes)
     z = frequency_matrix(split, omega, aero.lift_deficiency(split.reduced_frequencies(omega)))
-    scale = split_system(model, 0.0, modes).stiffness
+    scale = still_air_stiffness(model, modes)
     d = dense_det(dense_solve_matrix(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
 
@@ -145,10 +148,10 @@ def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
     Returns ``(bracket, refined, p_at_root, residual_at_root)``.
     """
     grid = grid_speeds(model, u_max, n_grid)
-    n = sum(block_sizes(model, modes))
-    guess = _initial_branches(model, grid[0], modes, n)
+    neutral = neutral_band(model)
+    guess = _initial_branches(model, grid[0], modes)
     p_first, _ = pk_eigenvalues(model, grid[0], modes, aero, guess)
-    g_first = _margin(p_first)
+    g_first = _margin(p_first, neutral)
 
     # March up the grid, continuing the branches, and stop at the first sign change (the
     # grid beyond it is never needed).
@@ -159,7 +162,7 @@ def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
     def body(carry):
         i, _, _, p_cur, g_cur = carry
         p_next, _ = pk_eigenvalues(model, grid[i + 1], modes, aero, p_cur)
-        return i + 1, p_cur, g_cur, p_next, _margin(p_next)
+        return i + 1, p_cur, g_cur, p_next, _margin(p_next, neutral)
 
     i, p_lo, g_lo, _, g_hi = jax.lax.while_loop(
         cond, body, (jnp.array(0), p_first, g_first, p_first, g_first))
@@ -168,7 +171,7 @@ def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
 
     def g(u):
         p, _ = pk_eigenvalues(model, u, modes, aero, p_lo)
-        return _margin(p)
+        return _margin(p, neutral)
 
     refined = illinois(g, bracket, rtol=rtol)
     p_root, residual = pk_eigenvalues(model, refined.root, modes, aero, p_lo,
@@ -187,9 +190,9 @@ def _path_residual(model, modes, aero, t, y):
     """:func:`matched_point_residual` with the factor 𝒞_t of :func:`_factor_path`
     (pure JAX: no LAPACK)."""
     speed, omega = y[0], y[1]
-    split = split_system(model, speed, modes)
+    split = harmonic_system(model, speed, modes)
     z = frequency_matrix(split, omega, _factor_path(aero, t)(split.reduced_frequencies(omega)))
-    scale = split_system(model, 0.0, modes).stiffness
+    scale = still_air_stiffness(model, modes)
     d = dense_det(dense_solve_matrix(scale + 0j, z))
     return jnp.stack([d.real, d.imag])
 
@@ -231,7 +234,7 @@ def _newton_steps(model, modes, aero, y, ts):
 def _null_shape(model, modes, aero, y):
     """The flutter shape on q: the null vector of Z(U_F, ω_F) by one inverse iteration
     (entry of largest modulus = 1)."""
-    split = split_system(model, y[0], modes)
+    split = harmonic_system(model, y[0], modes)
     z = frequency_matrix(split, y[1], aero.lift_deficiency(split.reduced_frequencies(y[1])))
     n = z.shape[0]
     shift = 1e-12 * jnp.max(jnp.abs(z)) * jnp.eye(n)
@@ -240,26 +243,39 @@ def _null_shape(model, modes, aero, y):
     return x / x[jnp.argmax(jnp.abs(x))]
 
 
-def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
-    """Theodorsen flutter (see :func:`aerojax.flutter`): the Wagner search's first
-    crossing continued to Theodorsen's matched point (:func:`homotopy_matched_point`),
-    or with ``march`` the classic p-k march; either way ``FOUND`` only where Newton
-    certifies a matched point in the search range."""
-    model, u_max, rtol, invalid = screen(model, u_max, rtol, modes)
-    wagner = partial(linear_state_matrix, aero=Wagner())
+def wagner_start(model, modes, u_max, n_grid, rtol):
+    """``(U, status, λ)``: the Wagner model's first flutter crossing on the eigenvalue
+    grid, where the continuation to Theodorsen's matched point starts."""
+    root, status = flutter_grid_search(_WAGNER_STATE, model, modes, u_max, n_grid, rtol)
+    lam, _ = critical_eigenpair(model, root, modes, state=_WAGNER_STATE)
+    return root, status, lam
+
+
+_WAGNER_STATE = partial(linear_state_matrix, aero=Wagner())
+
+
+def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, start):
+    """``(y, status, shape)``, ``y = (U_F, ω_F)`` with the tangent of the matched-point
+    equations (traceable; the model screened). ``start(model, modes, u_max, n_grid,
+    rtol) -> (U, status, λ)`` gives the Wagner crossing continued to Theodorsen's matched
+    point (:func:`homotopy_matched_point`); with ``march`` the classic p-k march instead.
+    Either way ``FOUND`` only where Newton certifies a matched point in the search range.
+    ``model`` may be a :class:`~aerojax.static.loaded.LoadedWing`: then every step runs on
+    the wing linearized about its equilibrium (:func:`~aerojax.static.loaded.harmonic_system`)."""
+    neutral = neutral_band(model)
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
         if march:
             bracket, refined, p_root, _ = pk_search(m, modes, aero, um, n_grid, rt)
             lam = p_root[jnp.argmax(jnp.where(p_root.imag > OSCILLATORY * jnp.abs(p_root),
-                                              p_root.real, -jnp.inf))]
+                                              p_root.real - neutral * jnp.abs(p_root),
+                                              -jnp.inf))]
             status = search_status(bracket.starts_positive, bracket.found)
             y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
             y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
         else:
-            root, status = flutter_grid_search(wagner, m, modes, um, n_grid, rt)
-            lam, _ = critical_eigenpair(m, root, modes, state=wagner)
+            root, status, lam = start(m, modes, um, n_grid, rt)
             y, change = homotopy_matched_point(m, modes, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))
         certified = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
@@ -272,8 +288,12 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     def residual(y, params, shape):
         return matched_point_residual(params[0], modes, aero, y)
 
-    y, status, shape = implicit_root(search, residual, (model, u_max, rtol))
-    status = mark_invalid(status, invalid)
+    return implicit_root(search, residual, (model, u_max, rtol))
+
+
+def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:
+    """The :class:`FlutterResult` of a matched point ``y = (U_F, ω_F)`` (``extra``
+    fields, e.g. ``static_tip``, NaN where not found as the others)."""
     nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
     return FlutterResult(
         speed=y[0] + not_found_speed(status),
@@ -283,10 +303,29 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
         eigenvector=shape + nan,  # (no derivative: the null vector is not tracked)
         status=status,
         u_max=u_max,
+        **{k: v + nan for k, v in extra.items()},
     )
 
 
+def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
+    """Theodorsen flutter of the straight wing (see :func:`aerojax.flutter`,
+    :func:`matched_point_search`)."""
+    model, u_max, rtol, invalid = screen(model, u_max, rtol, modes)
+    y, status, shape = matched_point_search(model, modes, aero, u_max, n_grid, rtol,
+                                            march=march, start=wagner_start)
+    return matched_result(model, y, mark_invalid(status, invalid), shape, u_max)
+
+
 _pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)
+
+
+def with_march_fallback(result, march):
+    """``result`` with its ``NOT_CONVERGED`` members replaced by those of ``march()``
+    (the p-k march), where the call is concrete (outside ``jit``/``vmap``)."""
+    status = result.status
+    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
+        return result
+    return replace_not_converged(result, march())
 
 
 def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
@@ -298,9 +337,5 @@ def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
     if march:
         return result
-    status = result.status
-    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
-        return result
-    march = _pk_jit(model, modes, aero, u_max, max(n_grid, FALLBACK_N_GRID), rtol,
-                    march=True)
-    return replace_not_converged(result, march)
+    return with_march_fallback(result, lambda: _pk_jit(
+        model, modes, aero, u_max, max(n_grid, FALLBACK_N_GRID), rtol, march=True))

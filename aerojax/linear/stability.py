@@ -93,7 +93,8 @@ def _eigenvalues(wing, speeds, modes, track, aero, loads=None):
     wing = wing.prepared(modes)
     if loads is not None:
         values = deformed_eigenvalues(wing, loads, speeds, modes, aero)
-        return EigenBranches(speeds, track_branches(values) if track else values)
+        tracked = track and aero.has_state_matrix  # p-k roots: tracked by construction
+        return EigenBranches(speeds, track_branches(values) if tracked else values)
     if not aero.has_state_matrix:
         return EigenBranches(speeds, pk_branches(wing, speeds, modes, aero))
     values = jax.vmap(
@@ -119,8 +120,8 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
             should be increasing; tracked by construction).
         loads: :class:`~aerojax.StaticLoads`: the eigenvalues of the deformed wing,
             linearized about its static equilibrium at each speed on all coordinates
-            (2N, Wagner 2N + its lag roots; docs/theory.md §13.3); time-domain ``aero``
-            only. None (default): the straight wing.
+            (2N, Wagner 2N + its lag roots; Theodorsen the N p-k roots; docs/theory.md
+            §13.3). None (default): the straight wing.
     """
     require_x64()
     aero = as_aero(aero)
@@ -138,8 +139,4 @@ def eigenvalues(wing: AnyWing, speeds, modes=(4, 2, 2), *, track: bool = True,
     speeds = jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64))
     if loads is not None:
         loads = check_loads(loads)
-        if not aero.time_domain:
-            raise AerojaxInputError(
-                f"aero = {aero.name!r} is not allowed with loads: the deformed wing is "
-                "linearized from its time-domain equations ('quasi_steady' or 'wagner')")
     return _eigenvalues(model, speeds, modes, track, aero, loads)

@@ -41,6 +41,7 @@ from aerojax.linear.flutter import DEFAULT_N_GRID, Status, check_search, diverge
 from aerojax.model.assembly import check_modes
 from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import ModelDescription
+from aerojax.static.limit import static_limit
 from aerojax.studies import parameters
 
 #: Points per jitted call (bounded memory); rounded up to a multiple of the device count.
@@ -439,11 +440,13 @@ def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
     §13.3): ``grid`` ``{field: 1-D values}`` of :data:`LOAD_FIELDS` in SI units and
     radians, e.g. ``{"root_angle": np.radians(np.linspace(0, 0.3, 7))}``.
 
-    Returns ``(SweepResult, static)``: the result (its divergence the straight wing's) and
-    ``{"static_tip_deflection_m": …, "static_tip_twist_deg": …}`` at U_F (NaN where flutter
-    was not found). ``chunk`` > 1: one ``jax.vmap`` of :func:`aerojax.flutter` per
-    ``chunk`` points, compiled once (the last chunk padded); 1 (default): point by point,
-    which reuses one compiled program and was faster on CPU (0.16 vs 0.40 s a point).
+    Returns ``(SweepResult, static)``: the result, whose divergence is each loaded wing's
+    static limit (:func:`aerojax.static_limit`: the lowest speed without a stable
+    equilibrium; det K(U) = 0 at zero load), and ``{"static_tip_deflection_m": …,
+    "static_tip_twist_deg": …}`` at U_F (NaN where flutter was not found). ``chunk`` > 1:
+    one ``jax.vmap`` of :func:`aerojax.flutter` per ``chunk`` points, compiled once (the
+    last chunk padded); 1 (default): point by point, which reuses one compiled program and
+    was faster on CPU (0.16 vs 0.40 s a point).
     """
     if not isinstance(grid, Mapping) or not grid:
         raise AerojaxInputError(f"grid = {grid!r} is not allowed: it must be a non-empty "
@@ -467,9 +470,10 @@ def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
     points = np.stack([m.ravel() for m in mesh], axis=-1)
 
     def point(values):
-        res = flutter(wing, modes, aero=aero, loads=StaticLoads(
-            **{n: values[i] for i, n in enumerate(names)}))
-        return res.speed, res.frequency, res.status, res.static_tip
+        loads = StaticLoads(**{n: values[i] for i, n in enumerate(names)})
+        res = flutter(wing, modes, aero=aero, loads=loads)
+        limit = static_limit(wing, modes, loads)
+        return res.speed, res.frequency, res.status, res.static_tip, limit.speed, limit.status
 
     size = min(chunk, len(points))
     if size == 1:  # the jit-compiled aerojax.flutter, concrete loads
@@ -481,15 +485,14 @@ def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
             block = points[start:start + size]
             padded = np.concatenate([block, np.repeat(block[-1:], size - len(block), axis=0)])
             parts.append([np.asarray(a)[:len(block)] for a in batched(jnp.asarray(padded))])
-    speed, omega, status, tip = (np.concatenate(p) for p in zip(*parts))
+    speed, omega, status, tip, limit, limit_status = (np.concatenate(p) for p in zip(*parts))
     found = status == Status.FOUND
-    dv = divergence(wing, modes)
     result = SweepResult(
         names=tuple(names), axes=tuple(jnp.asarray(a) for a in axes),
         speed=jnp.asarray(speed.reshape(shape)), frequency=jnp.asarray(omega.reshape(shape)),
         status=jnp.asarray(status.reshape(shape)),
-        divergence_speed=jnp.full(shape, float(dv.speed)),
-        divergence_status=jnp.full(shape, int(dv.status)), sensitivities={})
+        divergence_speed=jnp.asarray(limit.reshape(shape)),
+        divergence_status=jnp.asarray(limit_status.reshape(shape)), sensitivities={})
     static = {"static_tip_deflection_m": np.where(found, -tip[:, 0], np.nan).reshape(shape),
               "static_tip_twist_deg": np.where(found, np.degrees(tip[:, 1]),
                                                np.nan).reshape(shape)}

@@ -1,0 +1,91 @@
+"""The loaded wing (docs/theory.md §13.3): a structural model with its static loads, and
+its harmonic system about the equilibrium — what the frequency-domain (Theodorsen p-k)
+searches need to run on the deformed wing exactly as on the straight one.
+
+The equations of motion are linear in the aerodynamic loads, so about the equilibrium q*
+the deformed wing is the straight wing's :class:`~aerojax.aero.unsteady.SplitSystem` on
+all coordinates (lag with its structural mass, damping and stiffness and no
+aerodynamics) plus the tangent of the Hodges–Dowell force, ``K₀ + ∂f_nl/∂q(q*)``. The
+circulatory parts, and so any lift-deficiency factor C(k), are unchanged.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, Float
+
+from aerojax.aero.unsteady import SplitSystem, split_system
+from aerojax.model.assembly import with_lag
+from aerojax.model.loads import StaticLoads
+from aerojax.model.structure import StructuralModel
+from aerojax.static.equilibrium import solve, tangent_with
+
+#: Oscillatory eigenvalues within this fraction of |λ| of the imaginary axis count as
+#: neutral, not unstable, while bracketing a crossing of the loaded wing: an undamped
+#: mode that no load couples (the lag modes at low speed, where the equilibrium is still
+#: the straight wing) sits on the axis to rounding.
+NEUTRAL = 1e-9
+
+
+class LoadedWing(eqx.Module):
+    """A structural model with its static loads: the differentiable "wing" of the
+    deformed-wing searches (every field of both is a parameter)."""
+
+    model: StructuralModel
+    loads: StaticLoads
+
+    def reference_speed(self):
+        return self.model.reference_speed()
+
+    @property
+    def semichord(self):
+        return self.model.semichord
+
+
+def _padded(flap_torsion, lag):
+    """(…, n, n) flap–torsion blocks padded to all coordinates with ``lag`` (m × m)."""
+    if lag.shape[0] == 0:
+        return flap_torsion
+    if flap_torsion.ndim == 2:
+        return with_lag(flap_torsion, lag)
+    return jnp.stack([with_lag(x, lag) for x in flap_torsion])
+
+
+def loaded_split(loaded: LoadedWing, speed, modes) -> SplitSystem:
+    """The :class:`SplitSystem` of the wing linearized about its equilibrium at
+    ``speed`` [m/s], on all coordinates (the model prepared for ``modes``)."""
+    model, modes = loaded.model, loaded.model.layout(modes)
+    split = split_system(model, speed, modes)
+    structure = model.structural_system(modes)
+    lag = slice(modes.linear, modes.total)
+    zero = jnp.zeros((modes.lag, modes.lag))
+    q = solve(model, speed, modes, loaded.loads, check_stability=False)[0]
+    nonlinear_tangent = tangent_with(model, modes, jnp.zeros((modes.total, modes.total)), q)
+    return SplitSystem(
+        mass=_padded(split.mass, structure.mass[lag, lag]),
+        damping=_padded(split.damping, structure.damping[lag, lag]),
+        stiffness=_padded(split.stiffness, structure.stiffness[lag, lag]) + nonlinear_tangent,
+        load=_padded(split.load, zero), rate=_padded(split.rate, zero),
+        displacement=_padded(split.displacement, zero),
+        semichords=split.semichords, semichord=split.semichord, speed=split.speed)
+
+
+def harmonic_system(model, speed, modes) -> SplitSystem:
+    """The split system a frequency-domain search runs on: the straight wing's
+    (:func:`~aerojax.aero.unsteady.split_system`, flap–torsion) or, for a
+    :class:`LoadedWing`, :func:`loaded_split` (all coordinates)."""
+    if isinstance(model, LoadedWing):
+        return loaded_split(model, speed, modes)
+    return split_system(model, speed, modes)
+
+
+def still_air_stiffness(model, modes) -> Float[Array, "n n"]:
+    """The structural stiffness on the coordinates of :func:`harmonic_system` (a scale
+    for its determinant)."""
+    if isinstance(model, LoadedWing):
+        return model.model.structural_system(model.model.layout(modes)).stiffness
+    return split_system(model, 0.0, modes).stiffness
+
+
+def neutral_band(model) -> float:
+    """:data:`NEUTRAL` for a loaded wing (undamped uncoupled modes on the axis), else 0."""
+    return NEUTRAL if isinstance(model, LoadedWing) else 0.0

@@ -59,18 +59,24 @@ def test_second_derivative_in_the_root_angle_matches_finite_differences():
     assert second == pytest.approx(fd, rel=0.02)
 
 
-def test_flutter_speed_gradient_matches_finite_differences():
-    """dU_F/dα₀ and dU_F/dGJ at 0.2° through the equilibrium and the stability condition
-    (central differences at h = 1e-6: the speed is strongly curved in α₀)."""
-    a0 = np.radians(0.2)
-    f = lambda p: _speed(p[0], WING.replace(gj=p[1]))  # noqa: E731
-    p = jnp.array([a0, float(WING.gj)])
+def _check_root_angle_and_gj_gradient(aero, rel):
+    """dU_F/dα₀ and dU_F/dGJ at 0.2° by ``jax.grad`` against central differences
+    (h = 1e-6 rad: the speed is strongly curved in α₀; 1e-7 GJ)."""
+    def f(p):
+        return _speed(p[0], WING.replace(gj=p[1]), aero=aero)
+
+    p = jnp.array([np.radians(0.2), float(WING.gj)])
     exact = np.asarray(jax.grad(f)(p))
     for i, h in enumerate([1e-6, 1e-7 * float(WING.gj)]):
         step = np.zeros(2)
         step[i] = h
         fd = (float(f(p + step)) - float(f(p - step))) / (2 * h)
-        assert exact[i] == pytest.approx(fd, rel=1e-5), i
+        assert exact[i] == pytest.approx(fd, rel=rel), i
+
+
+def test_flutter_speed_gradient_matches_finite_differences():
+    """Through the equilibrium and the stability condition (quasi-steady)."""
+    _check_root_angle_and_gj_gradient("quasi_steady", rel=1e-5)
 
 
 def test_vmap_over_root_angles_and_the_static_tip_at_flutter():
@@ -138,18 +144,7 @@ def test_theodorsen_deformed_march_gradient_and_vmap():
                        method="grid")
     assert march.status == aj.Status.FOUND
     assert float(march.speed) == pytest.approx(float(auto.speed), rel=1e-10)
-
-    def f(p):
-        return aj.flutter(WING.replace(gj=p[1]), MODES, aero="theodorsen",
-                          loads=aj.StaticLoads(root_angle=p[0])).speed
-
-    p = jnp.array([a0, float(WING.gj)])
-    exact = np.asarray(jax.grad(f)(p))
-    for i, h in enumerate([1e-6, 1e-7 * float(WING.gj)]):
-        step = np.zeros(2)
-        step[i] = h
-        fd = (float(f(p + step)) - float(f(p - step))) / (2 * h)
-        assert exact[i] == pytest.approx(fd, rel=1e-6), i
+    _check_root_angle_and_gj_gradient("theodorsen", rel=1e-6)
     angles = jnp.radians(jnp.array([0.0, 0.2]))
     batch = jax.vmap(lambda a: aj.flutter(WING, MODES, aero="theodorsen",
                                           loads=aj.StaticLoads(root_angle=a)))(angles)

@@ -102,6 +102,14 @@ def test_load_sweep_is_flutter_point_by_point():
         assert float(result.speed[i]) == float(r.speed)
         assert static["static_tip_deflection_m"][i] == pytest.approx(
             float(r.static_tip_deflection), rel=1e-12, abs=1e-15)
+    # a wing parameter swept with the load: each point is that wing under that load
+    gj = float(WING.gj)
+    mixed, _ = aj.load_sweep(WING, {"root_angle": angles[1:], "gj": [gj, 1.05 * gj]}, MODES)
+    assert mixed.names == ("root_angle", "gj") and mixed.speed.shape == (1, 2)
+    stiffer = aj.flutter(WING.replace(gj=1.05 * gj), MODES,
+                         loads=aj.StaticLoads(root_angle=angles[1]))
+    assert float(mixed.speed[0, 1]) == pytest.approx(float(stiffer.speed), rel=1e-12)
+    assert float(mixed.speed[0, 0]) == pytest.approx(float(result.speed[1]), rel=1e-12)
     with pytest.raises(aj.AerojaxInputError, match="grid field 'mu' is not allowed"):
         aj.load_sweep(WING, {"mu": [1.0]}, MODES)
 

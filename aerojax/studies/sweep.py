@@ -438,7 +438,9 @@ def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
                aero="quasi_steady", chunk: int = 1) -> tuple[SweepResult, dict]:
     """Flutter of the deformed wing over a tensor grid of static loads (docs/theory.md
     §13.3): ``grid`` ``{field: 1-D values}`` of :data:`LOAD_FIELDS` in SI units and
-    radians, e.g. ``{"root_angle": np.radians(np.linspace(0, 0.3, 7))}``.
+    radians, e.g. ``{"root_angle": np.radians(np.linspace(0, 0.3, 7))}``, and of any
+    parameter of ``wing`` (:mod:`aerojax.studies.parameters`: ``"gj"``, ``"gj[3]"``, …)
+    swept with them.
 
     Returns ``(SweepResult, static)``: the result, whose divergence is each loaded wing's
     static limit (:func:`aerojax.static_limit`: the lowest speed without a stable
@@ -452,10 +454,11 @@ def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
         raise AerojaxInputError(f"grid = {grid!r} is not allowed: it must be a non-empty "
                                 "mapping {load field: 1-D values}")
     for name in grid:
-        if name not in LOAD_FIELDS:
+        if name not in LOAD_FIELDS and parameters.problem(wing, name):
             raise AerojaxInputError(
                 f"grid field {name!r} is not allowed: a load sweep varies "
-                f"{', '.join(LOAD_FIELDS)}")
+                f"{', '.join(LOAD_FIELDS)} and the wing's parameters "
+                f"({parameters.describe(wing)})")
     if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
         raise AerojaxInputError(f"chunk = {chunk!r} is not allowed: it must be an integer >= 1")
     names = list(grid)
@@ -470,9 +473,12 @@ def load_sweep(wing, grid: Mapping[str, Sequence[float]], modes=(4, 2, 2), *,
     points = np.stack([m.ravel() for m in mesh], axis=-1)
 
     def point(values):
-        loads = StaticLoads(**{n: values[i] for i, n in enumerate(names)})
-        res = flutter(wing, modes, aero=aero, loads=loads)
-        limit = static_limit(wing, modes, loads)
+        given = dict(zip(names, values))
+        loads = StaticLoads(**{n: v for n, v in given.items() if n in LOAD_FIELDS})
+        changed = {n: v for n, v in given.items() if n not in LOAD_FIELDS}
+        w = parameters.with_values(wing, changed) if changed else wing
+        res = flutter(w, modes, aero=aero, loads=loads)
+        limit = static_limit(w, modes, loads)
         return res.speed, res.frequency, res.status, res.static_tip, limit.speed, limit.status
 
     size = min(chunk, len(points))

@@ -192,3 +192,42 @@ def test_loads_are_refused_where_they_cannot_apply():
         aj.flutter(WING, MODES, method="routh", loads=aj.StaticLoads())
     with pytest.raises(aj.AerojaxInputError, match="loads = 3 is not allowed"):
         aj.flutter(WING, MODES, loads=3)
+
+
+def test_an_uncoupled_undamped_mode_is_not_a_flutter_crossing():
+    """det Z(U, iω) = 0 holds at every U on the line ω = ω_lag of an undamped lag mode that
+    no load couples (zero loads, no lag damping): the matched-point certificate's crossing
+    rate Re dp/dU is 0 there to rounding, and clearly positive at the real flutter point."""
+    from aerojax.aero.models import Theodorsen
+    from aerojax.linear.pk import TRANSVERSAL, crossing_rate
+    from aerojax.model.assembly import Modes
+    from aerojax.static.loaded import LoadedWing
+
+    modes = Modes(*MODES)
+    wing = WING.replace(c_lag=0.0).prepared(modes)
+    loaded = LoadedWing(wing, aj.StaticLoads())
+    structure = wing.structural_system(modes)
+    lag = slice(modes.linear, modes.total)
+    omega_lag = np.sqrt(np.linalg.eigvals(np.linalg.solve(
+        np.asarray(structure.mass)[lag, lag], np.asarray(structure.stiffness)[lag, lag])).real)
+    for u in (60.0, 120.0):
+        for w in omega_lag:
+            rate = float(crossing_rate(loaded, modes, Theodorsen(), jnp.array([u, w])))
+            assert abs(rate * u / w) < 1e-3 * TRANSVERSAL
+    flutter = aj.flutter(WING.replace(c_lag=0.0), MODES, aero="theodorsen")
+    y = jnp.array([float(flutter.speed), float(flutter.frequency)])
+    assert float(crossing_rate(loaded, modes, Theodorsen(), y)) * y[0] / y[1] > 0.1
+
+
+@pytest.mark.slow
+def test_pazy_theodorsen_march_at_zero_load_is_the_straight_wing():
+    """The Pazy wing has undamped lag modes on the axis at zero load: the p-k march of the
+    loaded wing must follow the branch that crossed (not a lag mode, whose frequency
+    solves det Z at any speed) and land on the straight wing's matched point (≈ 2 min)."""
+    pazy, modes = aj.pazy_wing(), (8, 4, 2)
+    options = dict(aero="theodorsen", u_max=120.0, n_grid=96)
+    straight = aj.flutter(pazy, modes, **options)
+    march = aj.flutter(pazy, modes, method="grid", loads=aj.StaticLoads(), **options)
+    assert march.status == aj.Status.FOUND
+    assert float(march.speed) == pytest.approx(float(straight.speed), rel=1e-10)
+    assert float(march.frequency) == pytest.approx(float(straight.frequency), rel=1e-10)

@@ -122,11 +122,16 @@ def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
     return jax.lax.scan(step, guess, speeds)[1]
 
 
-def _margin(p, neutral=0.0):
-    """``max(Re p − neutral·|p|)`` over the oscillatory roots (``neutral``:
+def _branch_margins(p, neutral=0.0):
+    """``Re p − neutral·|p|`` of each oscillatory root, −inf for the others (``neutral``:
     :func:`~aerojax.static.loaded.neutral_band`)."""
-    oscillatory = p.imag > OSCILLATORY * jnp.abs(p)
-    return jnp.max(jnp.where(oscillatory, p.real - neutral * jnp.abs(p), -jnp.inf))
+    return jnp.where(p.imag > OSCILLATORY * jnp.abs(p), p.real - neutral * jnp.abs(p),
+                     -jnp.inf)
+
+
+def _margin(p, neutral=0.0):
+    """The largest of :func:`_branch_margins`."""
+    return jnp.max(_branch_margins(p, neutral))
 
 
 def matched_point_residual(model, modes, aero, y):
@@ -145,7 +150,10 @@ def matched_point_residual(model, modes, aero, y):
 def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
     """Bracket and refine the first p-k flutter crossing (internal, traceable).
 
-    Returns ``(bracket, refined, p_at_root, residual_at_root)``.
+    Returns ``(bracket, refined, p_at_root, crossing)``: ``crossing`` indexes the branch
+    of largest margin at the root among those that crossed the band inside the bracket
+    (the branches keep their order along the march) — not merely the one nearest the axis:
+    undamped modes that no load couples sit on the axis too.
     """
     grid = grid_speeds(model, u_max, n_grid)
     neutral = neutral_band(model)
@@ -164,7 +172,7 @@ def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
         p_next, _ = pk_eigenvalues(model, grid[i + 1], modes, aero, p_cur)
         return i + 1, p_cur, g_cur, p_next, _margin(p_next, neutral)
 
-    i, p_lo, g_lo, _, g_hi = jax.lax.while_loop(
+    i, p_lo, g_lo, p_hi, g_hi = jax.lax.while_loop(
         cond, body, (jnp.array(0), p_first, g_first, p_first, g_first))
     found = (i > 0) & (g_lo <= 0) & (g_hi > 0)
     bracket = Bracket(grid[jnp.maximum(i - 1, 0)], grid[i], g_lo, g_hi, found, g_first > 0)
@@ -174,9 +182,11 @@ def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
         return _margin(p, neutral)
 
     refined = illinois(g, bracket, rtol=rtol)
-    p_root, residual = pk_eigenvalues(model, refined.root, modes, aero, p_lo,
-                                      iterations=2 * PK_ITERATIONS)
-    return bracket, refined, p_root, residual
+    p_root, _ = pk_eigenvalues(model, refined.root, modes, aero, p_lo,
+                               iterations=2 * PK_ITERATIONS)
+    crossed = _branch_margins(p_hi, neutral) > 0
+    crossing = jnp.argmax(jnp.where(crossed, _branch_margins(p_root, neutral), -jnp.inf))
+    return bracket, refined, p_root, crossing
 
 
 def _factor_path(aero, t):
@@ -262,15 +272,12 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
     Either way ``FOUND`` only where Newton certifies a matched point in the search range.
     ``model`` may be a :class:`~aerojax.static.loaded.LoadedWing`: then every step runs on
     the wing linearized about its equilibrium (:func:`~aerojax.static.loaded.harmonic_system`)."""
-    neutral = neutral_band(model)
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
         if march:
-            bracket, refined, p_root, _ = pk_search(m, modes, aero, um, n_grid, rt)
-            lam = p_root[jnp.argmax(jnp.where(p_root.imag > OSCILLATORY * jnp.abs(p_root),
-                                              p_root.real - neutral * jnp.abs(p_root),
-                                              -jnp.inf))]
+            bracket, refined, p_root, crossing = pk_search(m, modes, aero, um, n_grid, rt)
+            lam = p_root[crossing]
             status = search_status(bracket.starts_positive, bracket.found)
             y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
             y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
@@ -279,7 +286,8 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
             y, change = homotopy_matched_point(m, modes, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))
         certified = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
-                     & (y[0] <= um) & (y[1] > 0))
+                     & (y[0] <= um) & (y[1] > 0)
+                     & (crossing_rate(m, modes, aero, y) * y[0] / y[1] > TRANSVERSAL))
         status = jnp.where((status == Status.FOUND) & ~certified, Status.NOT_CONVERGED,
                            status).astype(jnp.int32)
         y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
@@ -289,6 +297,30 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
         return matched_point_residual(params[0], modes, aero, y)
 
     return implicit_root(search, residual, (model, u_max, rtol))
+
+
+#: A certified matched point needs ``Re dp/dU · U/ω`` above this: a root crossing into the
+#: right half-plane (Hopf transversality). An undamped mode that nothing couples (lag at
+#: zero load) solves det Z(U, iω) = 0 at every U, with rate 0 to rounding.
+TRANSVERSAL = 1e-6
+
+
+def crossing_rate(model, modes, aero, y):
+    """``Re dp/dU`` [1/s per m/s] of the root through the matched point ``y = (U, ω)``:
+    ``dp/dU = −H_U/H_p`` of ``H(U, p) = det K_s⁻¹(p²M + pC + K)`` with 𝒞 at ``k = ωb/U``
+    (p-k's convention), at ``p = iω``. Positive where the root crosses into the right
+    half-plane as U grows."""
+    omega, scale = jax.lax.stop_gradient(y[1]), still_air_stiffness(model, modes)
+
+    def h(speed, p):
+        split = harmonic_system(model, speed, modes)
+        m, c, k = split.with_factor(aero.lift_deficiency(split.reduced_frequencies(omega)))
+        return dense_det(dense_solve_matrix(scale + 0j, p**2 * m + p * c + k))
+
+    u, p = jax.lax.stop_gradient(y[0]), 1j * omega
+    h_u = jax.jvp(lambda v: h(v, p), (u,), (jnp.ones_like(u),))[1]
+    h_p = jax.jvp(lambda z: h(u, z), (p,), (jnp.ones_like(p),))[1]
+    return (-h_u / h_p).real
 
 
 def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:

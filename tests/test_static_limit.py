@@ -57,3 +57,20 @@ def test_no_stable_equilibrium_at_rest_and_bad_input():
         jnp.array([np.radians(2.0), jnp.nan]))
     assert batch.status.tolist() == [aj.Status.FOUND, aj.Status.INVALID_INPUT]
     assert np.isnan(float(batch.speed[1]))
+
+
+def test_a_linear_section_under_incidence_keeps_its_equilibrium_to_divergence():
+    """The typical section has no structural nonlinearity: under a root angle its
+    equilibrium K(U)⁻¹F exists (converged, however ill-conditioned K(U) gets) up to the
+    divergence speed, which is therefore its static limit."""
+    section, loads = aj.hodges_pierce_section(), aj.StaticLoads(root_angle=np.radians(1.0))
+    u_d = float(aj.divergence(section).speed)
+    near = u_d * (1 - jnp.array([1e-1, 1e-2, 1e-3, 1e-4]))
+    e = aj.equilibrium(section, near, loads=loads)
+    assert e.status.tolist() == [aj.EquilibriumStatus.CONVERGED] * 4
+    twist = np.asarray(e.tip_twist)  # θ* = α₀ (U/U_D)² / (1 − (U/U_D)²)
+    ratio = (np.asarray(near) / u_d) ** 2
+    np.testing.assert_allclose(twist, np.radians(1.0) * ratio / (1 - ratio), rtol=1e-8)
+    limit = aj.static_limit(section, loads=loads)
+    assert limit.status == aj.Status.FOUND
+    assert float(limit.speed) == pytest.approx(u_d, rel=1e-9)

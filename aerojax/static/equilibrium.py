@@ -171,7 +171,9 @@ def _newton(model, modes, stiffness, force, guess, scale, force_scale, rtol, max
         model_, stiffness_, force_ = args
         return residual_with(model_, modes, stiffness_, force_, x * scale) / force_scale
 
-    solver = optx.Newton(rtol=rtol, atol=rtol * 1e-3)
+    # atol bounds |residual| (scaled) at termination, where optimistix ignores rtol: a
+    # hundredth of the step tolerance, well above the rounding floor (≈ 1e-15)
+    solver = optx.Newton(rtol=rtol, atol=rtol * 1e-2)
     sol = optx.root_find(equations, solver, guess / scale, args=(model, stiffness, force),
                          max_steps=max_steps, throw=False)
     return sol.value * scale, sol.result == optx.RESULTS.successful, sol.stats["num_steps"]
@@ -190,7 +192,10 @@ def solve(model, speed, modes, loads: StaticLoads, guess=None, *, rtol=DEFAULT_R
     start = linear if guess is None else guess
     scale = jax.lax.stop_gradient(
         jnp.maximum(jnp.max(jnp.abs(linear)), 1e-12 * model.reference_length))
-    force_scale = jax.lax.stop_gradient(jnp.maximum(jnp.max(jnp.abs(force)), 1e-300))
+    # residuals are measured against the internal forces too (as RESIDUAL_TOL is): near
+    # divergence K_s q* ≫ F and the rounding floor of K q − F is eps·|K_s q*|, not eps·|F|
+    force_scale = jax.lax.stop_gradient(jnp.maximum(
+        jnp.maximum(jnp.max(jnp.abs(force)), jnp.max(jnp.abs(k_s @ linear))), 1e-300))
     # Derivatives come from one final solve only (optimistix's implicit adjoint at the
     # root): the search for a start — direct Newton, else continuation in load — runs on
     # frozen inputs, so that no reverse pass ever goes through an abandoned branch (under

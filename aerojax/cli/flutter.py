@@ -228,12 +228,14 @@ def format_text(report: dict) -> str:
             line = (f"{line:<{_COLUMN}}(paper §3.1: about {CASE1_FLUTTER_FREQUENCY_HZ} Hz, "
                     f"{_common.percent(rel)})")
         lines.append(line)
-    lines.append(_speed_line("divergence speed", "U_D", report["divergence_speed"],
-                             report["divergence_status"], report["u_max"],
-                             paper.get("divergence_speed")))
+    loaded = "loads" in report  # the loaded wing diverges at its static limit
+    lines.append(_speed_line("static limit" if loaded else "divergence speed", "U_D",
+                             report["divergence_speed"], report["divergence_status"],
+                             report["u_max"], paper.get("divergence_speed")))
     closed = report["divergence_speed_closed_form"]
     if closed is not None:
-        lines.append(f"  {'(closed form)':<18} U_D = {closed:.6f} m/s")
+        label = "(straight, closed)" if loaded else "(closed form)"
+        lines.append(f"  {label:<18} U_D = {closed:.6f} m/s")
     lines.append(f"  search range       0 < U <= {report['u_max']:.3f} m/s; "
                  f"flutter: {report['status']}, divergence: {report['divergence_status']}")
     if "loads" in report:

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 import scipy.integrate
 import scipy.optimize
+from cli_support import no_persistent_cache, run_main  # noqa: F401 (autouse fixture)
 
 import aerojax
-from aerojax.cli import main
 from aerojax.model.benchmark_wings import lee_price_wong_section
 from aerojax.nonlinear.lco import LCOStatus
 from aerojax.nonlinear.response import SECTION, ResponseStatus, energy, section_pitch_state
@@ -274,20 +274,9 @@ def test_lco_vmaps_over_the_cubic_stiffness():
 
 
 # --- CLI -----------------------------------------------------------------------------
-@pytest.fixture
-def no_persistent_cache(monkeypatch):
-    monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
-
-
-def _run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def test_cli_lco_typical_section_json(capsys, no_persistent_cache, flutter_speed):
-    code, out, _ = _run(capsys, "lco", "--wing", "typical-section-lpw", "--aero", "wagner",
-                        "--cubic-pitch", "3", "--speed-ratio", "1.05", "--json")
+def test_cli_lco_typical_section_json(capsys, flutter_speed):
+    code, out, _ = run_main(capsys, "lco", "--wing", "typical-section-lpw", "--aero", "wagner",
+                            "--cubic-pitch", "3", "--speed-ratio", "1.05", "--json")
     assert code == 0
     report = json.loads(out)
     u = 1.05 * flutter_speed["wagner"]
@@ -300,14 +289,14 @@ def test_cli_lco_typical_section_json(capsys, no_persistent_cache, flutter_speed
                                                            rel=1e-9)
     assert report["tip_lag_amplitude_m"] is None and report["nodal_station_m"] is None
     # the linear preset above U* has no bounded cycle
-    code, out, _ = _run(capsys, "lco", "--wing", "typical-section-lpw", "--aero", "wagner",
-                        "--speed-ratio", "1.05", "--json")
+    code, out, _ = run_main(capsys, "lco", "--wing", "typical-section-lpw", "--aero", "wagner",
+                            "--speed-ratio", "1.05", "--json")
     assert code == 0 and json.loads(out)["status"] == "runaway"
 
 
-def test_cli_lco_typical_section_text(capsys, no_persistent_cache):
-    code, out, _ = _run(capsys, "lco", "--wing", "typical-section-lpw", "--cubic-pitch", "3",
-                        "--speed-ratio", "0.95", "--pitch", "2")
+def test_cli_lco_typical_section_text(capsys):
+    code, out, _ = run_main(capsys, "lco", "--wing", "typical-section-lpw", "--cubic-pitch",
+                            "3", "--speed-ratio", "0.95", "--pitch", "2")
     assert code == 0
     assert "status             decayed" in out and "pitch alpha" in out and "lag" not in out
 
@@ -320,7 +309,7 @@ def test_cli_lco_typical_section_text(capsys, no_persistent_cache):
     (["--case", "1", "--speed", "100", "--cubic-pitch", "3"], "--cubic-pitch"),
     (["--case", "1", "--speed", "100", "--pitch", "1"], "--pitch"),
 ])
-def test_cli_lco_bad_input_one_line_exit_2(capsys, no_persistent_cache, argv, words):
-    code, out, err = _run(capsys, "lco", *argv)
+def test_cli_lco_bad_input_one_line_exit_2(capsys, argv, words):
+    code, out, err = run_main(capsys, "lco", *argv)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and err.startswith("aerojax: error:") and words in err

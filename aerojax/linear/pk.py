@@ -43,10 +43,10 @@ from aerojax.linear.boundary import (
     FALLBACK_N_GRID,
     OSCILLATORY,
     critical_eigenpair,
+    crossing_result,
     flutter_grid_search,
     grid_speeds,
     mark_invalid,
-    not_found_speed,
     replace_not_converged,
     screen,
 )
@@ -134,6 +134,11 @@ def _margin(p, neutral=0.0):
     return jnp.max(_branch_margins(p, neutral))
 
 
+def _scaled_det(model, modes, z):
+    """``det(K_s⁻¹ Z)``: the determinant scaled by the still-air stiffness."""
+    return dense_det(dense_solve_matrix(still_air_stiffness(model, modes) + 0j, z))
+
+
 def matched_point_residual(model, modes, aero, y):
     """``F(y) = (Re, Im) det(K_s⁻¹ Z(U, ω))`` at ``y = (U, ω)`` — zero at flutter.
 
@@ -142,8 +147,7 @@ def matched_point_residual(model, modes, aero, y):
     speed, omega = y[0], y[1]
     split = harmonic_system(model, speed, modes)
     z = frequency_matrix(split, omega, aero.lift_deficiency(split.reduced_frequencies(omega)))
-    scale = still_air_stiffness(model, modes)
-    d = dense_det(dense_solve_matrix(scale + 0j, z))
+    d = _scaled_det(model, modes, z)
     return jnp.stack([d.real, d.imag])
 
 
@@ -202,8 +206,7 @@ def _path_residual(model, modes, aero, t, y):
     speed, omega = y[0], y[1]
     split = harmonic_system(model, speed, modes)
     z = frequency_matrix(split, omega, _factor_path(aero, t)(split.reduced_frequencies(omega)))
-    scale = still_air_stiffness(model, modes)
-    d = dense_det(dense_solve_matrix(scale + 0j, z))
+    d = _scaled_det(model, modes, z)
     return jnp.stack([d.real, d.imag])
 
 
@@ -310,33 +313,17 @@ def crossing_rate(model, modes, aero, y):
     ``dp/dU = −H_U/H_p`` of ``H(U, p) = det K_s⁻¹(p²M + pC + K)`` with 𝒞 at ``k = ωb/U``
     (p-k's convention), at ``p = iω``. Positive where the root crosses into the right
     half-plane as U grows."""
-    omega, scale = jax.lax.stop_gradient(y[1]), still_air_stiffness(model, modes)
+    omega = jax.lax.stop_gradient(y[1])
 
-    def h(speed, p):
+    def h(speed, p):  # Z(−ip) = p²M + pC + K: the frequency matrix at ω = p/i
         split = harmonic_system(model, speed, modes)
-        m, c, k = split.with_factor(aero.lift_deficiency(split.reduced_frequencies(omega)))
-        return dense_det(dense_solve_matrix(scale + 0j, p**2 * m + p * c + k))
+        factor = aero.lift_deficiency(split.reduced_frequencies(omega))
+        return _scaled_det(model, modes, frequency_matrix(split, -1j * p, factor))
 
     u, p = jax.lax.stop_gradient(y[0]), 1j * omega
     h_u = jax.jvp(lambda v: h(v, p), (u,), (jnp.ones_like(u),))[1]
     h_p = jax.jvp(lambda z: h(u, z), (p,), (jnp.ones_like(p),))[1]
     return (-h_u / h_p).real
-
-
-def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:
-    """The :class:`FlutterResult` of a matched point ``y = (U_F, ω_F)`` (``extra``
-    fields, e.g. ``static_tip``, NaN where not found as the others)."""
-    nan = jnp.where(status == Status.FOUND, 0.0, jnp.nan)
-    return FlutterResult(
-        speed=y[0] + not_found_speed(status),
-        frequency=y[1] + nan,
-        reduced_frequency=y[1] * model.semichord / y[0] + nan,
-        eigenvalue=1j * y[1] + nan,  # Re λ = 0 at flutter; differentiable through ω_F
-        eigenvector=shape + nan,  # (no derivative: the null vector is not tracked)
-        status=status,
-        u_max=u_max,
-        **{k: v + nan for k, v in extra.items()},
-    )
 
 
 def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
@@ -346,6 +333,14 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     y, status, shape = matched_point_search(model, modes, aero, u_max, n_grid, rtol,
                                             march=march, start=wagner_start)
     return matched_result(model, y, mark_invalid(status, invalid), shape, u_max)
+
+
+def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:
+    """The :class:`FlutterResult` of a matched point ``y = (U_F, ω_F)`` with flutter shape
+    ``shape`` (:func:`aerojax.linear.boundary.crossing_result` with λ = iω_F: Re λ = 0 at
+    flutter, differentiable through ω_F; the null vector carries no derivative)."""
+    return crossing_result(model, y[0], status, 1j * y[1], shape, u_max, shape.shape[0],
+                           **extra)
 
 
 _pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)

@@ -59,11 +59,11 @@ def loaded_split(loaded: LoadedWing, speed, modes) -> SplitSystem:
     lag = slice(modes.linear, modes.total)
     zero = jnp.zeros((modes.lag, modes.lag))
     q = solve(model, speed, modes, loaded.loads, check_stability=False)[0]
-    nonlinear_tangent = tangent_with(model, modes, jnp.zeros((modes.total, modes.total)), q)
+    stiffness = _padded(split.stiffness, structure.stiffness[lag, lag])
     return SplitSystem(
         mass=_padded(split.mass, structure.mass[lag, lag]),
         damping=_padded(split.damping, structure.damping[lag, lag]),
-        stiffness=_padded(split.stiffness, structure.stiffness[lag, lag]) + nonlinear_tangent,
+        stiffness=tangent_with(model, modes, stiffness, q),
         load=_padded(split.load, zero), rate=_padded(split.rate, zero),
         displacement=_padded(split.displacement, zero),
         semichords=split.semichords, semichord=split.semichord, speed=split.speed)

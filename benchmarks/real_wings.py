@@ -69,7 +69,7 @@ import json, sys, time
 t0 = time.perf_counter()
 import numpy as np
 import aerojax
-from aerojax.cli import enable_compilation_cache
+from aerojax.cli.program_cache import enable_compilation_cache
 cache = enable_compilation_cache()
 t1 = time.perf_counter()
 aero, grad, repeats, budget = sys.argv[1], sys.argv[2] == "1", int(sys.argv[3]), float(sys.argv[4])

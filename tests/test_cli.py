@@ -139,7 +139,7 @@ def test_paper_writes_everything(capsys, tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("setting", ["off", "0", "", "none"])
 def test_compilation_cache_can_be_switched_off(monkeypatch, setting):
-    from aerojax.cli import enable_compilation_cache
+    from aerojax.cli.program_cache import enable_compilation_cache
 
     monkeypatch.setenv("AEROJAX_CACHE_DIR", setting)
     assert enable_compilation_cache() is None

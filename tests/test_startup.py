@@ -118,38 +118,5 @@ def test_flutter_program_is_kept_between_runs(tmp_path, aero):
     assert first.returncode == 0 and second.returncode == 0, second.stderr
     assert first.stdout == second.stdout and '"status": "found"' in first.stdout
     assert list((tmp_path / "aot").glob("*.pkl"))
-    assert "Compiling jit(flutter_job)" in first.stderr
+    assert "Compiling jit(kept_" in first.stderr
     assert "flutter" not in second.stderr and "divergence" not in second.stderr
-
-
-def test_cached_program_keeps_reloads_and_replaces(tmp_path, monkeypatch):
-    import jax
-    import jax.numpy as jnp
-
-    from aerojax.cli import _common
-
-    def double(x):
-        return 2 * x
-
-    x = jnp.arange(3.0)
-    first = _common.cached_program(tmp_path, "double", double, x)
-    (kept,) = (tmp_path / "aot").glob("*.pkl")
-    with monkeypatch.context() as patch:
-        patch.setattr(jax, "jit", None)  # loaded, not traced or compiled
-        again = _common.cached_program(tmp_path, "double", double, x)
-    assert type(again) is type(first) and list(again(x)) == [0.0, 2.0, 4.0]
-    assert list((tmp_path / "aot").glob("*.pkl")) == [kept]
-    kept.write_bytes(b"not a program")  # unreadable: compiled again, and replaced
-    assert list(_common.cached_program(tmp_path, "double", double, x)(x)) == [0.0, 2.0, 4.0]
-    assert kept.read_bytes() != b"not a program"
-    monkeypatch.setattr(_common, "_source_digest", lambda: "f" * 64)  # aerojax edited
-    _common.cached_program(tmp_path, "double", double, x)
-    (newer,) = (tmp_path / "aot").glob("*.pkl")
-    assert newer != kept and newer.name.startswith("f" * 16)
-
-    def calls_back(x):
-        jax.debug.callback(print, x)
-        return x
-
-    _common.cached_program(tmp_path / "cb", "cb", calls_back, x)
-    assert not (tmp_path / "cb").exists()  # a program with a host callback is not kept

@@ -14,7 +14,9 @@ Start-up: the CLI (and only the CLI) enables JAX's persistent compilation cache 
 ``$AEROJAX_CACHE_DIR`` (default ``~/.cache/aerojax/jax``; set it to ``off`` to disable), so
 repeat runs skip XLA compilation; ``aerojax flutter`` (and the flutter search of ``aerojax
 lco --speed-ratio``) also keeps its whole job there as one compiled program (``aot/``), so
-that repeat runs skip tracing and lowering too (:func:`aerojax.cli._common.cached_program`).
+that repeat runs skip tracing and lowering too. Neither cache can break a run: an entry
+that cannot be read, loaded or run is dropped and rebuilt, with one warning line
+(:mod:`aerojax.cli.program_cache`).
 matplotlib is imported only by the commands that plot.
 """
 
@@ -22,10 +24,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import os
 import sys
 import tomllib
-from pathlib import Path
+import warnings
+
+from aerojax.cli import program_cache
 
 #: Sub-command modules of :mod:`aerojax.cli`, in the order ``aerojax --help`` lists them.
 COMMANDS = ["flutter", "table2", "stability", "paper", "validate", "lco", "bifurcation",
@@ -46,29 +49,6 @@ class ArgumentParser(argparse.ArgumentParser):
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
-def enable_compilation_cache() -> str | None:
-    """Turn on JAX's persistent compilation cache for this process; return its folder.
-
-    The folder is ``$AEROJAX_CACHE_DIR`` or ``~/.cache/aerojax/jax``; ``off``, ``0`` or an
-    empty value disables it, as does a folder that cannot be created. Every compiled
-    program is cached (no minimum compile time or size).
-    """
-    setting = os.environ.get("AEROJAX_CACHE_DIR")
-    if setting is not None and setting.strip().lower() in ("", "0", "off", "none", "false"):
-        return None
-    folder = Path(setting).expanduser() if setting else Path.home() / ".cache" / "aerojax" / "jax"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        return None
-    import jax
-
-    jax.config.update("jax_compilation_cache_dir", str(folder))
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
-    return str(folder)
-
-
 def build_parser() -> ArgumentParser:
     """The top-level parser with every sub-command of :data:`COMMANDS` registered."""
     from aerojax import __version__
@@ -87,6 +67,17 @@ def build_parser() -> ArgumentParser:
     return parser
 
 
+def _report_cache_warnings(folder, caught) -> None:
+    """One stderr line for each cache entry dropped during the run
+    (:mod:`aerojax.cli.program_cache`); other warnings are shown as usual."""
+    kept = [w for w in caught if issubclass(w.category, program_cache.KeptProgramWarning)]
+    lines = [f"aerojax: warning: {_one_line(w.message)}" for w in kept]
+    lines += program_cache.drop_unreadable_entries(
+        folder, [w for w in caught if not issubclass(w.category, program_cache.KeptProgramWarning)])
+    for line in lines:
+        print(line, file=sys.stderr)
+
+
 def _one_line(message: str) -> str:
     return " ".join(str(message).split())
 
@@ -98,8 +89,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        args.cache_folder = enable_compilation_cache()
-        code = args.func(args)
+        args.cache_folder = program_cache.enable_compilation_cache()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            warnings.simplefilter("always", program_cache.KeptProgramWarning)
+            try:
+                code = args.func(args)
+            finally:
+                _report_cache_warnings(args.cache_folder, caught)
         return 0 if code is None else int(code)
     except SystemExit as exit_:  # --help / --version
         return exit_.code if isinstance(exit_.code, int) else 0

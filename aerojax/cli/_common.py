@@ -9,8 +9,6 @@ import json
 import math
 from pathlib import Path
 
-from aerojax.core.compile import LATENCY
-
 DEFAULT_MODES = (4, 2, 2)
 
 
@@ -181,80 +179,6 @@ def output_path(path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return path
-
-
-# Compiled programs kept between runs ------------------------------------------------
-
-def cached_program(folder, key, fun, *args, profile: str = LATENCY):
-    """``fun`` (arrays in, arrays out) compiled for ``args`` and kept in ``folder/aot``: a
-    later run loads the executable instead of tracing, lowering and compiling ``fun`` again
-    (JAX's persistent cache skips only the compilation). ``key``: what else the program
-    depends on (closed-over options); the file name also hashes the argument types, JAX's
-    version, ``XLA_FLAGS`` and aerojax's source (programs kept for an older source are
-    removed). ``profile``: its compiler options (:func:`aerojax.compiler_options`). Returns
-    the compiled program."""
-    import hashlib
-    import os
-    import pickle
-
-    import jax
-    import jaxlib
-    from jax.experimental import serialize_executable
-
-    import aerojax
-
-    types = [(jax.numpy.shape(a), str(jax.numpy.result_type(a))) for a in args]
-    text = repr((key, profile, types, jax.__version__, jaxlib.__version__,
-                 os.environ.get("XLA_FLAGS"), jax.devices()[0].device_kind))
-    source = _source_digest()[:16]
-    path = Path(folder) / "aot" / f"{source}-{hashlib.sha256(text.encode()).hexdigest()[:32]}.pkl"
-    try:
-        kept = pickle.loads(path.read_bytes())
-        if kept["custom_calls"]:
-            _load_kernels()
-        return serialize_executable.deserialize_and_load(*kept["program"])
-    except Exception:  # not kept yet, unreadable or stale: compile it (again)
-        pass
-    options = aerojax.compiler_options(profile)
-    compiled = jax.jit(fun, compiler_options=options).lower(*args).compile()
-    hlo = compiled.as_text()
-    if "callback" in hlo:  # calls back into this process: not kept
-        return compiled
-    try:
-        kept = {"program": serialize_executable.serialize(compiled),
-                "custom_calls": "custom_call_target" in hlo}
-        path.parent.mkdir(parents=True, exist_ok=True)
-        part = path.with_suffix(f".{os.getpid()}.part")
-        part.write_bytes(pickle.dumps(kept))
-        os.replace(part, path)
-        for stale in path.parent.glob("*.pkl"):  # kept for an earlier source of aerojax
-            if not stale.name.startswith(source):
-                stale.unlink(missing_ok=True)
-    except (OSError, ValueError, NotImplementedError):  # a read-only cache, or not serializable
-        pass
-    return compiled
-
-
-def _load_kernels() -> None:
-    """Load the kernels (LAPACK's) that a loaded program's custom calls run, else it crashes:
-    lowering an eigenvalue call does it, as jax.export does before it runs a serialized
-    program."""
-    import jax
-
-    jax.jit(jax.numpy.linalg.eigvals).lower(jax.ShapeDtypeStruct((1, 1), "float64"))
-
-
-@functools.cache
-def _source_digest() -> str:
-    """A hash of aerojax's source files (a kept program is stale once they change)."""
-    import hashlib
-
-    import aerojax
-
-    digest = hashlib.sha256()
-    for file in sorted(Path(aerojax.__file__).parent.rglob("*.py")):
-        digest.update(file.read_bytes())
-    return digest.hexdigest()
 
 
 # Validation ------------------------------------------------------------------------

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from aerojax.cli import _common
+from aerojax.cli import _common, program_cache
 
 
 def register(subparsers) -> None:
@@ -53,7 +53,7 @@ def _speed_range(option: str, text: str):
 def equilibrium_values(wing, speeds, modes, loads, cache=None) -> tuple:
     """(status, tip (…, 3), residual, Newton steps) of :func:`aerojax.equilibrium` at the
     1-D array ``speeds``. ``cache``: a folder where the job is kept as one compiled
-    program (:func:`_common.cached_program`); None: the library call."""
+    program (:func:`program_cache.cached_program`); None: the library call."""
     import jax
 
     import aerojax
@@ -69,7 +69,7 @@ def equilibrium_values(wing, speeds, modes, loads, cache=None) -> tuple:
     def equilibrium_job(*leaves):
         return job(*tree.unflatten(leaves))
 
-    program = _common.cached_program(cache, ("equilibrium", str(tree), tuple(modes)),
+    program = program_cache.cached_program(cache, ("equilibrium", str(tree), tuple(modes)),
                                      equilibrium_job, *leaves)
     return program(*leaves)
 

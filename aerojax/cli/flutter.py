@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from aerojax.cli import _common
+from aerojax.cli import _common, program_cache
 
 #: Keys :func:`format_text` lays out itself; any other key is printed as ``key: value``.
 _BASE_KEYS = ("wing", "modes", "u_max", "flutter_speed", "flutter_frequency_hz",
@@ -64,7 +64,7 @@ def flutter_report(wing, modes, *, u_max=None, label: str | None = None,
     ``paper`` (Table 2's values for a paper case and mode combination, else null),
     ``aero`` (the aerodynamic model) and ``flutter_reduced_frequency`` (k_F = ω_F b/U_F).
     Values not found are None (JSON null). ``cache``: a folder where the whole job is kept
-    as one compiled program (:func:`_common.cached_program`); None: the library calls.
+    as one compiled program (:func:`program_cache.cached_program`); None: the library calls.
     ``loads``: :class:`~aerojax.StaticLoads` — the flutter of the deformed wing
     (docs/theory.md §13.3) whose ``divergence_speed`` and ``divergence_status`` are its
     static limit (:func:`aerojax.static_limit`: the lowest speed without a stable
@@ -118,7 +118,7 @@ def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None,
     status, u_max, U_D, divergence status, closed-form U_D), and with ``loads`` (a
     :class:`~aerojax.StaticLoads`: the deformed wing) the equilibrium's tip at U_F (flap w
     [m, down], twist [rad], lag [m]) last. ``cache``: a folder where the job is kept as one
-    compiled program (:func:`_common.cached_program`, shared by the commands that solve
+    compiled program (:func:`program_cache.cached_program`, shared by the commands that solve
     it); None: the library calls."""
     import jax
 
@@ -130,7 +130,7 @@ def flutter_values(wing, modes, *, u_max=None, aero="quasi_steady", cache=None,
         def flutter_job(*leaves):
             return _flutter_values(*tree.unflatten(leaves), modes, u_max, aero)
 
-        program = _common.cached_program(
+        program = program_cache.cached_program(
             cache, ("flutter", str(tree), tuple(modes), u_max, aero), flutter_job, *leaves)
         values = program(*leaves)
         # the deformed wing's eigenvalue grid has nothing to fall back to (p-k has the march)

@@ -94,19 +94,27 @@ def characteristic_polynomial(a):
 
 def _routh_table(coefficients):
     """First column of the Routh table of a real polynomial (highest power first) and
-    its row ``n − 2`` (the auxiliary row ``c s² + d``), unrolled on scalars: row k is
-    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``. (A ``scan`` over
-    the rows halves this code's compile time but costs 50 % more steady-state time in
-    the vmapped search, measured on Fig. 33(a): XLA fuses the unrolled scalar chain.)"""
+    its row ``n − 2`` (the auxiliary row ``c s² + d``): row k is
+    ``r_k[j] = r_{k−2}[j+1] − (r_{k−2}[0]/r_{k−1}[0]) r_{k−1}[j+1]``, one vector operation
+    per row on rows zero-padded to one width (the entries past a row's length held at 0,
+    as the scalar table has them). Unrolled over the rows: a ``scan`` costs 50 % more
+    steady-state time in the vmapped search (Fig. 33(a)); one vector per row instead of one
+    scalar per entry made the flutter program's table 5× fewer equations, same numbers."""
     n = coefficients.shape[0] - 1
-    rows = [[coefficients[i] for i in range(0, n + 1, 2)],
-            [coefficients[i] for i in range(1, n + 1, 2)]]
-    for _ in range(2, n + 1):
+    width = n // 2 + 1
+    lengths = [width, (n + 1) // 2]
+    for k in range(2, n + 1):
+        lengths.append(lengths[k - 2] - 1)
+    padded = jnp.zeros(2 * width, coefficients.dtype).at[:n + 1].set(coefficients)
+    rows = [padded[0::2], padded[1::2]]
+    zero = jnp.zeros(1, coefficients.dtype)
+    for k in range(2, n + 1):
         before, last = rows[-2], rows[-1]
-        ratio = before[0] / last[0]
-        rows.append([before[j + 1] - ratio * (last[j + 1] if j + 1 < len(last) else 0.0)
-                     for j in range(len(before) - 1)])
-    return jnp.stack([row[0] for row in rows]), jnp.stack(rows[n - 2])
+        row = jnp.concatenate([before[1:] - (before[0] / last[0]) * last[1:], zero])
+        if lengths[k] < width:  # the entries past the row's length: 0, as in the table
+            row = jnp.where(np.arange(width) < lengths[k], row, 0.0)
+        rows.append(row)
+    return jnp.stack([row[0] for row in rows]), rows[n - 2][:lengths[n - 2]]
 
 
 def routh_margin(coefficients):
@@ -133,6 +141,14 @@ def _unstable_count(lead, coefficients):
     the sign of ``h``, which also flips where ``Δ_{n−2}`` vanishes with ``Δ_{n−1}``."""
     changes = jnp.sum(jnp.sign(lead[1:]) != jnp.sign(lead[:-1]))
     return changes - (coefficients[-1] < 0)
+
+
+def _margin_values(coefficients):
+    """``(h, Q, a_n, ω²)`` of :func:`_margin_and_slope` without the slope (the refinement
+    needs none: its loop body is half the size)."""
+    lead, aux = _routh_table(coefficients)
+    return (_hurwitz_sign(lead) * lead[-2], _unstable_count(lead, coefficients),
+            coefficients[-1], aux[1] / aux[0])
 
 
 def _margin_and_slope(coefficients, d_coefficients):
@@ -269,7 +285,7 @@ def _refine(evaluate, lo, hi, at_lo, at_hi, q_lo, rtol, max_iter: int = 100):
     ``rtol``: Illinois steps on h, the bracket kept by Q, bisection where the secant
     leaves the bracket (h may change sign through a pole instead of a zero).
 
-    ``at_lo``, ``at_hi``: ``evaluate`` at the ends (the caller has them). Returns ``(U,
+    ``evaluate(U) -> (h, Q, …)``; ``at_lo``, ``at_hi``: it at the ends (the caller has them). Returns ``(U,
     converged, evaluate at the final bracket's ends)``; one ``evaluate`` in the loop
     body is the only one compiled here."""
 
@@ -288,7 +304,7 @@ def _refine(evaluate, lo, hi, at_lo, at_hi, q_lo, rtol, max_iter: int = 100):
         slow = check & (width > 0.125 * checked)
         c = jnp.where(inside & ~slow, c, 0.5 * (a + b))
         at_c = evaluate(c)
-        fc, qc = at_c[0], at_c[2]
+        fc, qc = at_c[0], at_c[1]
         above = qc > q_lo  # c replaces b
         new_a, new_b = jnp.where(above, a, c), jnp.where(above, c, b)
         # Illinois: halve the value of the end kept twice in a row
@@ -346,15 +362,15 @@ def _segment_search(margin_of, speeds, rtol):
         bottom = sub_at[j]
         hi = jnp.where(sub_rise[j], hi, bottom)
         q_lo = q_sub[j]
-        at_lo = jax.tree_util.tree_map(lambda x: x[j], at_sub)
-        at_hi = margin_of(hi)
-        bracketed = open_[i] & sub_open[j] & (at_hi[2] > q_lo)
+        at_lo = tuple(x[j] for k, x in enumerate(at_sub) if k != 1)  # (h, Q, a_n, ω²)
+        at_hi = margin_of.values(hi)
+        bracketed = open_[i] & sub_open[j] & (at_hi[1] > q_lo)
         at_hi = jax.tree_util.tree_map(lambda x, y: jnp.where(bracketed, x, y), at_hi, at_lo)
-        got, ok, (at_a, at_b) = _refine(margin_of, lo, jnp.where(bracketed, hi, lo), at_lo,
+        got, ok, (at_a, at_b) = _refine(margin_of.values, lo, jnp.where(bracketed, hi, lo), at_lo,
                                         at_hi, q_lo, rtol)
-        got_omega2 = at_b[4]  # the auxiliary row's ω² within rtol of the crossing
+        got_omega2 = at_b[3]  # the auxiliary row's ω² within rtol of the crossing
         # ±iω, not a real root through 0 (a second divergence: a_n changes sign there)
-        accept = bracketed & (jnp.sign(at_a[3]) == jnp.sign(at_b[3]))
+        accept = bracketed & (jnp.sign(at_a[2]) == jnp.sign(at_b[2]))
         passed_over = bracketed & ~accept  # a real pair: look on from just past it
         more_here = sub_open[j] & jnp.any(sub_open & (sub_index > j))
         next_first = jnp.where(~open_[i], n_s, jnp.where(passed_over | more_here, i, i + 1))
@@ -376,7 +392,7 @@ def _segment_search(margin_of, speeds, rtol):
 
 class _SegmentMargin:
     """``U ↦ (h, dh/dU, Q, a_n, ω²)`` (:func:`_margin_and_slope`) on one search
-    interval's polynomial fit."""
+    interval's polynomial fit; :meth:`values` without the slope."""
 
     def __init__(self, coeffs, lo, hi):
         self.coeffs, self.lo, self.hi = coeffs, lo, hi
@@ -387,6 +403,10 @@ class _SegmentMargin:
     def __call__(self, u):
         return _margin_and_slope(*jax.jvp(lambda v: _clenshaw(self.coeffs, self._x(v)),
                                           (u,), (jnp.ones_like(u),)))
+
+    def values(self, u):
+        """``(h, Q, a_n, ω²)`` at ``u``: the margin without its slope."""
+        return _margin_values(_clenshaw(self.coeffs, self._x(u)))
 
 
 def crossing_omega2(coefficients, omega2_guess, n_samples: int = 160):

@@ -41,6 +41,7 @@ def test_baseline_in_vacuo_frequencies_are_the_documented_ones():
     np.testing.assert_allclose(hz[:4], [4.188, 28.33, 41.88, 81.92], rtol=2e-4)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_pazy_flutter_and_gradient_agree_with_the_baseline():
     """Quasi-steady U_F to 1e-8 (measured 7e-14) and dU_F with respect to a few entries
     (an element's GJ, EI_flap, distributed mass and inertia — 0 on the Pazy wing —, the

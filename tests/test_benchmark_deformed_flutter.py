@@ -77,6 +77,7 @@ def test_quick_run(monkeypatch, capsys):
     assert line.count("(within") == 2 and "over 4 angles" in line, line
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_vmap_grad_of_equilibrium():
     """``jax.vmap(jax.grad(...))`` of the loaded equilibrium equals the unbatched grad
     (a regression: reverse mode once went through the continuation-in-load branch that

@@ -170,6 +170,7 @@ def _make(case, slow):
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if c[2]], ids=_case_id)
+@pytest.mark.slow  # moved out of the 5-minute default tier (~77 s there)
 def test_default_search_matches_reference(case):
     _make(case, slow=False)()
 
@@ -280,6 +281,7 @@ def _make_batched(case, slow):
 
 
 @pytest.mark.parametrize("case", VMAP_CASES, ids=_case_id)
+@pytest.mark.slow  # moved out of the 5-minute default tier (~33 s there)
 def test_vmapped_flutter_equals_single_calls(case):
     _make_batched(case, slow=False)()
 

@@ -90,6 +90,7 @@ def test_flutter_not_found_is_null(capsys):
     assert "none below u_max = 50.000 m/s (not_found)" in out
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~24 s there)
 def test_table2(capsys):
     code, out, _ = run_main(capsys, "table2", "--json")
     assert code == 0
@@ -115,6 +116,7 @@ def test_stability_plot(capsys, tmp_path, case1):
     assert code == 0 and "400 speeds in [0.000, 150.000] m/s" in out
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~76 s there)
 def test_paper_writes_everything(capsys, tmp_path, monkeypatch):
     from aerojax.cli import paper
 
@@ -212,6 +214,7 @@ def _run(args, cache_dir):
                           timeout=300, cwd=ROOT)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~13 s there)
 def test_console_script_flutter_json(tmp_path, case1):
     cache = tmp_path / "cache"
     proc = _run(["flutter", "--case", "1", "--json"], cache)

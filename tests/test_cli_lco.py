@@ -15,6 +15,7 @@ def test_registered():
     assert "lco" in COMMANDS and "bifurcation" in COMMANDS
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_lco_json_matches_library(capsys, tmp_path):
     png = tmp_path / "lco.png"
     code, out, err = run_main(capsys, "lco", "--case", "1", "--speed-ratio", "1.05", "--json",
@@ -41,6 +42,7 @@ def test_lco_runaway_text(capsys):
     assert "status             runaway" in out and "amplitude n/a" in out
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~13 s there)
 def test_bifurcation_csv_and_plot(capsys, tmp_path):
     out_dir = tmp_path / "bif"
     code, out, err = run_main(capsys, "bifurcation", "--case", "1", "--ratios", "0.9:1.2:3",

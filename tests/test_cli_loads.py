@@ -29,6 +29,7 @@ def test_equilibrium_registered():
     assert "equilibrium" in COMMANDS
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~32 s there)
 def test_flutter_json_root_angle(capsys, straight_case1):
     code, out, err = run_main(capsys, "flutter", "--case", "1", "--root-angle", "0.1",
                               "--json")

@@ -8,6 +8,7 @@ import aerojax as aj
 from aerojax.cli import main
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~35 s there)
 def test_flutter_grad_json(capsys):
     assert main(["flutter", "--case", "1", "--grad", "mu,a_h,x_alpha", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
@@ -27,6 +28,7 @@ def test_flutter_grad_bad_name_is_one_line_exit_2(capsys):
     assert len(err) == 1 and "bogus" in err[0]
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~38 s there)
 def test_sweep_command_writes_csv_and_plot(tmp_path, capsys):
     import csv
 
@@ -43,6 +45,7 @@ def test_sweep_command_writes_csv_and_plot(tmp_path, capsys):
     assert main(["sweep", "--case", "1", "--param", "mu=20:60", "--out", str(out)]) == 2
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~22 s there)
 def test_sweep_command_aero_option(tmp_path, capsys):
     import csv
 
@@ -59,6 +62,7 @@ def test_sweep_command_aero_option(tmp_path, capsys):
     assert len(err) == 1 and "bogus" in err[0]
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_tune_command_reaches_target(capsys):
     """The issue's command: ``aerojax tune --case 1 --vary x_alpha,a_h
     --target-flutter-speed 120`` (default bounds)."""
@@ -76,6 +80,7 @@ STEPPED = str(__import__("pathlib").Path(__file__).resolve().parent.parent / "ex
               / "stepped_wing.toml")
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~54 s there)
 def test_sweep_and_tune_take_station_table_entries(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")
     out = tmp_path / "sweep"

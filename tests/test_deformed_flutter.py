@@ -17,6 +17,7 @@ def _speed(root_angle, wing=WING, **kw):
     return aj.flutter(wing, MODES, loads=aj.StaticLoads(root_angle=root_angle), **kw).speed
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~34 s there)
 def test_zero_loads_give_the_straight_wing_flutter():
     straight = aj.flutter(WING, MODES)
     loaded = aj.flutter(WING, MODES, loads=aj.StaticLoads())
@@ -74,11 +75,13 @@ def _check_root_angle_and_gj_gradient(aero, rel):
         assert exact[i] == pytest.approx(fd, rel=rel), i
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~79 s there)
 def test_flutter_speed_gradient_matches_finite_differences():
     """Through the equilibrium and the stability condition (quasi-steady)."""
     _check_root_angle_and_gj_gradient("quasi_steady", rel=1e-5)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~112 s there)
 def test_vmap_over_root_angles_and_the_static_tip_at_flutter():
     angles = jnp.radians(jnp.array([0.0, 0.1, 0.2]))
     r = jax.vmap(lambda a: aj.flutter(WING, MODES, loads=aj.StaticLoads(root_angle=a)))(
@@ -121,6 +124,7 @@ def test_a_lost_equilibrium_is_not_a_flutter_speed():
     assert not np.isfinite(float(r.speed))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~164 s there)
 def test_theodorsen_about_the_deformed_wing():
     """Theodorsen's C(k) about the equilibrium (the deformed Wagner crossing continued to
     the matched point): zero loads give the straight wing's p-k answer exactly; at 0.2°
@@ -194,6 +198,7 @@ def test_loads_are_refused_where_they_cannot_apply():
         aj.flutter(WING, MODES, loads=3)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~63 s there)
 def test_an_uncoupled_undamped_mode_is_not_a_flutter_crossing():
     """det Z(U, iω) = 0 holds at every U on the line ω = ω_lag of an undamped lag mode that
     no load couples (zero loads, no lag damping): the matched-point certificate's crossing

@@ -24,6 +24,7 @@ from aerojax.studies.validation import DEFORMED_MODES, TANG_DOWELL_GRAVITY
 CONVERGED = int(EquilibriumStatus.CONVERGED)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~16 s there)
 def test_tang_dowell_frequencies_about_the_trim_against_arena_lacarbonara():
     """Tang–Dowell wing at root angle 1° with gravity (8-4-4, quasi-steady), the frequencies
     of ``eigenvalues(..., loads=)`` at every speed of tang_dowell_frequencies_vs_airspeed.csv
@@ -113,6 +114,7 @@ def test_pazy_flutter_onset_vs_root_angle_against_um_nast():
     assert (lost_status[7:] != CONVERGED).all()  # 35 and 40 m/s
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~9 s there)
 def test_hale_sag_under_gravity_and_the_second_order_limit():
     """Patil–Hodges–Cesnik HALE wing at rest (U = 0, root angle 0, 8-4-4), under its weight
     (docs/theory.md §13.2, §13.5):

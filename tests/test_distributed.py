@@ -85,6 +85,7 @@ def _launch(argvs, timeout=240):
     return [out for out, _ in outs]
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~56 s there)
 def test_two_processes_match_one_and_only_process_0_writes(tmp_path):
     """Two processes × 2 CPU devices, each through ``aerojax sweep --distributed``."""
     port = _free_port()

@@ -28,6 +28,7 @@ def _equilibrium(model, speed, modes, **loads):
     return aj.equilibrium(model, speed, modes, aj.StaticLoads(**loads))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_no_loads_is_the_straight_wing():
     e = aj.equilibrium(WING, 50.0, MODES)
     assert e.status_label == "converged"
@@ -45,6 +46,7 @@ def test_flap_deflection_at_rest_is_the_cantilever_closed_form(load, closed_form
     assert float(e.tip[0]) == pytest.approx(float(closed_form(WING)), rel=1e-4)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_twist_under_weight_and_tip_moment_are_the_closed_forms():
     """θ_tip = S g L²/2GJ under the weight's moment, M L/GJ under a tip moment (the sine
     series of the torsion modes converges as 1/n for a tip moment: 8 modes, 3 %)."""
@@ -91,6 +93,7 @@ def test_equilibrium_solves_the_residual_and_its_tangent_is_the_jacobian():
     assert float(jnp.abs(q[layout.linear:]).max()) > 0  # the deformed wing moves in lag
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_equilibrium_derivatives_match_finite_differences():
     """d(tip twist)/d(root angle, gravity, GJ) through optimistix's implicit adjoint."""
 
@@ -108,6 +111,7 @@ def test_equilibrium_derivatives_match_finite_differences():
         assert exact[i] == pytest.approx(fd, rel=1e-6), i
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_speeds_are_continued_and_a_fold_is_no_equilibrium():
     """At 2° the paper's wing 1 loses its static equilibrium near 93 m/s (the tangent
     stiffness margin falls to zero: a limit point of the second-order model), far below
@@ -139,6 +143,7 @@ def test_loads_are_checked():
         aj.equilibrium(WING, -1.0, MODES, aj.StaticLoads(gravity=9.81))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~15 s there)
 def test_invalid_traced_loads_give_a_status():
     angles = jnp.array([0.01, jnp.nan])
     e = jax.vmap(lambda a: aj.equilibrium(WING, 30.0, MODES, aj.StaticLoads(root_angle=a)))(
@@ -155,6 +160,7 @@ def _published(name, **where):
     return rows
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~29 s there)
 def test_tang_dowell_gravity_deflection_against_the_experiment():
     """Tang & Dowell (2001), no flow, the wing turned on its root: tip flap deflection at
     0° and 45°, chordwise at 45° and 90°, within 5 % of the measurement (aerojax:

@@ -114,6 +114,7 @@ def _speed_of(nd):
     return f
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~39 s there)
 def test_hessian_matches_fd_of_gradient(nd_wing):
     f = _speed_of(nd_wing)
     p0 = jnp.array([nd_wing.mu, nd_wing.a_h, nd_wing.x_alpha])
@@ -129,12 +130,14 @@ def test_hessian_matches_fd_of_gradient(nd_wing):
     np.testing.assert_allclose(jf, hess, rtol=1e-9, atol=1e-12 * np.abs(hess).max())
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_jacfwd_equals_jacrev():
     f = _speed_of(aj.paper_wing_parameters(1).replace(name="grad"))
     p0 = jnp.array([48.0, -0.3, 0.22])
     np.testing.assert_allclose(jax.jacfwd(f)(p0), jax.jacrev(f)(p0), rtol=1e-12)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~23 s there)
 def test_gradient_composes_with_jit_and_vmap():
     base = aj.paper_wing_parameters(1).replace(name="grad")
 
@@ -154,6 +157,7 @@ def test_gradient_composes_with_jit_and_vmap():
     np.testing.assert_allclose(vals, [f(m, a) for m, a in zip(mus, ahs)], rtol=1e-12)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_derivative_where_not_found_is_nan_not_zero():
     base = aj.paper_wing_parameters(1).replace(name="grad")
 
@@ -167,6 +171,7 @@ def test_derivative_where_not_found_is_nan_not_zero():
     assert np.isnan(jax.grad(lambda m: f(m).frequency)(48.0))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_eigenvalue_derivative_matches_fd():
     """The bordered eigen-system derivative of the critical eigenvalue at a fixed speed."""
     from aerojax.linear.boundary import critical_eigenpair

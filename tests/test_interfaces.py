@@ -76,6 +76,7 @@ def test_structural_model_is_abstract():
 
 
 @pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~20 s there)
 def test_a_new_structural_model_runs_through_flutter(aero):
     ours, ref = aj.flutter(SCALED, aero=aero), aj.flutter(LPW, aero=aero)
     assert int(ours.status) == int(ref.status) == 0
@@ -109,6 +110,7 @@ def test_aero_names_and_objects_agree():
         assert float(aj.flutter(wing, aero=name).speed) == float(aj.flutter(wing, aero=obj).speed)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~9 s there)
 def test_wagner_coefficients_reach_the_search():
     """A Wagner model with other coefficients is a different model: its flutter point is
     a matched point of *its* C(k) = 1 − Σψ_j ik/(ik + ε_j) (not of Jones'), and with
@@ -162,6 +164,7 @@ def test_solvers_never_ask_which_structural_model_they_hold():
     assert not found, found
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_aero_objects_are_accepted_by_every_analysis():
     nd = aj.paper_wing_parameters(1)
     by_name = aj.sweep(nd, {"mu": [18.0, 22.0]}, (2, 1, 1), aero="wagner")

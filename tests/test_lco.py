@@ -59,6 +59,7 @@ def test_statistics_of_a_known_signal():
     assert float(half_peak_to_peak(jnp.asarray(fine))) == pytest.approx(1.0, rel=1e-6)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_decay_below_flutter(case1, case2):
     """Fig. 12: the response decays below U_F (0.9 U_F, both cases)."""
     assert int(case1.status[0]) == LCOStatus.DECAYED

@@ -28,6 +28,7 @@ def _still_air_roots(wing):
     return lam[np.argsort(np.abs(lam))]
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_each_in_vacuo_mode_gets_exactly_its_damping_ratio():
     zeta = np.array([0.02, 0.05, 0.01, 0.03])
     wing = _wing(c_flap=0.0, c_lag=0.0, c_torsion=0.0)
@@ -44,6 +45,7 @@ def test_each_in_vacuo_mode_gets_exactly_its_damping_ratio():
     np.testing.assert_allclose(np.abs(undamped) / (2 * np.pi), hz, rtol=1e-10)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~29 s there)
 def test_flutter_speed_derivative_with_respect_to_a_modal_damping_ratio():
     wing = _wing(modal_damping=np.array([0.02, 0.02, 0.02]))
     modes = (4, 2, 1)

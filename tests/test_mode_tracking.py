@@ -36,6 +36,7 @@ def pazy():
     return aj.labelled_branches(pazy_wing(), PAZY_SPEEDS, PAZY_MODES, aero="theodorsen")
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~16 s there)
 def test_pazy_branches_start_at_their_in_vacuo_modes(pazy):
     # columns by in-vacuo frequency (aerojax.vacuum_modes: tests/test_spanwise.py)
     assert pazy.labels == pazy_labels()
@@ -162,6 +163,7 @@ def test_mac_tracking_follows_branches_through_a_frequency_crossing():
 
 
 @pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_every_aero_model_on_a_typical_section(aero):
     section = aj.hodges_pierce_section()
     speeds = SECTION_SPEEDS

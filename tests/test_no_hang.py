@@ -50,6 +50,7 @@ MUS = jnp.array([20.0, 40.0, 60.0])
 
 
 @pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~75 s there)
 def test_vmapped_flutter_and_its_gradient_hold_no_batched_lapack_call(aero):
     def speed(mu):
         return aerojax.flutter(BASE.replace(mu=mu), MODES, aero=aero).speed
@@ -59,6 +60,7 @@ def test_vmapped_flutter_and_its_gradient_hold_no_batched_lapack_call(aero):
         assert batched_lapack_calls(jax.vmap(jax.value_and_grad(speed)), MUS) == []
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_eigenvalues_divergence_and_simulate_hold_no_batched_lapack_call():
     speeds = jnp.linspace(1.0, 100.0, 5)
     assert batched_lapack_calls(
@@ -95,6 +97,7 @@ def _run(seed, aero, n=32):
 
 
 @pytest.mark.parametrize("seed", [8, 9])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~30 s there)
 def test_batched_wagner_search_completes_in_fresh_processes(seed):
     _run(seed, "wagner")
 

@@ -49,6 +49,7 @@ def test_notebook_committed_executed(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~681 s there)
 def test_notebook_executes(path, monkeypatch):
     monkeypatch.setenv("AEROJAX_FAST", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")

@@ -47,6 +47,7 @@ def test_a_written_entry_is_validated(wing):
         parameters.with_values(wing, {"gj[1]": -1.0})
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~59 s there)
 def test_sweep_over_table_entries_equals_direct_calls_with_exact_sensitivities(wing):
     grid = {"gj[1]": [40.0, 50.0], "masses.chordwise[0]": [-0.02, 0.0]}
     res = aj.sweep(wing, grid, MODES, sensitivities=("gj[1]",))
@@ -64,6 +65,7 @@ def test_sweep_over_table_entries_equals_direct_calls_with_exact_sensitivities(w
                                rtol=1e-5)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_tune_moves_table_entries_and_raises_the_flutter_speed(wing):
     start = float(aj.flutter(wing, MODES).speed)
     res = aj.tune(wing, ["gj[2]", "masses.chordwise[0]"],

@@ -43,6 +43,7 @@ def _marching(case, ratios):
     (1, (1.04, 1.08, 1.14)),
     pytest.param(2, (1.02, 1.03, 1.045), marks=pytest.mark.slow),
 ])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~16 s there)
 def test_orbit_equals_settled_march(case, ratios):
     """On stable cycles the collocation orbit is the settled time march: tip amplitudes to
     1e-4, frequency to 1e-5, and it is certified stable."""
@@ -60,6 +61,7 @@ def test_orbit_equals_settled_march(case, ratios):
         np.testing.assert_allclose(orbit.tip_mean[2], march.tip_mean[2], rtol=1e-3)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~27 s there)
 def test_branch_starts_at_flutter_point(case1_branch):
     """The first orbit (amplitude ε₀) sits at the flutter speed and frequency to 1e-8."""
     b = case1_branch
@@ -89,6 +91,7 @@ def test_case1_hopf_is_subcritical_with_a_fold(case1_branch):
 MARCHING_RUNAWAY = {1: (1.16327, 1.16347), 2: (1.05112, 1.05122)}
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_upper_folds_are_where_marching_runs_away(case1_branch):
     """Bounded LCOs end at a fold: its speed falls inside the bisected marching runaway
     bracket — case 1 (subcritical Hopf, two folds) and case 2 (supercritical, one)."""
@@ -139,6 +142,7 @@ def test_phase_multiplier_is_one_and_small_orbit_multipliers_are_linear(case1_br
         assert np.min(np.abs(mu - e)) < 1e-5 * max(1.0, abs(e)), (e, mu)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~33 s there)
 def test_no_orbit_below_the_fold_is_not_reported_converged(case1_branch):
     """At 0.95 U_F (below both folds) the only attractor is the equilibrium: from an
     orbit guess the solver must not report a converged orbit."""
@@ -148,6 +152,7 @@ def test_no_orbit_below_the_fold_is_not_reported_converged(case1_branch):
     assert int(orbit.status) != OrbitStatus.CONVERGED
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~32 s there)
 def test_fold_speed_derivatives_match_finite_differences(case1_branch):
     wing = aerojax.paper_wing_parameters(1)
     names = ("mu", "x_alpha")
@@ -163,6 +168,7 @@ def test_fold_speed_derivatives_match_finite_differences(case1_branch):
         assert abs(fd - fold.as_dict()[name]) < 1e-6 * abs(fd) + 1e-9, (name, fd, fold)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_lco_amplitude_derivatives_match_finite_differences(case1_branch):
     wing = aerojax.paper_wing_parameters(1)
     guess = case1_branch.orbits[-1]  # a stable orbit just above the fold
@@ -211,6 +217,7 @@ def test_hardening_cubic_section_is_supercritical():
     _check_against_harmonic_balance(section, b)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~40 s there)
 def test_softening_cubic_hardening_quintic_section_is_subcritical_with_a_fold():
     section = aerojax.lee_price_wong_section(cubic_pitch=-3.0, quintic_pitch=20.0)
     b = aerojax.lco_branch(section, aero="wagner", max_points=40, step=0.02)
@@ -314,6 +321,7 @@ def test_wagner_wing_branch_starts_at_wagner_flutter_point():
     assert int(orbit.status) == OrbitStatus.CONVERGED and not bool(orbit.stable)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~33 s there)
 def test_branch_in_a_wing_parameter(case1_branch):
     """Continuation in x_α at a fixed speed from a stable orbit: every point solves the
     orbit equations of the wing with that x_α, and the amplitude's slope along the branch

@@ -24,6 +24,7 @@ def data():
     return wing, ratios, res, resp
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~24 s there)
 def test_figures(data, tmp_path):
     wing, ratios, res, resp = data
     one = jax.tree_util.tree_map(lambda a: a[1], res)

@@ -124,21 +124,26 @@ def _flutter_json(out):
     return report["flutter_speed"], report["status"]
 
 
-@pytest.mark.parametrize("first", [("lco", "--case", "1", "--speed-ratio", "1.05")])
-def test_the_issue_reproduction_runs_every_time(tmp_path, first):
+@pytest.mark.parametrize("command", [
+    ("flutter",),
+    pytest.param(("lco", "--speed-ratio", "1.05"), marks=pytest.mark.slow),  # the issue's
+])
+def test_case_1_then_case_2_twice_runs_every_time(tmp_path, command):
     # case 1's kept flutter job, then case 2's twice: case 2's program equals case 1's to
     # XLA, so it came from JAX's persistent cache — kept, it was incomplete and the third
     # command failed with NOT_FOUND: Function ... not found, every time after
-    lco = ("--modes", "2", "1", "1", "--json")
-    runs = [_run(tmp_path, *first, *lco)]
-    runs += [_run(tmp_path, "lco", "--case", "2", "--speed-ratio", "1.05", *lco)
+    small = ("--modes", "2", "1", "1", "--json")
+    runs = [_run(tmp_path, command[0], "--case", "1", *command[1:], *small)]
+    runs += [_run(tmp_path, command[0], "--case", "2", *command[1:], *small)
              for _ in range(2)]
     for code, out, err in runs:
         assert code == 0, err
-        assert "Traceback" not in err
+        assert "Traceback" not in err and "warning" not in err, err
     assert runs[1][1] == runs[2][1]
+    assert len(list((tmp_path / "aot").glob("*.pkl"))) == 2  # both jobs kept, both whole
 
 
+@pytest.mark.slow  # four CLI processes at once, twice, then two more (~50 s on 2 cores)
 def test_four_processes_on_one_folder_and_a_corrupted_entry(tmp_path):
     commands = [("flutter", "--case", "1"), ("flutter", "--case", "2"),
                 ("lco", "--case", "1", "--speed-ratio", "1.05"),

@@ -13,6 +13,7 @@ import math
 
 import jax
 import jax.numpy as jnp
+import pytest
 from reference import FOUND, NOT_FOUND, STATUS_NAMES, describe, reference_flutter
 
 import aerojax
@@ -40,6 +41,7 @@ def check(wing, modes=(4, 2, 2), aero="quasi_steady", truth=None, n=20000):
 
 # --- reported by the independent tester ---------------------------------------------------
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_qs_flutter_at_low_speed_missed():
     # truth: flutter 8.06044510369 m/s at 238.031153690 rad/s (0.6 % of u_max; the
     # tester saw 623.0 m/s, a later crossing)
@@ -59,6 +61,7 @@ def test_qs_flutter_reported_not_found():
     check(wing, truth=(FOUND, 20.41673449681815))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_theodorsen_pk_skips_first_crossing():
     # truth: matched point 65.9707453038 m/s at 167.447168175 rad/s (scaled residual
     # 2e-18); the tester saw 97.83 m/s
@@ -348,16 +351,19 @@ def _check_batched(wings, modes, truths=None):
             assert math.isclose(float(one.frequency), ref.frequency, rel_tol=1e-7), msg
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_vmapped_flutter_not_converged_where_single_call_finds_it():
     _check_batched(STACK, (4, 2, 2), STACK_TRUTH)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~9 s there)
 def test_vmapped_flutter_not_converged_on_campaign_wings():
     # campaign 4-2-2 seed 0 at 0e18903: the vmapped call (chunks of 32) reported
     # not_converged on wings 271, 307 and 392, which the single calls find
     _check_batched([wing_271(), wing_307(), wing_392()], (4, 2, 2))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_vmapped_flutter_not_converged_on_campaign_wings_331():
     # campaign 3-3-1 seed 1 at 0e18903: likewise wings 1 and 15
     _check_batched([wing_331_1(), wing_331_15()], (3, 3, 1))

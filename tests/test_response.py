@@ -57,6 +57,7 @@ def test_nonlinear_force_matches_field_equations(wing):
     assert float(nonlinear_potential(wing, jnp.asarray(q), MODES)) == pytest.approx(v_nl, rel=1e-11)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_energy_conserved_over_100_torsion_periods(wing):
     """U = 0, ρ = 0, no damping, large deflection: E = T + U_strain + V_nl is constant to
     ≤ 1e-8 relative over ≥ 100 periods of the first torsion mode, while V_nl swings
@@ -112,6 +113,7 @@ def _peak_envelope(t, s):
 
 
 @pytest.mark.parametrize("ratio,window", [(0.9, (0.4, 0.8)), (1.01, (0.5, 1.5))])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~19 s there)
 def test_linear_response_rate_matches_least_damped_eigenvalue(wing, flutter_speed, ratio,
                                                               window):
     """Linearized response (nonlinear=False) decays (0.9 U_F) or grows (1.01 U_F) at
@@ -129,6 +131,7 @@ def test_linear_response_rate_matches_least_damped_eigenvalue(wing, flutter_spee
     assert slope == pytest.approx(sigma, rel=1e-4)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_simulate_vmaps_over_speed_and_initial_condition(wing, flutter_speed):
     speeds = jnp.array([0.9, 1.05]) * flutter_speed
     y0s = jnp.stack([tip_flap_state(MODES, 1e-3), tip_flap_state(MODES, 2e-3)])

@@ -98,6 +98,7 @@ def test_speed_polynomial_is_exact_between_nodes():
     (_wing(mu=55.0, a_h=-0.4, x_alpha=0.4), check_modes((3, 3, 1))),
     (aj.hodges_pierce_section(), MODES),
 ])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~16 s there)
 def test_speed_degree_bounds_the_polynomial(model, modes):
     """U² enters K only in the pitch columns (docs/theory.md §5.1): flap columns of K(U) − K(0)
     are exactly zero, and the degree-n fit's Chebyshev coefficients above
@@ -119,6 +120,7 @@ def test_speed_degree_bounds_the_polynomial(model, modes):
 
 @pytest.mark.parametrize("case", [1, 2])
 @pytest.mark.parametrize("modes", [(2, 1, 1), (4, 2, 2), (6, 3, 1)])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~34 s there)
 def test_routh_equals_grid_search_on_the_paper_wings(case, modes):
     wing = aj.paper_wing(case)
     fast = aj.flutter(wing, modes, method="routh")
@@ -128,6 +130,7 @@ def test_routh_equals_grid_search_on_the_paper_wings(case, modes):
     np.testing.assert_allclose(float(fast.frequency), float(grid.frequency), rtol=1e-9)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_narrow_hump_is_found_where_the_grid_steps_over_it():
     """Case 1 with μ = 56, a_h = −0.05 (a Fig. 33(a) point): a branch crosses at
     86.70 m/s, returns below the axis and crosses again near 99 m/s, between two of 36
@@ -151,6 +154,7 @@ def test_narrow_hump_is_found_where_the_grid_steps_over_it():
     assert np.max(lam.real[lam.imag > 0]) < 0  # stable just below: it is the first crossing
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~22 s there)
 def test_statuses_not_found_and_unstable_at_start():
     wing = aj.paper_wing(1)
     below = aj.flutter(wing, u_max=90.0, method="routh")
@@ -203,6 +207,7 @@ def test_method_validation():
         aj.flutter(wing, method="routh", aero="wagner")
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_routh_search_vmaps_over_wings():
     base = aj.paper_wing_parameters(1).replace(name="vm")
     mus = jnp.array([25.0, 40.0, 55.0])

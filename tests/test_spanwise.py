@@ -27,6 +27,7 @@ def _uniform(**changes):
 
 
 @pytest.mark.parametrize("divisions", [8, 16, 32])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~27 s there)
 def test_finite_element_basis_converges_to_the_uniform_wing(divisions):
     """On a uniform wing the finite-element in-vacuo modes are the clamped–free functions
     to O(h⁴): flutter and divergence converge to the uniform model's."""
@@ -39,6 +40,7 @@ def test_finite_element_basis_converges_to_the_uniform_wing(divisions):
 
 
 @pytest.mark.parametrize("case", [1, 2])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_uniform_wing_as_a_table_gives_table_2(case):
     wing = aj.paper_wing(case)
     table = uniform_as_spanwise(wing, 3)
@@ -56,6 +58,7 @@ def test_uniform_wing_as_a_table_gives_table_2(case):
         float(aj.nonlinear_potential(wing, q, (5, 3, 3))), rel=1e-12)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~16 s there)
 def test_tip_mass_flap_frequencies_converge_to_the_frequency_equation():
     """1 + cos β cosh β + (M/mL)·β(cos β sinh β − sin β cosh β) = 0: to 1e-6 on the
     finite-element modes; as O(n⁻³) on the clamped–free functions (divisions = 0)."""
@@ -92,6 +95,7 @@ def test_tip_inertia_torsion_frequency_converges_to_beta_tan_beta():
     assert errors[0] / errors[2] == pytest.approx(4.0, rel=0.1)  # halves with each doubling
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~13 s there)
 def test_stepped_and_tapered_beams_match_an_independent_finite_element_solution():
     """Piecewise-constant properties (a step, and a linear taper on 12 elements) with a
     centre-of-mass offset and an outboard mass, against Hermite/quadratic finite elements
@@ -156,6 +160,7 @@ def _published(config, source):
     (False, "skin1 (with skin), undeformed, no TE mass"),
     (True, "skin1 (with skin), undeformed, with 10 g TE mass"),
 ])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_pazy_in_vacuo_frequencies_match_the_published_beam_model(te_mass, config):
     published = _published(config, "UM/NAST beam")
     assert {"OOP1", "OOP2", "T1", "OOP3", "IP1"} <= set(published)
@@ -164,6 +169,7 @@ def test_pazy_in_vacuo_frequencies_match_the_published_beam_model(te_mass, confi
         assert ours[label] == pytest.approx(published[label], rel=0.02), label
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~19 s there)
 def test_pazy_strip_theory_flutter_matches_sol145_and_um_nast():
     """Theodorsen p-k at ρ = 1.225: SOL145 strip 82.90 m/s at 18.17 Hz, UM/NAST beam
     83.62 m/s at 17.72 Hz (docs/theory.md §11.4). (The default search continues the Wagner
@@ -198,6 +204,7 @@ def test_tang_dowell_wing_agrees_with_the_finite_element_reference():
     assert labels["T1"] == pytest.approx(fe["flap_torsion"][2], rel=1e-6)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_spanwise_gradients_match_finite_differences():
     """dU_F/dGJ per element and dU_F/d(the trailing-edge mass, its offset and its
     station), exact (the implicit function theorem through the table and the finite-element
@@ -247,6 +254,7 @@ def test_bad_tables_are_refused_naming_the_station_and_column(make, match):
         make()
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~26 s there)
 def test_flutter_sensitivity_is_the_gradient_per_element_and_per_mass(tmp_path, capsys,
                                                                      monkeypatch):
     monkeypatch.setenv("AEROJAX_CACHE_DIR", "off")  # no persistent cache for the session
@@ -297,6 +305,7 @@ def test_sensitivity_command_refuses_a_uniform_wing(tmp_path, capsys, monkeypatc
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_time_response_of_a_station_table_wing_reads_its_own_mode_shapes():
     """simulate on the finite-element modes: the tip history is the wing's own tip rows
     (not the uniform wing's functions) applied to q, and starts at 1 mm of tip flap."""

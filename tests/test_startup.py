@@ -47,6 +47,7 @@ def test_flutter_command_imports_no_plotting_or_time_domain():
     assert "flutter speed" in proc.stdout
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_plot_imports_matplotlib_and_only_stability_plot_compiles_eigenvalues(tmp_path):
     target = tmp_path / "out.png"
     args = ["stability", "--case", "1", "--modes", "1", "1", "1", "--points", "5"]
@@ -79,6 +80,7 @@ def test_every_public_name_resolves():
 @pytest.mark.parametrize("name, module", [
     ("flutter", "linear.flutter"), ("lco", "nonlinear.lco"), ("sweep", "studies.sweep"),
     ("theodorsen", "aero.theodorsen"), ("typical_section", "model.typical_section")])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~17 s there)
 def test_modules_and_functions_do_not_shadow_each_other(name, module):
     # ``import aerojax.<floor>.<module>`` gives the module, ``aerojax.<name>`` the function,
     # in either order of import
@@ -107,6 +109,7 @@ def test_submodules_and_errors_in_process():
 
 
 @pytest.mark.parametrize("aero", ["quasi_steady", "wagner"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~49 s there)
 def test_flutter_program_is_kept_between_runs(tmp_path, aero):
     # the second run loads the compiled job: nothing of the flutter or divergence search
     # is traced or compiled again (Wagner: the loaded program calls LAPACK)

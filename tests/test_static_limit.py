@@ -14,6 +14,7 @@ MODES = (4, 2, 2)
 TWO_DEGREES = aj.StaticLoads(root_angle=np.radians(2.0))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_zero_loads_give_the_divergence_speed():
     dv = aj.divergence(WING, MODES)
     limit = aj.static_limit(WING, MODES, u_max=1.37 * float(dv.speed))
@@ -23,6 +24,7 @@ def test_zero_loads_give_the_divergence_speed():
     assert stable.status == aj.Status.NOT_FOUND and float(stable.speed) == np.inf
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~55 s there)
 def test_a_root_angle_folds_the_equilibrium_below_any_flutter_speed():
     """Case 1 at 2°: the equilibrium followed in speed is lost at a fold near 93 m/s
     (docs/theory.md §13.3) — converged just below, none just above — which is why the
@@ -42,6 +44,7 @@ def test_a_root_angle_folds_the_equilibrium_below_any_flutter_speed():
     assert aj.flutter(WING, MODES, loads=TWO_DEGREES).status == aj.Status.NOT_CONVERGED
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~27 s there)
 def test_no_stable_equilibrium_at_rest_and_bad_input():
     """The HALE wing under its full weight has no stable equilibrium even at rest
     (docs/theory.md §13.5); bad arguments are refused, bad traced loads get a status."""
@@ -59,6 +62,7 @@ def test_no_stable_equilibrium_at_rest_and_bad_input():
     assert np.isnan(float(batch.speed[1]))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~11 s there)
 def test_a_linear_section_under_incidence_keeps_its_equilibrium_to_divergence():
     """The typical section has no structural nonlinearity: under a root angle its
     equilibrium K(U)⁻¹F exists (converged, however ill-conditioned K(U) gets) up to the

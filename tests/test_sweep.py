@@ -27,6 +27,7 @@ def fig33a(base):
                  MODES, sensitivities=("mu", "a_h"))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~39 s there)
 def test_fig33a_trends(fig33a):
     """U_F rises with μ and falls as the elastic axis moves aft (a_h rises)."""
     assert np.all(fig33a.status == Status.FOUND)
@@ -62,6 +63,7 @@ def test_sweep_sensitivities_match_fd(base, fig33a):
     assert float(fig33a.sensitivities["a_h"][i, j]) == pytest.approx(fd_ah, rel=1e-5)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_fig33b_cg_forward_raises_flutter_speed(base):
     """Fig. 33(b): moving the CG forward (x_α decreasing in aerojax's sign) raises U_F
     (monotone for the CG aft of the axis; further aft, beyond x_α ≈ 0.35, it levels off)."""
@@ -71,6 +73,7 @@ def test_fig33b_cg_forward_raises_flutter_speed(base):
     assert np.all(np.diff(np.asarray(res.speed)) < 0)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~29 s there)
 def test_fig33c_grid_and_chunking(base):
     grid = {"x_alpha": np.linspace(0.0, 0.3, 3), "a_h": np.linspace(-0.4, 0.4, 3)}
     whole = sweep(base, grid, MODES)
@@ -82,6 +85,7 @@ def test_fig33c_grid_and_chunking(base):
     assert np.all(np.diff(u, axis=0) < 0)  # falls as the CG moves aft
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~31 s there)
 def test_no_flutter_and_divergence_first_are_marked(base, fig33a):
     # CG well forward of the axis: no flutter below u_max at a_h = −0.3, and flutter
     # above the divergence speed at a_h = 0.3 — both points diverge first
@@ -96,6 +100,7 @@ def test_no_flutter_and_divergence_first_are_marked(base, fig33a):
 
 
 @pytest.mark.parametrize("aero", ["wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~174 s there)
 def test_sweep_with_unsteady_aerodynamics_matches_single_solves(base, aero):
     """``aero`` selects the aerodynamic model (docs/theory.md §5) for every point (2-1-1
     modes: small)."""
@@ -114,6 +119,7 @@ def test_sweep_with_unsteady_aerodynamics_matches_single_solves(base, aero):
         sweep(base, {"mu": [30.0]}, (2, 1, 1), aero="bogus")
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~21 s there)
 def test_sweep_over_a_typical_section():
     section = aj.hodges_pierce_section()
     res = sweep(section, {"x_alpha": [0.1, 0.2]}, aero="theodorsen", progress=False)
@@ -169,6 +175,7 @@ def test_multi_device_sharding_identical_to_one_device():
         np.testing.assert_allclose(runs[4][key], runs[1][key], rtol=1e-10, err_msg=key)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~21 s there)
 def test_fig33_plots(fig33a, base, tmp_path):
     from matplotlib.figure import Figure
 
@@ -185,6 +192,7 @@ def test_fig33_plots(fig33a, base, tmp_path):
     assert "no flutter below u_max" in labels and "divergence first (U_D)" in labels
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~28 s there)
 def test_devices_are_this_processes(base):
     """``devices``: a subset of this process's devices (tests/test_distributed.py: across
     processes)."""

@@ -123,8 +123,8 @@ def _jones(k):
     return 1.0 - sum(p * 1j * k / (1j * k + e) for p, e in zip(JONES_PSI, JONES_EPS))
 
 
-@pytest.mark.parametrize("aero", ["quasi_steady", "wagner",
-                                  pytest.param("theodorsen", marks=pytest.mark.slow)])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~47 s there)
+@pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
 def test_a_repeated_section_per_element_is_the_constant_section_wing(aero):
     """Chord and a_h given per element but all equal: one strip part per element, the
     same answers as one number for the span."""
@@ -137,6 +137,7 @@ def test_a_repeated_section_per_element_is_the_constant_section_wing(aero):
     np.testing.assert_allclose(float(b.frequency), float(a.frequency), rtol=1e-10)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~17 s there)
 def test_quasi_steady_matrices_of_a_tapered_wing_are_the_strip_integrals():
     wing = _tapered()
     assert wing.strip_count == 4
@@ -164,6 +165,7 @@ def test_tapered_flutter_is_a_root_of_the_strip_by_strip_flutter_determinant(aer
     assert at_root < 1e-7 * nearby, (at_root, nearby)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_flutter_speed_derivative_with_respect_to_the_chord_of_each_element():
     wing = _tapered()
 
@@ -180,6 +182,7 @@ def test_flutter_speed_derivative_with_respect_to_the_chord_of_each_element():
         np.testing.assert_allclose(grad[e], fd, rtol=1e-5, atol=1e-6 * np.abs(grad).max())
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~24 s there)
 def test_a_staircase_taper_converges_with_the_number_of_elements():
     """Linear chord taper sampled at element midpoints: U_F converges as O(1/n²)."""
     speeds = [float(aj.flutter(_tapered(n, divisions=1), MODES).speed) for n in (4, 8, 16)]
@@ -187,6 +190,7 @@ def test_a_staircase_taper_converges_with_the_number_of_elements():
     assert second < first / 3, speeds
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~12 s there)
 def test_section_geometry_and_time_response_of_a_tapered_wing():
     wing = _tapered()
     b, a = wing.section_geometry(np.array([0.1, 0.3, 0.6, 0.9]))

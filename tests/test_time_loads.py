@@ -13,6 +13,7 @@ MODES = (4, 2, 2)
 LOADS = aj.StaticLoads(root_angle=np.radians(0.2))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_response_with_loads_settles_on_the_equilibrium():
     r = aj.simulate(WING, 60.0, MODES, t_end=2.0, loads=LOADS)
     e = aj.equilibrium(WING, 60.0, MODES, LOADS)
@@ -20,6 +21,7 @@ def test_response_with_loads_settles_on_the_equilibrium():
     np.testing.assert_allclose(np.asarray(r.tip[:, -1]), np.asarray(e.tip), rtol=1e-6)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_zero_loads_change_no_response():
     plain = aj.simulate(WING, 60.0, MODES, t_end=0.5)
     loaded = aj.simulate(WING, 60.0, MODES, t_end=0.5, loads=aj.StaticLoads(),

@@ -258,6 +258,7 @@ def test_tune_stops_at_an_invalid_design():
     assert not bool(res.wing.invalid_input())
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~28 s there)
 def test_flutter_and_divergence_mark_invalid_traced_inputs():
     """Inside vmap nothing can raise: μ = −5, μ = NaN and a negative frequency (which the
     dimensional stiffness would square away) are INVALID_INPUT with a NaN speed, for the

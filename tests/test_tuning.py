@@ -16,6 +16,7 @@ def base():
     return aj.paper_wing_parameters(1).replace(name="sweep")
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~21 s there)
 def test_reaches_target_flutter_speed(base):
     # 112 m/s: inside the smooth part of the (x_α, a_h) map around case 1; near 120 m/s a
     # hump mode makes U_F jump by ~15 m/s over Δx_α ≈ 0.003 (a different critical branch)
@@ -30,6 +31,7 @@ def test_reaches_target_flutter_speed(base):
     assert res.history_values.shape[1] == 2 and len(res.history_speed) >= 2
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~32 s there)
 def test_penalized_maximum_agrees_with_grid_search(base):
     """Maximize U_F(x_α) − c (0.22 − x_α)² (a mass-balance cost for moving the CG
     forward) over x_α ∈ [0.02, 0.3]; compare with the best point of a dense sweep."""

@@ -220,6 +220,7 @@ def _harmonic_balance(aero, speed):
 
 
 @pytest.mark.parametrize("aero", AEROS)
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_cubic_pitch_lco_decays_below_and_follows_harmonic_balance_above(flutter_speed,
                                                                          aero):
     ratios = np.array([0.95, 1.01, 1.05, 1.1])

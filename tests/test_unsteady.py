@@ -122,6 +122,7 @@ def test_wagner_eigenvalues_satisfy_jones_frequency_domain_equation():
 
 # --- p-k search, derivatives, jit/vmap ---------------------------------------------
 @pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~60 s there)
 def test_flutter_speed_gradient_matches_finite_difference(aero):
     def speed(mu):
         return pk_result(hodges_pierce(mu=mu), SECTION_MODES, aero, 9.0, 48, 1e-12).speed
@@ -156,6 +157,7 @@ def test_pk_not_found_has_inf_speed_and_nan_derivative():
     assert np.isnan(jax.grad(speed)(20.0))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~13 s there)
 def test_pk_vmaps_over_sections():
     mus = jnp.array([15.0, 20.0, 30.0])
     batch = jax.vmap(lambda mu: pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen",
@@ -166,6 +168,7 @@ def test_pk_vmaps_over_sections():
     assert np.all(np.diff(np.asarray(batch.speed)) > 0)  # heavier section flutters later
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_pk_quasi_steady_equals_state_space_flutter():
     wing = aerojax.paper_wing(1)
     ref = aerojax.flutter(wing, (4, 2, 2))
@@ -301,6 +304,7 @@ def test_float32_inputs_are_promoted():
 
 # --- the public entry points with aero= ---------------------------------------------
 @pytest.mark.parametrize("aero", ["quasi_steady", "wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~20 s there)
 def test_public_flutter_with_each_model(aero):
     sec = hodges_pierce()
     res = aerojax.flutter(sec, aero=aero)
@@ -312,6 +316,7 @@ def test_public_flutter_with_each_model(aero):
     assert abs(ref.reduced_frequency - res.reduced_frequency) < 1e-8
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_wagner_state_space_flutter_derivatives_via_public_api():
     """aero="wagner" goes through the eigenvalue search and its implicit derivatives."""
     def speed(mu):
@@ -325,6 +330,7 @@ def test_wagner_state_space_flutter_derivatives_via_public_api():
     assert abs(jax.grad(speed)(20.0) - ref) < 1e-8 * abs(ref)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~51 s there)
 def test_wing_flutter_gradient_with_theodorsen():
     wing = aerojax.goland_wing()
 
@@ -350,6 +356,7 @@ def test_public_entry_points_reject_unknown_aero():
 
 
 # --- time integration with Wagner aerodynamics (aerojax.simulate / aerojax.lco) --------
+@pytest.mark.slow  # moved out of the 5-minute default tier (~17 s there)
 def test_simulate_with_wagner_decays_and_grows_at_the_eigenvalue_rate():
     wing, modes = aerojax.paper_wing(1), (3, 2, 2)
     u_f = float(aerojax.flutter(wing, modes, aero="wagner").speed)
@@ -369,6 +376,7 @@ def test_simulate_with_wagner_decays_and_grows_at_the_eigenvalue_rate():
         assert abs(measured / rate - 1) < 0.1
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_lco_with_wagner_decays_below_flutter_and_rejects_theodorsen():
     wing, modes = aerojax.paper_wing(1), (3, 2, 2)
     u_f = float(aerojax.flutter(wing, modes, aero="wagner").speed)
@@ -381,6 +389,7 @@ def test_lco_with_wagner_decays_below_flutter_and_rejects_theodorsen():
 
 
 @pytest.mark.parametrize("aero", ["wagner", "theodorsen"])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~68 s there)
 def test_unsteady_answers_do_not_depend_on_u_max(aero):
     """Case 1: any u_max above the answer gives the same flutter point to 1e-10 (the
     eigenvalue grid starts at START·U_ref whatever u_max, and resamples its humps)."""

@@ -6,11 +6,14 @@ median is reported. "cold": the compilation cache is an empty folder
 (``AEROJAX_CACHE_DIR`` and ``JAX_COMPILATION_CACHE_DIR``); "warm": the same folder again.
 Jobs: ``python -c "import jax"``; ``aerojax flutter --case 1``; ``aerojax sweep --case 1
 --param mu=20:60:41 --param a_h=-0.5:0.5:41 --out DIR``; ``aerojax lco --case 1
---speed-ratio 1.05``; the baseline's flutter and divergence of case 1 and its loop over the
+--speed-ratio 1.05``; ``aerojax flutter --wing pazy --aero theodorsen``; the baseline's
+flutter and divergence of case 1 and its loop over the
 same 1681 wings (flutter speed only, as ``benchmarks/sweep.py``). Compile times: each
 program lowered and compiled (``jax.jit(f).lower(...).compile()``) in a fresh process
 without a persistent cache: one wing's flutter speed, its value and gradient, the
-1681-wing vmapped flutter speed, and the LCO at 1.05 U_F.
+1681-wing vmapped flutter speed, the LCO at 1.05 U_F, the deformed wing's flutter speed at
+0.2° root angle and its derivative in the root angle — with each program's size (jaxpr
+equations, sub-jaxprs counted, and optimised HLO lines).
 
     python benchmarks/latency.py [--repeats 3] [--quick]
 
@@ -34,11 +37,16 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 MODES = (4, 2, 2)
 SPEED_RATIO = 1.05
-#: The project's latency goals (seconds, or speed-up factors).
-GOALS = {"cli cold": 1.5, "cli warm": 0.4, "sweep cold": 2.0, "sweep warm": 8.0,
-         "flutter": 1.0, "flutter+grad": 2.0, "vmap": 2.0, "lco": 1.5}
+ROOT_ANGLE_DEG = 0.2
+#: The project's latency goals (seconds, or speed-up factors; issue "Fast from the first
+#: call", docs/architecture.md).
+GOALS = {"cli cold": 1.5, "cli warm": 0.3, "sweep cold": 5.0, "sweep warm": 10.0,
+         "flutter": 1.0, "flutter+grad": 2.0, "vmap": 2.0, "lco": 1.5, "deformed": 3.0,
+         "deformed+grad": 5.0, "pazy theodorsen": 5.0}
 COMPILED = {"flutter": "one wing's flutter speed", "flutter+grad": "flutter value and gradient",
-            "vmap": "flutter speed of 1681 wings (vmap)", "lco": f"LCO at {SPEED_RATIO} U_F"}
+            "vmap": "flutter speed of 1681 wings (vmap)", "lco": f"LCO at {SPEED_RATIO} U_F",
+            "deformed": f"deformed-wing flutter ({ROOT_ANGLE_DEG} deg)",
+            "deformed+grad": "deformed flutter, d/d(root angle)"}
 
 
 # Children: the jobs that run inside the timed processes -------------------------------
@@ -93,16 +101,28 @@ def child_compile(program: str, n: int) -> None:
             return aj.flutter(nd.replace(mu=p[0], a_h=p[1]), MODES).speed
 
         fun, args = jax.vmap(speed), (P,)
+    elif program in ("deformed", "deformed+grad"):
+        import math
+
+        def deformed(angle):
+            return aj.flutter(wing, MODES, loads=aj.StaticLoads(root_angle=angle)).speed
+
+        fun = deformed if program == "deformed" else jax.value_and_grad(deformed)
+        args = (jnp.asarray(math.radians(ROOT_ANGLE_DEG)),)
     else:
         speed = SPEED_RATIO * float(aj.flutter(wing, MODES).speed)
         fun, args = (lambda w, u: aj.lco(w, u, MODES).tip_amplitude), (wing, speed)
+    from aerojax.core.program_size import equation_count
+
     jitted = jax.jit(fun, compiler_options=options)
     t0 = time.perf_counter()
     lowered = jitted.lower(*args)
     t1 = time.perf_counter()
-    lowered.compile()
+    compiled = lowered.compile()
     t2 = time.perf_counter()
-    print(json.dumps({"lower": t1 - t0, "compile": t2 - t1}))
+    print(json.dumps({"lower": t1 - t0, "compile": t2 - t1,
+                      "equations": equation_count(jax.make_jaxpr(fun)(*args)),
+                      "hlo lines": compiled.as_text().count("\n")}))
 
 
 # The parent: runs and times the children -----------------------------------------------
@@ -165,6 +185,7 @@ def main() -> None:
     sweep = [*_aerojax(), "sweep", "--case", "1", "--param", f"mu=20:60:{n}",
              "--param", f"a_h=-0.5:0.5:{n}", "--out", str(out)]
     lco = [*_aerojax(), "lco", "--case", "1", "--speed-ratio", str(SPEED_RATIO)]
+    pazy = [*_aerojax(), "flutter", "--wing", "pazy", "--aero", "theodorsen"]
     samples: dict[str, list[float]] = {}
 
     def add(key, value):
@@ -174,7 +195,8 @@ def main() -> None:
           f"interleaved; {n} x {n} = {wings} wings in the sweeps", flush=True)
     for r in range(args.repeats):
         add("import jax", _timed([sys.executable, "-c", "import jax"])[0])
-        for key, cmd in (("flutter", flutter), ("sweep", sweep), ("lco", lco)):
+        for key, cmd in (("flutter", flutter), ("sweep", sweep), ("lco", lco),
+                         ("pazy theodorsen", pazy)):
             cold, warm, stdout = _cold_warm(cmd, out)
             add(f"{key} cold", cold)
             add(f"{key} warm", warm)
@@ -188,6 +210,8 @@ def main() -> None:
             timing = json.loads(_timed([*me, "compile", program])[1])
             add(f"{program} lower", timing["lower"])
             add(f"{program} compile", timing["compile"])
+            add(f"{program} equations", timing["equations"])
+            add(f"{program} hlo lines", timing["hlo lines"])
         print(f"  run {r + 1}/{args.repeats} done", flush=True)
     med = {k: statistics.median(v) for k, v in samples.items()}
 
@@ -211,6 +235,7 @@ def main() -> None:
     row("aerojax flutter --case 1", "flutter")
     row(f"aerojax sweep --case 1 ({n} x {n})", "sweep")
     row(f"aerojax lco --case 1 --speed-ratio {SPEED_RATIO}", "lco")
+    row("aerojax flutter --wing pazy --aero theodorsen", "pazy theodorsen")
     row("numpy/scipy flutter + divergence, case 1", "baseline flutter", warm=False)
     row(f"numpy/scipy loop over {wings} wings (U_F)", "baseline sweep", warm=False)
     print(f"  aerojax: {cli_line}; baseline: U_F = {base['flutter_speed']:.6f} m/s, "
@@ -225,6 +250,9 @@ def main() -> None:
     for key in ("cold", "warm"):
         above = med[f"lco {key}"] - jax_s
         print(f"  aerojax lco {key} - import jax:     {above:6.2f} s")
+    pazy_cold, pazy_goal = med["pazy theodorsen cold"], GOALS["pazy theodorsen"]
+    print(f"  Pazy Theodorsen flutter, whole process cold: {pazy_cold:6.2f} s   "
+          f"(goal <= {pazy_goal} s: {verdict(pazy_cold <= pazy_goal)})")
     for key in ("cold", "warm"):
         ratio = med["baseline sweep"] / med[f"sweep {key}"]
         goal = GOALS[f"sweep {key}"]
@@ -233,7 +261,8 @@ def main() -> None:
 
     print(f"\nfirst-call compile times, median of {args.repeats} [s] (fresh process each, no "
           "persistent cache; lower = trace + lower to StableHLO)")
-    print(f"  {'program':40s} {'lower':>7s} {'compile':>8s} {'total':>7s}  goal")
+    print(f"  {'program':40s} {'lower':>7s} {'compile':>8s} {'total':>7s} {'eqns':>6s} "
+          f"{'HLO':>6s}  goal")
     for program, label in COMPILED.items():
         if program == "vmap":
             label = f"flutter speed of {wings} wings (vmap)"
@@ -243,7 +272,8 @@ def main() -> None:
                  f"total {verdict(lower + comp <= goal)}")
         if program == "vmap" and n != 41:
             check = f"(goal: 41 x 41) {check}"
-        print(f"  {label:40s} {lower:7.2f} {comp:8.2f} {lower + comp:7.2f}  {check}")
+        size = (f"{int(med[program + ' equations']):6d} {int(med[program + ' hlo lines']):6d}")
+        print(f"  {label:40s} {lower:7.2f} {comp:8.2f} {lower + comp:7.2f} {size}  {check}")
 
 
 if __name__ == "__main__":

@@ -36,6 +36,7 @@ def test_lco_json_matches_library(capsys, tmp_path):
     assert png.stat().st_size > 0
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~15 s there)
 def test_lco_runaway_text(capsys):
     code, out, _ = run_main(capsys, "lco", "--case", "2", "--speed-ratio", "1.2")
     assert code == 0

@@ -59,6 +59,7 @@ def test_flutter_json_root_angle(capsys, straight_case1):
     assert "paper" not in out
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~13 s there)
 def test_equilibrium_json_tang_dowell_gravity(capsys):
     code, out, err = run_main(capsys, "equilibrium", "--wing", "tang-dowell", "--speed", "0",
                               "--gravity", "--json")
@@ -105,6 +106,7 @@ def test_load_errors(capsys, tmp_path, argv, option):
     assert not out_dir.exists()  # nothing written
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~49 s there)
 def test_sweep_root_angle(capsys, tmp_path, straight_case1):
     out_dir = tmp_path / "sweep"
     code, out, err = run_main(capsys, "sweep", "--case", "1", "--param",

@@ -38,6 +38,7 @@ def test_zero_loads_eigenvalues_are_the_straight_wing_and_its_lag_modes():
         assert distance.max() < 1e-9 * np.abs(straight[s]).max()
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~64 s there)
 def test_small_loads_change_the_flutter_speed_quadratically():
     """U_F(α₀) − U_F(0) ∝ α₀² (the straight wing is symmetric in α₀ to second order):
     doubling a small root angle quadruples the change, and −α₀ changes it alike."""

@@ -102,6 +102,7 @@ def test_a_new_structural_model_runs_through_divergence_eigenvalues_and_time():
                                np.asarray(b.tip_flap), atol=1e-9)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~33 s there)
 def test_aero_names_and_objects_agree():
     wing = aj.paper_wing(1)
     for name, obj in (("quasi_steady", aj.QuasiSteady()), ("wagner", aj.Wagner()),

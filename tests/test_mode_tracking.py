@@ -66,6 +66,7 @@ def test_without_air_the_branches_are_the_in_vacuo_modes():
     assert float(jnp.max(jnp.abs(lb.damping))) < 1e-6
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~13 s there)
 def test_the_oop2_branch_flutters_first_at_aerojax_flutter_speed(pazy):
     first = pazy.crossings()[0]
     assert first[0] == "OOP2"

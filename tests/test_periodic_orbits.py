@@ -72,6 +72,7 @@ def test_branch_starts_at_flutter_point(case1_branch):
     assert b.tip_amplitude[0, 1] < 1e-4
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~68 s there)
 def test_case1_hopf_is_subcritical_with_a_fold(case1_branch):
     """Case 1: the orbits are born just below U_F, unstable, and turn back at a fold
     (0.998 U_F) into the stable branch the time march settles on."""
@@ -106,6 +107,7 @@ def test_upper_folds_are_where_marching_runs_away(case1_branch):
     assert not b2.stable[b2.folds[0] + 1]
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (shares the module's long fixture)
 def test_stable_lco_below_flutter_is_confirmed_by_marching(case1_branch):
     """The subcritical loop is real: between the lower fold (0.9983 U_F) and U_F a time
     march started on the branch's stable orbit stays on it."""
@@ -119,6 +121,7 @@ def test_stable_lco_below_flutter_is_confirmed_by_marching(case1_branch):
     np.testing.assert_allclose(march.tip_amplitude[:2], orbit.tip_amplitude[:2], rtol=1e-4)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (shares the module's long fixture)
 def test_phase_multiplier_is_one_and_small_orbit_multipliers_are_linear(case1_branch):
     """One multiplier is 1 (the phase) to 1e-8; near the Hopf point the others are
     exp(λT) of the linear eigenvalues at that speed."""

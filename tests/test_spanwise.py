@@ -77,6 +77,7 @@ def test_tip_mass_flap_frequencies_converge_to_the_frequency_equation():
     assert errors[1][0] < 2e-6 and errors[1][1] < 3e-5
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~18 s there)
 def test_tip_inertia_torsion_frequency_converges_to_beta_tan_beta():
     """β tan β = I_θ L / I_tip: to 1e-6 on the finite-element modes. The bar functions
     (divisions = 0) have θ'(L) = 0 where the tip inertia asks GJ θ'(L) = ω² I_tip θ(L):

@@ -36,6 +36,7 @@ def test_fig33a_trends(fig33a):
     assert np.all(np.diff(u, axis=1) < 0)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~28 s there)
 def test_sweep_matches_single_solves(base, fig33a):
     grid = fig33a.grid()
     for i, j in [(0, 0), (2, 1), (4, 3)]:

@@ -239,6 +239,7 @@ def test_simulate_invalid_input_status_under_vmap():
     assert np.all(np.isfinite(np.asarray(res.tip[0])))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~14 s there)
 def test_tune_stops_at_an_invalid_design():
     """Each field inside its bounds, but the pair breaks r_α² > x_α²: a large first step
     (a penalty pushes x_α up and r_α down) lands on an invalid design."""

@@ -146,6 +146,7 @@ def test_flutter_speed_second_derivative_matches_finite_difference_of_gradient()
     assert abs(hess - fd) < 1e-6 * abs(fd)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~46 s there)
 def test_pk_not_found_has_inf_speed_and_nan_derivative():
     def speed(mu):
         return pk_result(hodges_pierce(mu=mu), SECTION_MODES, "theodorsen", 1.0, 48,
@@ -198,6 +199,7 @@ def test_typical_section_frequencies_and_closed_form_divergence():
 
 
 @pytest.mark.parametrize("aero, count", [("quasi_steady", 4), ("wagner", 8), ("theodorsen", 2)])
+@pytest.mark.slow  # moved out of the 5-minute default tier (~30 s there)
 def test_eigenvalues_with_each_model_cross_zero_at_its_flutter_speed(aero, count):
     sec = hodges_pierce()
     flutter = pk_result(sec, SECTION_MODES, aero, 9.0, 48, 1e-12)

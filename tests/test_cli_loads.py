@@ -154,6 +154,7 @@ def test_equilibrium_speeds_past_divergence(capsys):
     assert code == 0 and "no_equilibrium" in out
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~52 s there)
 def test_flutter_loads_equilibrium_lost(capsys):
     # paper wing 1 at 2 deg folds statically (near 93 m/s) before it flutters
     code, out, err = run_main(capsys, "flutter", "--case", "1", "--root-angle", "2",

@@ -97,6 +97,7 @@ def test_vmap_over_root_angles_and_the_static_tip_at_flutter():
     assert float(r.static_tip_deflection[2]) > float(r.static_tip_deflection[1]) > 0
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~53 s there)
 def test_load_sweep_is_flutter_point_by_point():
     angles = np.radians([0.0, 0.1])
     result, static = aj.load_sweep(WING, {"root_angle": angles}, MODES)

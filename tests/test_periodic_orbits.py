@@ -247,9 +247,9 @@ def test_property_hardening_branch_matches_harmonic_balance(beta):
     _check_against_harmonic_balance(section, b, max_deg=4.0)
 
 
-def test_bad_input_is_refused(case1_branch):
+def test_bad_input_is_refused():
     wing = aerojax.paper_wing(1)
-    guess = case1_branch.orbits[-1]
+    guess = (np.zeros((10, 16)), 0.01)  # well formed: (orbit samples, period)
     with pytest.raises(AerojaxInputError, match="speed"):
         aerojax.periodic_orbit(wing, 0.0, MODES, guess=guess)
     with pytest.raises(AerojaxInputError, match=r"must be \(p, 16\)"):
@@ -262,10 +262,14 @@ def test_bad_input_is_refused(case1_branch):
         aerojax.periodic_orbit(wing, 110.0, MODES, guess=guess, aero="theodorsen")
     with pytest.raises(AerojaxInputError, match="nope"):
         lco_sensitivity(aerojax.paper_wing_parameters(1), 110.0, ("nope",), guess=guess)
-    with pytest.raises(AerojaxInputError, match="fold"):
-        fold_speed(aerojax.paper_wing_parameters(1), case1_branch, fold=5)
     with pytest.raises(AerojaxInputError, match="speed_range"):
         aerojax.lco_branch(wing, MODES, speed_range=(200.0, 300.0))
+
+
+@pytest.mark.slow  # needs the module's long fixture
+def test_a_fold_the_branch_does_not_have_is_refused(case1_branch):
+    with pytest.raises(AerojaxInputError, match="fold"):
+        fold_speed(aerojax.paper_wing_parameters(1), case1_branch, fold=5)
 
 
 @pytest.mark.slow

@@ -262,6 +262,7 @@ def test_wagner_cubic_typical_section_has_a_bounded_lco_above_flutter():
     assert abs(ratio / expected - 1) < 0.1
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~47 s there)
 def test_vg_comparison_figure_marks_each_models_flutter_speed():
     from aerojax.plots.unsteady import theodorsen_figure, vg_comparison_figure
 

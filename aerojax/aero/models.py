@@ -21,7 +21,13 @@ import numpy as np
 from jaxtyping import Array, Complex, Float
 
 from aerojax.aero import quasi_steady, wagner
-from aerojax.aero.theodorsen import JONES_EPS, JONES_PSI, jones_approximation, theodorsen
+from aerojax.aero.theodorsen import (
+    JONES_EPS,
+    JONES_PSI,
+    jones_approximation,
+    theodorsen,
+    theodorsen_laplace,
+)
 from aerojax.aero.unsteady import split_system
 from aerojax.core.errors import AerojaxInputError
 from aerojax.model.assembly import state_matrix
@@ -51,6 +57,14 @@ class AerodynamicModel(eqx.Module):
     @abc.abstractmethod
     def lift_deficiency(self, k: Float[Array, ...]) -> Complex[Array, ...]:
         """The circulatory factor 𝒞(k) of harmonic motion at reduced frequency k = ωb/U."""
+
+    def laplace_deficiency(self, s: Float[Array, ...]) -> Float[Array, ...]:
+        """𝒞 continued to a real Laplace variable ``s = pb/U ≥ 0`` (k = −is; real): the
+        factor of the divergence-type roots p > 0 (docs/theory.md §6.9); only the root
+        count (:mod:`aerojax.linear.root_count`) asks for it."""
+        raise AerojaxInputError(
+            f"aero = {self.name!r} has no continuation of its lift deficiency to real "
+            "Laplace variables (laplace_deficiency): the root count needs one")
 
     def state_matrix(self, model, speed, modes) -> Float[Array, "k k"]:
         """First-order matrix of the linear flap–torsion system at ``speed`` [m/s]."""
@@ -83,6 +97,9 @@ class QuasiSteady(AerodynamicModel):
     def lift_deficiency(self, k):
         return jnp.ones_like(k) + 0j
 
+    def laplace_deficiency(self, s):
+        return jnp.ones_like(s)
+
     def state_matrix(self, model, speed, modes):
         return state_matrix(quasi_steady.assemble(model, speed, modes, include_lag=False))
 
@@ -103,6 +120,9 @@ class Theodorsen(AerodynamicModel):
 
     def lift_deficiency(self, k):
         return theodorsen(k)
+
+    def laplace_deficiency(self, s):
+        return theodorsen_laplace(s)
 
 
 def _coefficients(name: str, value) -> tuple[float, float]:
@@ -143,6 +163,9 @@ class Wagner(AerodynamicModel):
 
     def lift_deficiency(self, k):
         return jones_approximation(k, self.psi, self.eps)
+
+    def laplace_deficiency(self, s):
+        return 1.0 - sum(p * s / (s + e) for p, e in zip(self.psi, self.eps))
 
     def state_matrix(self, model, speed, modes):
         return wagner.wagner_state_matrix(split_system(model, speed, modes), self.psi,

@@ -161,3 +161,30 @@ def jones_approximation(k: Float[Array, "..."], psi=JONES_PSI,
     ik = 1j * k
     return 1.0 - sum(p * ik / (ik + e) for p, e in zip(psi, eps))
 
+
+
+#: Trapezoidal nodes of the integrals of :func:`theodorsen_laplace`, and the exponent at
+#: which they are cut (e^{−40}: below rounding).
+_LAPLACE_NODES = 64
+_LAPLACE_CUT = 40.0
+
+
+def theodorsen_laplace(s: Float[Array, "..."]) -> Float[Array, "..."]:
+    """Theodorsen's function continued to a real, positive Laplace variable
+    ``s = pb/U`` (p real > 0, i.e. k = −is): ``C = K₁(s)/(K₀(s) + K₁(s))``, real, 1 at
+    s = 0 and ½ as s → ∞ — the factor on the positive real axis, where the divergence-type
+    roots of the flutter determinant lie.
+
+    ``e^s K_ν(s) = ∫₀^∞ e^{−s(cosh t − 1)} cosh νt dt`` by the trapezoidal rule on
+    :data:`_LAPLACE_NODES` nodes up to ``s(cosh T − 1) = 40`` (the integrand is analytic in
+    the strip |Im t| < π/2: the rule converges geometrically, ~1e-15 here)."""
+    s = jnp.asarray(s, dtype=jnp.float64)
+    tiny = s < 1e-14
+    x = jnp.where(tiny, 1.0, s)
+    top = jnp.arccosh(1.0 + _LAPLACE_CUT / x)
+    t = top[..., None] * jnp.linspace(0.0, 1.0, _LAPLACE_NODES + 1)
+    w = jnp.exp(-x[..., None] * (jnp.cosh(t) - 1.0))
+    w = w.at[..., 0].multiply(0.5).at[..., -1].multiply(0.5)
+    k0 = jnp.sum(w, axis=-1)
+    k1 = jnp.sum(w * jnp.cosh(t), axis=-1)
+    return jnp.where(tiny, 1.0, k1 / (k0 + k1))

@@ -285,9 +285,9 @@ def _refine(evaluate, lo, hi, at_lo, at_hi, q_lo, rtol, max_iter: int = 100):
     ``rtol``: Illinois steps on h, the bracket kept by Q, bisection where the secant
     leaves the bracket (h may change sign through a pole instead of a zero).
 
-    ``evaluate(U) -> (h, Q, …)``; ``at_lo``, ``at_hi``: it at the ends (the caller has them). Returns ``(U,
-    converged, evaluate at the final bracket's ends)``; one ``evaluate`` in the loop
-    body is the only one compiled here."""
+    ``evaluate(U) -> (h, Q, …)``; ``at_lo``, ``at_hi``: it at the ends (the caller has
+    them). Returns ``(U, converged, evaluate at the final bracket's ends)``; one
+    ``evaluate`` in the loop body is the only one compiled here."""
 
     def cond(state):
         a, b, *_, it = state

@@ -1,0 +1,267 @@
+"""The number of unstable roots of the frequency-domain flutter determinant at one speed,
+by the argument principle (docs/theory.md §6.9): the Routh count of transcendental
+aerodynamics (Theodorsen's C(k)).
+
+With H(p) = det Z(U, p) = det(p²M + pC(𝒞) + K(𝒞)), 𝒞 = 𝒞(k), k = −ipb/U per strip part,
+the count is the winding number of
+
+    g(p) = det(E(p) Z(p)) / det(E_∞ M),   E(p) = diag(1 / (M_jj (p + a_j)²)),
+
+a_j = (K_s,jj/M_jj)^½ the uncoupled still-air frequencies, as p runs up the imaginary axis:
+g is analytic in Re p > 0 (C continued as K₁/(K₀ + K₁) has its cut on Re p ≤ 0), has no
+poles there, g(0) = det K(U)·… is real and g → 1 as |p| → ∞ (M holds the noncirculatory
+apparent mass, so p²M dominates), hence
+
+    N = −(arg g(i∞) − arg g(0)) / π
+
+counted on ω ≥ 0 only (g(−iω) is the conjugate of g(iω): 𝒞(−k) = conj 𝒞(k)). The phase is
+sampled on a logarithmic grid and every interval whose phase increment exceeds
+:data:`MAX_TURN` is split (:data:`SPLIT` parts, :data:`PASSES` passes, at most
+:data:`PER_PASS` intervals a pass, fastest first), so a root near the axis, which turns
+the phase by ≈ ±π within a width of its distance to the axis, is always resolved. Where
+the budget runs out, a root sits on the axis or the far end has not yet converged, the
+count says it is uncertain — never a silently wrong integer.
+
+For a :class:`~aerojax.static.loaded.LoadedWing` the contour is the ray
+p = (ν + i)ω, ν = :data:`~aerojax.static.loaded.NEUTRAL`: undamped modes that no load
+couples sit on the axis and count as neutral, as in the eigenvalue searches (𝒞 there
+from its first-order expansion in the tiny imaginary part of k).
+
+Status: tested against the eigenvalue counts (tests/test_root_count.py) but not yet the
+certificate of the Theodorsen searches: wired into them, it refused the Pazy wing's
+answer (the count at the lowest searched speed, where lightly damped modes sit next to the
+axis, is uncertain), docs/theory.md §6.9.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jaxtyping import Array, Bool, Float, Int
+
+from aerojax.aero.models import as_aero
+from aerojax.core.dense import det as dense_det
+from aerojax.core.status import Status
+from aerojax.static.loaded import harmonic_system, neutral_band, still_air_stiffness
+
+#: Base grid: points per decade of ω, and the span below the lowest and above the highest
+#: frequency scale (uncoupled frequencies a_j and U/b) in decades.
+PER_DECADE = 16
+LOW_DECADES = 3.0
+HIGH_DECADES = 3.0
+#: Decades the base grid covers at most (its length is PER_DECADE·DECADES + 1).
+DECADES = 12
+#: The real axis (divergence-type roots: sign changes) is sampled on every REAL_STRIDE-th
+#: point of the base grid.
+REAL_STRIDE = 2
+#: An interval is split while its phase increment exceeds this [rad] (a root nearer the
+#: axis than the interval is wide turns it by ≈ π).
+MAX_TURN = 0.25 * jnp.pi
+#: Refinement budget: passes, intervals split per pass (fastest turn first), parts each.
+PASSES = 12
+PER_PASS = 4
+SPLIT = 16
+#: Intervals narrower than this (relative) are not split: a turn left there is a root on
+#: the contour, and the count is uncertain.
+MIN_WIDTH = 1e-13
+#: At the last sample |g − 1| must be below this (no winding left beyond it).
+FAR_TOLERANCE = 0.5
+
+
+class RootCount(eqx.Module):
+    """Unstable roots at one speed (docs/theory.md §6.9).
+
+    Attributes:
+        count: roots of det Z(U, p) in Re p > 0 (Re p > ν|p| for a loaded wing), int32.
+        real: those on the positive real axis (divergence type; sign changes of det Z(U, σ)
+            on the base grid of σ > 0), int32. ``count − real`` are the oscillatory ones
+            (complex pairs: flutter).
+        certain: False where the count cannot be trusted (refinement budget exhausted, a
+            root on the contour, the far end unresolved, non-finite values).
+        frequency: ω [rad/s] where the phase falls fastest — near the unstable root
+            closest to the axis (a seed for the matched point); NaN if the phase never falls.
+    """
+
+    count: Int[Array, ...]
+    real: Int[Array, ...]
+    certain: Bool[Array, ...]
+    frequency: Float[Array, ...]
+
+
+def _scales(model, split, modes):
+    """(a_j, lowest and highest frequency scale) [rad/s]."""
+    mass = split.mass
+    a = jnp.sqrt(jnp.diagonal(still_air_stiffness(model, modes)) / jnp.diagonal(mass))
+    aero_rate = jnp.maximum(split.speed, 0.0) / jnp.min(split.semichords)
+    return a, jnp.min(a), jnp.maximum(jnp.max(a), aero_rate)
+
+
+def _evaluator(model, split, modes, aero, a):
+    """``g(ω)`` on the contour, for a vector of ω ≥ 0 (``inf`` slots give 1)."""
+    nu = neutral_band(model)
+    mass = split.mass
+    norm = dense_det(mass / jnp.diagonal(mass)[:, None])
+
+    def factor(k):
+        if nu == 0.0:
+            return aero.lift_deficiency(k)
+        c, dc = jax.jvp(aero.lift_deficiency, (k,), (jnp.ones_like(k),))
+        return c - 1j * nu * k * dc  # 𝒞(k(1 − iν)) to first order in ν
+
+    def one(omega):
+        finite = jnp.isfinite(omega)
+        w = jnp.where(finite, omega, 1.0)
+        p = (nu + 1j) * w
+        m, c, k = split.with_factor(factor(split.reduced_frequencies(w)))
+        z = p**2 * m + p * c + k
+        rows = 1.0 / (jnp.diagonal(mass) * (p + a) ** 2)
+        return jnp.where(finite, dense_det(rows[:, None] * z) / norm, 1.0 + 0j)
+
+    def on_real_axis(sigma):
+        m, c, k = split.with_factor(aero.laplace_deficiency(split.semichords * sigma
+                                                            / jnp.maximum(split.speed, 1e-300)))
+        rows = 1.0 / (jnp.diagonal(mass) * (sigma + a) ** 2)
+        return dense_det(rows[:, None] * (sigma**2 * m + sigma * c + k)) / norm
+
+    return jax.vmap(one), jax.vmap(on_real_axis)
+
+
+def _turns(omega, g):
+    """Phase increments [rad] of consecutive samples (0 past the last finite one)."""
+    d = jnp.angle(g[1:] / g[:-1])
+    valid = jnp.isfinite(omega[1:])
+    return jnp.where(valid, d, 0.0)
+
+
+def _base_grid(lo, hi):
+    """0, then :data:`PER_DECADE`·:data:`DECADES` geometric points from 10^−LOW·lo to
+    10^HIGH·hi (fewer decades where they span less; more are cut, and the far-end check
+    then fails)."""
+    start = lo * 10.0 ** (-LOW_DECADES)
+    span = jnp.minimum(jnp.log(hi * 10.0 ** HIGH_DECADES / start), DECADES * jnp.log(10.0))
+    t = jnp.linspace(0.0, 1.0, PER_DECADE * DECADES)
+    return jnp.concatenate([jnp.zeros(1), start * jnp.exp(span * t)])
+
+
+def _split_points(lo, hi):
+    """``SPLIT − 1`` interior points of [lo, hi]: geometric, arithmetic from lo = 0."""
+    s = jnp.arange(1, SPLIT) / SPLIT
+    geometric = lo * (hi / jnp.where(lo > 0, lo, 1.0)) ** s
+    return jnp.where(lo > 0, geometric, hi * s)
+
+
+def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
+    """Number of roots of det Z(U, p) in the right half-plane at ``speed`` [m/s], by the
+    argument principle on the imaginary axis (docs/theory.md §6.9). ``model``: a
+    prepared structural model or a :class:`~aerojax.static.loaded.LoadedWing`; ``aero``:
+    any model with a lift-deficiency factor (𝒞 = 1 and R.T. Jones' 𝒞 give the eigenvalue
+    counts of the quasi-steady and Wagner state spaces). Traceable and vmappable."""
+    aero = as_aero(aero)
+    split = harmonic_system(model, speed, modes)
+    a, lo, hi = _scales(model, split, modes)
+    g_of, g_real = _evaluator(model, split, modes, aero, a)
+    base = _base_grid(lo, hi)
+    on_axis = g_real(jnp.concatenate([base[:-1:REAL_STRIDE], base[-1:]]))
+    real = jnp.sum(jnp.sign(on_axis[1:]) != jnp.sign(on_axis[:-1]))
+    capacity = base.shape[0] + PASSES * PER_PASS * (SPLIT - 1)
+    omega = jnp.concatenate([base, jnp.full(capacity - base.shape[0], jnp.inf)])
+    g = jnp.concatenate([g_of(base), jnp.ones(capacity - base.shape[0], complex)])
+
+    def flagged(omega, g):
+        """(turn of each interval to split, or 0; whether any turn is too large)."""
+        d = jnp.abs(_turns(omega, g))
+        wide = (omega[1:] - omega[:-1]) > MIN_WIDTH * omega[1:]
+        return jnp.where((d > MAX_TURN) & wide, d, 0.0), jnp.any(d > MAX_TURN)
+
+    def cond(carry):
+        omega, g, it = carry
+        return (it < PASSES) & jnp.any(flagged(omega, g)[0] > 0)
+
+    def body(carry):
+        omega, g, it = carry
+        top, idx = jax.lax.top_k(flagged(omega, g)[0], PER_PASS)
+        new = jax.vmap(_split_points)(omega[idx], omega[idx + 1])  # (PER_PASS, SPLIT−1)
+        new = jnp.where((top > 0)[:, None], new, jnp.inf).reshape(-1)
+        g_new = jnp.where(jnp.isfinite(new), g_of(new), 1.0 + 0j)
+        slots = base.shape[0] + it * PER_PASS * (SPLIT - 1) + jnp.arange(new.shape[0])
+        omega = omega.at[slots].set(new)
+        g = g.at[slots].set(g_new)
+        order = jnp.argsort(omega)
+        return omega[order], g[order], it + 1
+
+    omega, g, _ = jax.lax.while_loop(cond, body, (omega, g, jnp.array(0)))
+    d = _turns(omega, g)
+    last = jnp.sum(jnp.isfinite(omega)) - 1
+    g_far = g[last]
+    total = jnp.sum(d) + jnp.angle(1.0 / g_far)
+    count = -total / jnp.pi
+    rounded = jnp.round(count)
+    rate = d / jnp.where(jnp.isfinite(omega[1:]) & (omega[:-1] > 0),
+                         jnp.log(omega[1:] / jnp.where(omega[:-1] > 0, omega[:-1], 1.0)),
+                         jnp.inf)
+    steepest = jnp.argmin(rate)
+    frequency = jnp.where(rate[steepest] < 0,
+                          jnp.sqrt(omega[steepest] * omega[steepest + 1]), jnp.nan)
+    certain = (~flagged(omega, g)[1] & jnp.all(jnp.isfinite(g))
+               & (jnp.abs(g_far - 1.0) < FAR_TOLERANCE) & (jnp.abs(count - rounded) < 0.1)
+               & (jnp.abs(g[0].imag) <= 1e-8 * jnp.abs(g[0].real)) & (rounded >= 0)
+               & (on_axis[-1] > 0) & jnp.all(jnp.isfinite(on_axis)) & (real <= rounded)
+               & ((rounded - real) % 2 == 0))
+    return RootCount(rounded.astype(jnp.int32), real.astype(jnp.int32), certain, frequency)
+
+
+def _counts(model, speeds, modes, aero) -> RootCount:
+    """:func:`unstable_root_count` at each of ``speeds`` (vmapped)."""
+    return jax.vmap(lambda u: unstable_root_count(model, u, modes, aero))(speeds)
+
+
+#: The certificate counts at U_F(1 ∓ CERTIFY_DELTA).
+CERTIFY_DELTA = 1e-4
+
+
+def count_certificate(model, modes, aero, u_low, u_f) -> Bool[Array, ""]:
+    """Whether the count certifies ``u_f`` as the first flutter speed above ``u_low``
+    (docs/theory.md §6.9): certain counts of 0 unstable oscillatory roots (``count −
+    real``: a divergence is not flutter) at ``u_low`` (the lowest searched speed) and at
+    U_F(1 − δ), and at least 2 at U_F(1 + δ) (a complex pair crossed),
+    δ = :data:`CERTIFY_DELTA`."""
+    speeds = jnp.stack([u_low, u_f * (1 - CERTIFY_DELTA), u_f * (1 + CERTIFY_DELTA)])
+    counts = _counts(model, speeds, modes, aero)
+    n = counts.count - counts.real
+    return (jnp.all(counts.certain) & (n[0] == 0) & (n[1] == 0) & (n[2] >= 2)
+            & (u_low < u_f * (1 - CERTIFY_DELTA)))
+
+
+#: Bisections of the first grid interval where the count rises, before the matched point.
+BISECTIONS = 8
+
+
+def count_search(model, modes, aero, grid):
+    """``(U, status, λ)``: the first speed of ``grid`` where the count of unstable
+    oscillatory roots (``count − real``) rises above 0, the bracket then halved
+    :data:`BISECTIONS` times on the count, and
+    λ = iω at its upper end (ω where the phase falls fastest: the root that crossed) — the
+    start of Newton on the matched point. ``NOT_CONVERGED`` where a count up to there is
+    uncertain; ``UNSTABLE_AT_START`` where the count is positive at ``grid[0]``; else
+    ``NOT_FOUND`` where it stays 0 (traceable)."""
+    counts = _counts(model, grid, modes, aero)
+    positive = counts.count > counts.real
+    i = jnp.argmax(positive)
+    found = jnp.any(positive) & (i > 0)
+    upto = jnp.where(jnp.any(positive), i, grid.shape[0] - 1)
+    doubtful = jnp.any(~counts.certain & (jnp.arange(grid.shape[0]) <= upto))
+
+    def halve(_, bracket):
+        lo, hi = bracket
+        mid = 0.5 * (lo + hi)
+        up = unstable_root_count(model, mid, modes, aero)
+        rises = (up.count > up.real) | ~up.certain  # uncertain: a root on the axis
+        return jnp.where(rises, lo, mid), jnp.where(rises, mid, hi)
+
+    lo, hi = jax.lax.fori_loop(0, BISECTIONS, halve, (grid[jnp.maximum(i - 1, 0)], grid[i]))
+    omega = unstable_root_count(model, hi, modes, aero).frequency
+    status = jnp.where(positive[0], Status.UNSTABLE_AT_START,
+                       jnp.where(found, Status.FOUND, Status.NOT_FOUND))
+    status = jnp.where(doubtful | (found & ~jnp.isfinite(omega)), Status.NOT_CONVERGED, status)
+    return hi, status.astype(jnp.int32), 1j * jnp.where(jnp.isfinite(omega), omega, 1.0)

@@ -87,7 +87,7 @@ CASES = {
 
 
 #: The default run; the others are slow (one compilation each, ~8 s).
-_QUICK = {("case1", "wagner"), ("issue_wing_2", "quasi_steady"), ("section", "wagner")}
+_QUICK = {("issue_wing_2", "quasi_steady"), ("section", "wagner")}
 
 
 @pytest.mark.parametrize("name, aero", [
@@ -109,6 +109,7 @@ def test_count_is_the_eigenvalue_count(name, aero):
     assert oscillatory[:4].max() == 0 and oscillatory[4] >= 2  # flutter at u_f
 
 
+@pytest.mark.slow  # ~12 s: the deformed state matrix compiled
 def test_count_of_the_loaded_wing_is_the_deformed_eigenvalue_count():
     """The loaded wing (all coordinates, lag included) about its equilibrium, with 𝒞 = 1:
     the count on the ray p = (ν + i)ω is the number of eigenvalues of the deformed state

@@ -37,6 +37,19 @@ def test_program_within_its_budget(programs, name):
     assert equation_count(programs[name]) <= BUDGETS[name]
 
 
+@pytest.mark.slow  # ~10 s of tracing
+def test_the_deformed_wing_flutter_program_within_its_budget():
+    import math
+
+    wing = aj.paper_wing_parameters(1).to_wing()
+
+    def speed(angle):
+        return aj.flutter(wing, MODES, loads=aj.StaticLoads(root_angle=angle)).speed
+
+    program = jax.make_jaxpr(speed)(jax.numpy.asarray(math.radians(0.2)))
+    assert equation_count(program) <= 17200  # 16 357 measured
+
+
 def test_gradient_does_not_differentiate_the_search(programs):
     assert while_count(programs["flutter"]) >= 3  # the search's loops
     assert while_count(programs["tangent"]) == 0

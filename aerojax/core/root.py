@@ -102,12 +102,18 @@ def _hump_bracket(f, grid, bracket, peaks, humps: int) -> Bracket:
     n = grid.shape[0]
     first = jnp.where(bracket.found, jnp.searchsorted(grid, bracket.hi), n)
     score = jnp.where(jnp.arange(1, n - 1) < first, peaks, -jnp.inf)
-    for _ in range(humps):
+    picks, candidates = [], []
+    for _ in range(humps):  # the highest peaks, in order
         j = jnp.argmax(score)
-        candidate = jnp.isfinite(score[j])
+        picks.append(j)
+        candidates.append(jnp.isfinite(score[j]))
         score = score.at[j].set(-jnp.inf)
-        sub = jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1)
-        inner = first_crossing(sub, jax.vmap(f)(sub))
+    # every resampling in one evaluation of f: one copy of f in the program, not one per hump
+    subs = jax.vmap(lambda j: jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1))(
+        jnp.stack(picks))
+    values = jax.vmap(f)(subs.reshape(-1)).reshape(subs.shape)
+    for sub, at_sub, candidate in zip(subs, values, candidates):
+        inner = first_crossing(sub, at_sub)
         use = (candidate & inner.found & ~inner.starts_positive & ~bracket.starts_positive
                & (~bracket.found | (inner.lo < bracket.lo)))
         bracket = Bracket(*(jnp.where(use, a, b) for a, b in zip(inner[:4], bracket[:4])),

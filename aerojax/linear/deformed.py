@@ -89,22 +89,27 @@ def crossing_search(state, loaded, modes, u_max, n_grid, rtol):
     margin = lambda u: neutral_margin(dense.eigvals(state(loaded, u, modes)))  # noqa: E731
     root, status = first_root(margin, grid, rtol=rtol, humps=GRID_HUMPS,
                               values=neutral_margin(lam), peaks=local_peaks(branches))
-    values = dense.eigvals(state(loaded, root, modes))
-    score = jnp.where(values.imag > OSCILLATORY * jnp.abs(values),
-                      values.real - NEUTRAL * jnp.abs(values), -jnp.inf)
-    shift = values[jnp.argmax(score)]
 
-    def polish(_, carry):
+    def most_critical(values):
+        score = jnp.where(values.imag > OSCILLATORY * jnp.abs(values),
+                          values.real - NEUTRAL * jnp.abs(values), -jnp.inf)
+        return values[jnp.argmax(score)]
+
+    # One state matrix per step, the equilibrium solved at one place in the program: the
+    # first step takes the shift from the spectrum at the root, the last only evaluates
+    # the tracked eigenvalue at the polished speed.
+    def polish(i, carry):
         u, shift = carry
-        (lam_u, _), (d_lam, _) = jax.jvp(
-            lambda v: eigenpair_near(state(loaded, v, modes), shift), (u,), (jnp.ones(()),))
+        a, d_a = jax.jvp(lambda v: state(loaded, v, modes), (u,), (jnp.ones(()),))
+        shift = jax.lax.cond(i == 0, lambda: most_critical(dense.eigvals(a)), lambda: shift)
+        (lam_u, _), (d_lam, _) = jax.jvp(lambda m: eigenpair_near(m, shift), (a,), (d_a,))
         step = lam_u.real / jnp.where(d_lam.real != 0, d_lam.real, 1.0)
-        u_next = jnp.clip(u - step, 0.5 * u, 1.5 * u)
+        u_next = jnp.where(i == POLISH_STEPS, u, jnp.clip(u - step, 0.5 * u, 1.5 * u))
         return u_next, lam_u
 
-    polished, shift = jax.lax.fori_loop(0, POLISH_STEPS, polish, (root, shift))
+    polished, lam_final = jax.lax.fori_loop(0, POLISH_STEPS + 1, polish,
+                                            (root, jnp.zeros((), complex)))
     found = status == Status.FOUND
-    lam_final = eigenpair_near(state(loaded, polished, modes), shift)[0]
     off_axis = jnp.abs(lam_final.real) > POLISH_CHECK * jnp.abs(lam_final)
     status = jnp.where(found & off_axis, Status.NOT_CONVERGED, status).astype(jnp.int32)
     return jnp.where(found, polished, root), status, lam_final

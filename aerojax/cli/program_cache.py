@@ -23,6 +23,7 @@ came from JAX's cache (its entry was lost, the cache was not) is used but not ke
 from __future__ import annotations
 
 import functools
+import glob
 import hashlib
 import os
 import pickle
@@ -63,17 +64,8 @@ def enable_compilation_cache() -> str | None:
     jax.config.update("jax_compilation_cache_dir", str(folder))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
-    if _file_lock_available():
-        jax.config.update("jax_compilation_cache_max_size", CACHE_LIMIT_BYTES)
+    jax.config.update("jax_compilation_cache_max_size", CACHE_LIMIT_BYTES)  # filelock
     return str(folder)
-
-
-def _file_lock_available() -> bool:
-    try:
-        import filelock  # noqa: F401  (JAX locks the cache folder with it)
-    except ImportError:
-        return False
-    return True
 
 
 #: JAX's warning for a persistent-cache entry it could not read (it then compiles).
@@ -92,16 +84,11 @@ def drop_unreadable_entries(folder, caught) -> list[str]:
                                  warning.lineno)
             continue
         module = match.group(1)
-        for entry in Path(folder).glob(f"{glob_escape(module)}-*"):
+        for entry in Path(folder).glob(f"{glob.escape(module)}-*"):
             entry.unlink(missing_ok=True)
         lines.append(f"aerojax: warning: dropped an unreadable compilation-cache entry of "
                      f"{module!r} (compiled this run, kept next run)")
     return lines
-
-
-def glob_escape(text: str) -> str:
-    """``text`` with glob's special characters escaped."""
-    return re.sub(r"([*?\[\]])", r"[\1]", text)
 
 
 # Whole jobs kept as one executable --------------------------------------------------

@@ -144,7 +144,8 @@ def _unstable_count(lead, coefficients):
 
 
 def _margin_values(coefficients):
-    """``(h, Q, a_n, ω²)`` of :func:`_margin_and_slope` without the slope (the refinement
+    """``(h, Q, a_n, ω²)``: the margin of :func:`routh_margin`, :func:`_unstable_count`, the
+    constant coefficient and the auxiliary row's ω², without the slope (the refinement
     needs none: its loop body is half the size)."""
     lead, aux = _routh_table(coefficients)
     return (_hurwitz_sign(lead) * lead[-2], _unstable_count(lead, coefficients),
@@ -152,13 +153,10 @@ def _margin_values(coefficients):
 
 
 def _margin_and_slope(coefficients, d_coefficients):
-    """``(h, dh, Q, a_n, ω²)``: the margin of :func:`routh_margin`, its derivative along
-    the coefficients' tangent, :func:`_unstable_count`, the constant coefficient and the
-    auxiliary row's ω², from one table (forward mode)."""
-    (lead, aux), (d_lead, _) = jax.jvp(_routh_table, (coefficients,), (d_coefficients,))
-    sign = _hurwitz_sign(lead)
-    return (sign * lead[-2], sign * d_lead[-2], _unstable_count(lead, coefficients),
-            coefficients[-1], aux[1] / aux[0])
+    """``(h, dh, Q, a_n, ω²)``: :func:`_margin_values` and the derivative of ``h`` along
+    the coefficients' tangent, from one table (forward mode)."""
+    (h, q, a_n, omega2), (dh, *_) = jax.jvp(_margin_values, (coefficients,), (d_coefficients,))
+    return h, dh, q, a_n, omega2
 
 
 def _balanced_companion(system, inverse_mass, r):

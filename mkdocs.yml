@@ -51,6 +51,9 @@ markdown_extensions:
   - pymdownx.inlinehilite
   - pymdownx.superfences
 
+extra_css:
+  - stylesheets/extra.css
+
 extra_javascript:
   - javascripts/mathjax.js
   - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
@@ -60,6 +63,7 @@ plugins:
   - mkdocs-jupyter:
       include: ["*.ipynb"]
       execute: false
+      ignore_h1_titles: true
       include_source: true
   - mkdocstrings:
       handlers:
@@ -77,6 +81,8 @@ plugins:
             heading_level: 2
             members_order: source
             show_source: false
+            show_symbol_type_heading: true
+            show_symbol_type_toc: true
             show_signature_annotations: true
             separate_signature: true
             merge_init_into_class: true
@@ -86,15 +92,15 @@ nav:
   - Home: index.md
   - How do I …: how-do-i.md
   - Tutorials:
-      - tutorials.md
-      - notebooks/01_linear_stability.ipynb
-      - notebooks/02_parameter_study.ipynb
-      - notebooks/03_gradient_tuning.ipynb
-      - notebooks/04_limit_cycles.ipynb
-      - notebooks/05_unsteady_and_validation.ipynb
-      - notebooks/06_periodic_orbits.ipynb
-      - notebooks/07_real_wings.ipynb
-      - notebooks/08_deformed_flutter.ipynb
+      - tutorials/index.md
+      - 01 Linear stability: notebooks/01_linear_stability.ipynb
+      - 02 Parameter study: notebooks/02_parameter_study.ipynb
+      - 03 Gradient tuning: notebooks/03_gradient_tuning.ipynb
+      - 04 Limit cycles: notebooks/04_limit_cycles.ipynb
+      - 05 Unsteady aerodynamics, validation: notebooks/05_unsteady_and_validation.ipynb
+      - 06 Periodic orbits: notebooks/06_periodic_orbits.ipynb
+      - 07 Real wings: notebooks/07_real_wings.ipynb
+      - 08 The deformed wing: notebooks/08_deformed_flutter.ipynb
   - Guide:
       - guide/conventions.md
       - guide/python.md

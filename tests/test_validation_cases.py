@@ -4,6 +4,7 @@ bound —, the frequency equations of the tip-body rows, plus the presets and TO
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
 import beam_reference as ref
@@ -59,6 +60,11 @@ def td_rows():
 @pytest.fixture(scope="module")
 def pazy():
     return pazy_rows()
+
+
+@pytest.fixture(scope="module")
+def deformed():
+    return deformed_wing_rows()
 
 
 #: Rows of ``aerojax validate`` per group, in the order of validation_table.
@@ -327,11 +333,53 @@ def test_cli_rejects_unknown_aero(monkeypatch, capsys):
     assert err.count("\n") == 1 and "--aero" in err
 
 
-def test_tang_dowell_deformed_rows_pass_against_the_measurement():
+def test_tang_dowell_deformed_rows_pass_against_the_measurement(deformed):
     """Gravity sag and chordwise deflection (no flow, root angle 0–90°) within 5 %, tip
     deflection and twist at 1° in the airstream within 10 % (docs/theory.md §13.5)."""
-    rows = deformed_wing_rows()
+    rows = deformed
     assert len(rows) == GROUP_ROWS["deformed_wing_rows"]
     failed = [r for r in rows if not r.passed or r.kind != "relative"]
     assert not failed, format_table(failed)
     assert {r.tolerance for r in rows} == {0.05, 0.10}
+
+
+#: The site's validation page, whose table is what ``aerojax validate`` prints.
+VALIDATION_PAGE = Path(__file__).resolve().parent.parent / "docs" / "validation.md"
+
+
+def _page_table() -> str:
+    """The plain-text table of the validation page (its block after ``$ aerojax validate``)."""
+    text = VALIDATION_PAGE.read_text(encoding="utf-8")
+    block = re.search(r"```text\n\$ aerojax validate\n(.*?)\n```", text, re.DOTALL)
+    assert block, "docs/validation.md: no ```text block starting '$ aerojax validate'"
+    return block.group(1)
+
+
+def _cells(table: str) -> list[list[str]]:
+    """Each body row's cells, cut where the dashes under the header start."""
+    lines = table.splitlines()
+    starts = [m.start() for m in re.finditer(r"-+", lines[1])] + [None]
+    return [[line[a:b].strip() for a, b in zip(starts, starts[1:])] for line in lines[2:]]
+
+
+def test_validation_page_rows_are_what_aerojax_validate_prints(table, tip_rows, td_rows,
+                                                                deformed):
+    """Every row of docs/validation.md but the Pazy ones, cell by cell, against the rows
+    computed here (the Pazy rows, slow to compute, in the test below)."""
+    page = _cells(_page_table())
+    assert len(page) == EXPECTED_ROWS
+    pazy = [None] * GROUP_ROWS["pazy_rows"]  # in the order of validation_table
+    expected = [*table, *tip_rows, *pazy, *td_rows, *deformed]
+    assert sum(r[0].startswith("Pazy wing") for r in page) == len(pazy)
+    stale = [(got, want) for got, row in zip(page, expected) if row is not None
+             for want in [_cells(format_table([row]))[0]] if got != want]
+    assert not stale, ("docs/validation.md is stale: paste the output of aerojax validate "
+                       f"(on the page, computed now): {stale}")
+
+
+@pytest.mark.slow
+def test_validation_page_is_what_aerojax_validate_prints(table, tip_rows, pazy, td_rows,
+                                                          deformed):
+    """The whole table, character for character (the Pazy rows take ~1 min)."""
+    rows = [*table, *tip_rows, *pazy, *td_rows, *deformed]
+    assert _page_table() == format_table(rows), "paste the output of aerojax validate"

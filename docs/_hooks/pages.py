@@ -77,7 +77,7 @@ def cli_page() -> str:
         "# Command line reference",
         "",
         "Every command of `aerojax` with its `--help`, generated from the argparse parsers "
-        "when the site is built (`docs/_hooks/site.py`), so it is always the installed "
+        "when the site is built (`docs/_hooks/pages.py`), so it is always the installed "
         "version's. The [command-line guide](guide/command-line.md) shows the commands at "
         "work with their output.",
         "",
@@ -152,3 +152,18 @@ def on_page_markdown(markdown: str, page, config, files) -> str:
             + markdown[m.end() :]
         )
     return markdown
+
+
+#: nbconvert's MathJax 2 loader and configuration, which mkdocs-jupyter leaves in a notebook
+#: page with an empty URL; the site's MathJax 3 (docs/javascripts/mathjax.js) typesets it.
+NBCONVERT_MATHJAX = re.compile(
+    r'<!-- Load mathjax -->\s*<script src="">\s*</script>\s*<!-- MathJax configuration -->\s*'
+    r'<script type="text/x-mathjax-config">.*?</script>',
+    re.DOTALL,
+)
+
+
+def on_post_page(output: str, page, config) -> str:
+    if page.file.src_uri.endswith(".ipynb"):
+        output = NBCONVERT_MATHJAX.sub("", output, count=1)
+    return output

@@ -1,20 +1,21 @@
-// MathJax for pymdownx.arithmatex (generic mode): $...$ and $$...$$ of docs/theory.md.
+// MathJax 3 for the site. It typesets only the math of the Markdown pages
+// (pymdownx.arithmatex, generic mode: \(...\) and \[...\] in elements of class "arithmatex")
+// and of the notebooks' Markdown cells (raw $...$ and $$...$$ in elements of class
+// "jp-RenderedMarkdown"); other text, and code anywhere, is left alone.
+function typesetSite() {
+  const elements = Array.from(document.querySelectorAll(".arithmatex, .jp-RenderedMarkdown"));
+  return elements.length ? MathJax.typesetPromise(elements) : Promise.resolve();
+}
+
 window.MathJax = {
   tex: {
-    inlineMath: [["\\(", "\\)"]],
-    displayMath: [["\\[", "\\]"]],
+    inlineMath: [["\\(", "\\)"], ["$", "$"]],
+    displayMath: [["\\[", "\\]"], ["$$", "$$"]],
     processEscapes: true,
     processEnvironments: true,
   },
-  options: {
-    ignoreHtmlClass: ".*|",
-    processHtmlClass: "arithmatex",
+  startup: {
+    typeset: false,
+    pageReady: () => MathJax.startup.defaultPageReady().then(typesetSite),
   },
 };
-
-document$.subscribe(() => {
-  MathJax.startup.output.clearCache();
-  MathJax.typesetClear();
-  MathJax.texReset();
-  MathJax.typesetPromise();
-});

@@ -2,7 +2,6 @@ site_name: aerojax
 site_description: Differentiable nonlinear aeroelastic solver for high-aspect-ratio wings, on JAX
 docs_dir: docs
 site_dir: site
-strict: true
 exclude_docs: |
   /_hooks/
 

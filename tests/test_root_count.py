@@ -2,9 +2,9 @@
 docs/theory.md §6.9): an exact integer, equal to the eigenvalue count of the quasi-steady
 state matrix with 𝒞 = 1 and of the Wagner/Jones augmented state space with Jones' 𝒞
 (its lag states are stable), at speeds below and above flutter; its real roots equal the
-real unstable eigenvalues; and it settles the two random wings where the p-k march
-answers at about three times the flutter speed (it is not yet the searches' certificate:
-docs/theory.md §6.9)."""
+real unstable eigenvalues; and, as the certificate and the search of every Theodorsen
+flutter answer (docs/theory.md §6.6, §6.9), it settles the two random wings where the
+former p-k march answered at about three times the flutter speed."""
 
 import jax
 import jax.numpy as jnp
@@ -144,25 +144,27 @@ def test_an_exhausted_budget_is_uncertain(monkeypatch):
 @pytest.mark.slow  # ~40 s each: two searches compiled per wing
 @pytest.mark.parametrize("index", [0, 1])
 def test_the_count_settles_the_wings_the_march_misses(index):
-    """The default search returns the matched point far below the p-k march's
-    answer; the count is 0 just below it and ≥ 2 just above, so the march's answer
-    (``method="grid"``, still the fallback) is not the first crossing."""
+    """The default search and ``method="grid"`` (the count search, which replaced the p-k
+    march that answered 377.61 and 168.46 m/s) both return the matched point; the count is
+    0 at the lowest searched speed and just below it and ≥ 2 just above, and ≥ 2 below the
+    former march's answer."""
     wing = ISSUE_WINGS[index]
     u_f, w_f = ISSUE_ANSWERS[index]
-    default = aj.flutter(wing, MODES, aero="theodorsen")
-    assert int(default.status) == 0
-    assert float(default.speed) == pytest.approx(u_f, rel=1e-10)
-    assert float(default.frequency) == pytest.approx(w_f, rel=1e-9)
-    march = aj.flutter(wing, MODES, aero="theodorsen", method="grid")
+    for method in ("auto", "grid"):
+        result = aj.flutter(wing, MODES, aero="theodorsen", method=method)
+        assert int(result.status) == 0, method
+        assert float(result.speed) == pytest.approx(u_f, rel=1e-10), method
+        assert float(result.frequency) == pytest.approx(w_f, rel=1e-9), method
     model, layout = _prepared(wing)
-    low = float(search_range_start(model.reference_speed(), default.u_max))
+    low = float(search_range_start(model.reference_speed(), result.u_max))
+    former_march = (377.608884, 168.458900)[index]
     speeds = jnp.array([low, u_f * (1 - CERTIFY_DELTA), u_f * (1 + CERTIFY_DELTA),
-                        float(march.speed) * (1 - CERTIFY_DELTA)])
+                        former_march * (1 - CERTIFY_DELTA)])
     counts = _counter(model, layout, "theodorsen")(speeds)
     oscillatory = np.asarray(counts.count - counts.real)
     assert bool(jnp.all(counts.certain))
     assert oscillatory[0] == 0 and oscillatory[1] == 0 and oscillatory[2] >= 2
-    assert float(march.speed) > 2 * u_f and oscillatory[3] >= 2
+    assert oscillatory[3] >= 2
 
 
 _FIELDS = dict(mu=(5.0, 300.0), r_alpha=(0.3, 0.9), a_h=(-0.6, 0.6), x_alpha=(-0.2, 0.2),
@@ -172,10 +174,6 @@ _FIELDS = dict(mu=(5.0, 300.0), r_alpha=(0.3, 0.9), a_h=(-0.6, 0.6), x_alpha=(-0
 
 
 @pytest.mark.slow  # ~150 s: 12 random wings, each compiled anew
-@pytest.mark.xfail(strict=False, reason=(
-    "known gap, not fixed: `real` counts sign changes on every other base point, so two "
-    "real roots within one such interval are missed (found at factor=3.0: count 4 right, "
-    "real 0 vs 2 eigenvalues)"))
 @settings(max_examples=12, deadline=None, database=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.fixed_dictionaries({k: st.floats(*v) for k, v in _FIELDS.items()}),
@@ -196,3 +194,20 @@ def test_count_equals_the_quasi_steady_eigenvalue_count_on_random_wings(params, 
 @jax.jit
 def _random_count(model, speed):
     return unstable_root_count(model, speed, model.layout(MODES), "quasi_steady")
+
+
+@pytest.mark.slow  # ~20 s: the Pazy wing's count compiled at 8-4-1
+def test_a_hidden_pair_of_lightly_damped_roots_is_resolved():
+    """The Pazy wing at the lowest searched speeds: two lightly damped modes (1004 and
+    1014 rad/s) inside one base interval turn the phase by 2π together, which the ends of
+    the interval cannot see; the Newton-distance rule splits it (docs/theory.md §6.9), so
+    the count is the eigenvalue count, 0, not a certain 2."""
+    modes = (8, 4, 1)
+    model, layout = _prepared(aj.pazy_wing(), modes)
+    low = float(search_range_start(model.reference_speed(), 1e9))
+    speeds = np.array([low, 0.1, 0.3, 1.0])
+    for aero in ("quasi_steady", "wagner"):
+        counts = _counter(model, layout, aero)(jnp.asarray(speeds))
+        assert bool(jnp.all(counts.certain)), aero
+        np.testing.assert_array_equal(np.asarray(counts.count),
+                                      _eigen_counts(model, layout, aero, speeds)[:, 0])

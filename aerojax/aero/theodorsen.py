@@ -28,6 +28,7 @@ Both agree with ``scipy.special`` to ~1e-15 (``tests/test_unsteady.py``).
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Complex, Float
 
 #: Backward-recurrence start index (even); resolves J_n to full precision for k ≤ 25.
@@ -78,18 +79,13 @@ def _miller(x):
 
 
 def _hankel_pq(x, nu: int):
-    """Hankel's P_ν(x), Q_ν(x) (A&S 9.2.9–9.2.10)."""
-    mu = 4.0 * nu * nu
-    p = jnp.ones_like(x)
-    q = jnp.zeros_like(x)
-    term = jnp.ones_like(x)
-    for k in range(1, _ASYMPTOTIC_TERMS):
-        term = term * (mu - (2 * k - 1) ** 2) / (k * 8.0 * x)
-        sign = (-1.0) ** (k // 2)
-        if k % 2:
-            q = q + sign * term
-        else:
-            p = p + sign * term
+    """Hankel's P_ν(x), Q_ν(x) (A&S 9.2.9–9.2.10): the terms as one cumulative product
+    over k (a few operations, not one per term, so every use compiles small)."""
+    k = np.arange(1, _ASYMPTOTIC_TERMS)
+    factors = (4.0 * nu * nu - (2 * k - 1) ** 2) / (8.0 * k) / x[..., None]
+    terms = jnp.cumprod(factors, axis=-1) * (-1.0) ** (k // 2)
+    p = 1.0 + jnp.sum(jnp.where(k % 2 == 0, terms, 0.0), axis=-1)
+    q = jnp.sum(jnp.where(k % 2 == 1, terms, 0.0), axis=-1)
     return p, q
 
 

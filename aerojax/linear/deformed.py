@@ -35,7 +35,6 @@ from aerojax.linear.boundary import (
     screen,
 )
 from aerojax.linear.pk import (
-    FALLBACK_N_GRID,
     matched_point_search,
     matched_result,
     pk_branches,
@@ -181,8 +180,9 @@ def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero, method="aut
 
     A time-domain ``aero`` runs on the eigenvalue grid; Theodorsen's C(k) continues the
     Wagner crossing to its matched point (``method="auto"``; where that is not
-    certified and the call is concrete, the p-k march on :data:`FALLBACK_N_GRID` speeds)
-    or marches p-k on ``n_grid`` speeds (``method="grid"``), as for the straight wing."""
+    certified and the call is concrete, the search driven by the count of unstable roots)
+    or runs that count search on ``n_grid`` speeds (``method="grid"``), as for the
+    straight wing (:func:`aerojax.linear.pk.matched_point_search`)."""
     if aero.has_state_matrix:
         return _eigenvalue_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
     if method == "grid":
@@ -190,4 +190,4 @@ def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero, method="aut
                                       march=True)
     result = _matched_point_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
     return with_march_fallback(result, lambda: _matched_point_flutter(
-        model, loads, modes, u_max, max(n_grid, FALLBACK_N_GRID), rtol, aero, march=True))
+        model, loads, modes, u_max, n_grid, rtol, aero, march=True))

@@ -38,10 +38,7 @@ from aerojax.core.dense import solve as dense_solve
 from aerojax.core.dense import solve_matrix as dense_solve_matrix
 from aerojax.core.errors import is_concrete
 from aerojax.core.implicit import implicit_root
-from aerojax.core.root import Bracket, illinois, search_status
 from aerojax.linear.boundary import (
-    FALLBACK_N_GRID,
-    OSCILLATORY,
     critical_eigenpair,
     crossing_result,
     flutter_grid_search,
@@ -51,9 +48,10 @@ from aerojax.linear.boundary import (
     screen,
 )
 from aerojax.linear.results import FlutterResult, Status
+from aerojax.linear.root_count import count_certificate, count_search
 from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.assembly import ModalSystem, Modes, state_matrix
-from aerojax.static.loaded import harmonic_system, neutral_band, still_air_stiffness
+from aerojax.static.loaded import harmonic_system, still_air_stiffness
 
 #: Fixed-point iterations of the p-k method per speed (converges in ~5–15).
 PK_ITERATIONS = 40
@@ -122,18 +120,6 @@ def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
     return jax.lax.scan(step, guess, speeds)[1]
 
 
-def _branch_margins(p, neutral=0.0):
-    """``Re p − neutral·|p|`` of each oscillatory root, −inf for the others (``neutral``:
-    :func:`~aerojax.static.loaded.neutral_band`)."""
-    return jnp.where(p.imag > OSCILLATORY * jnp.abs(p), p.real - neutral * jnp.abs(p),
-                     -jnp.inf)
-
-
-def _margin(p, neutral=0.0):
-    """The largest of :func:`_branch_margins`."""
-    return jnp.max(_branch_margins(p, neutral))
-
-
 def _scaled_det(model, modes, z):
     """``det(K_s⁻¹ Z)``: the determinant scaled by the still-air stiffness."""
     return dense_det(dense_solve_matrix(still_air_stiffness(model, modes) + 0j, z))
@@ -149,48 +135,6 @@ def matched_point_residual(model, modes, aero, y):
     z = frequency_matrix(split, omega, aero.lift_deficiency(split.reduced_frequencies(omega)))
     d = _scaled_det(model, modes, z)
     return jnp.stack([d.real, d.imag])
-
-
-def pk_search(model, modes: Modes, aero, u_max, n_grid: int, rtol):
-    """Bracket and refine the first p-k flutter crossing (internal, traceable).
-
-    Returns ``(bracket, refined, p_at_root, crossing)``: ``crossing`` indexes the branch
-    of largest margin at the root among those that crossed the band inside the bracket
-    (the branches keep their order along the march) — not merely the one nearest the axis:
-    undamped modes that no load couples sit on the axis too.
-    """
-    grid = grid_speeds(model, u_max, n_grid)
-    neutral = neutral_band(model)
-    guess = _initial_branches(model, grid[0], modes)
-    p_first, _ = pk_eigenvalues(model, grid[0], modes, aero, guess)
-    g_first = _margin(p_first, neutral)
-
-    # March up the grid, continuing the branches, and stop at the first sign change (the
-    # grid beyond it is never needed).
-    def cond(carry):
-        i, _, g_prev, _, g_cur = carry
-        return (i < n_grid - 1) & ~((g_prev <= 0) & (g_cur > 0)) & (g_first <= 0)
-
-    def body(carry):
-        i, _, _, p_cur, g_cur = carry
-        p_next, _ = pk_eigenvalues(model, grid[i + 1], modes, aero, p_cur)
-        return i + 1, p_cur, g_cur, p_next, _margin(p_next, neutral)
-
-    i, p_lo, g_lo, p_hi, g_hi = jax.lax.while_loop(
-        cond, body, (jnp.array(0), p_first, g_first, p_first, g_first))
-    found = (i > 0) & (g_lo <= 0) & (g_hi > 0)
-    bracket = Bracket(grid[jnp.maximum(i - 1, 0)], grid[i], g_lo, g_hi, found, g_first > 0)
-
-    def g(u):
-        p, _ = pk_eigenvalues(model, u, modes, aero, p_lo)
-        return _margin(p, neutral)
-
-    refined = illinois(g, bracket, rtol=rtol)
-    p_root, _ = pk_eigenvalues(model, refined.root, modes, aero, p_lo,
-                               iterations=2 * PK_ITERATIONS)
-    crossed = _branch_margins(p_hi, neutral) > 0
-    crossing = jnp.argmax(jnp.where(crossed, _branch_margins(p_root, neutral), -jnp.inf))
-    return bracket, refined, p_root, crossing
 
 
 def _factor_path(aero, t):
@@ -271,35 +215,44 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
     """``(y, status, shape)``, ``y = (U_F, ω_F)`` with the tangent of the matched-point
     equations (traceable; the model screened). ``start(model, modes, u_max, n_grid,
     rtol) -> (U, status, λ)`` gives the Wagner crossing continued to Theodorsen's matched
-    point (:func:`homotopy_matched_point`); with ``march`` the classic p-k march instead.
-    Either way ``FOUND`` only where Newton certifies a matched point in the search range.
+    point (:func:`homotopy_matched_point`); with ``march`` the search driven by the count
+    of unstable roots instead (:func:`~aerojax.linear.root_count.count_search` on
+    ``n_grid`` speeds, then Newton on the matched point), which cannot miss a crossing
+    that a branch march misses. Either way ``FOUND`` only where Newton converges to a
+    matched point in the search range that the count certifies as the first crossing
+    (:func:`~aerojax.linear.root_count.count_certificate`, docs/theory.md §6.9).
     ``model`` may be a :class:`~aerojax.static.loaded.LoadedWing`: then every step runs on
     the wing linearized about its equilibrium (:func:`~aerojax.static.loaded.harmonic_system`)."""
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
+        grid = grid_speeds(m, um, n_grid)
         if march:
-            bracket, refined, p_root, crossing = pk_search(m, modes, aero, um, n_grid, rt)
-            lam = p_root[crossing]
-            status = search_status(bracket.starts_positive, bracket.found)
-            y0 = jnp.stack([refined.root, jnp.abs(lam.imag)])
-            y, change = _newton_steps(m, modes, aero, y0, np.ones(NEWTON_FINAL))
+            root, status, lam = count_search(m, modes, aero, grid)
+            y, change = _newton_steps(m, modes, aero, jnp.stack([root, jnp.abs(lam.imag)]),
+                                      np.ones(NEWTON_FINAL + COUNT_NEWTON_EXTRA))
         else:
             root, status, lam = start(m, modes, um, n_grid, rt)
             y, change = homotopy_matched_point(m, modes, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))
-        certified = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
+        converged = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
                      & (y[0] <= um) & (y[1] > 0)
                      & (crossing_rate(m, modes, aero, y) * y[0] / y[1] > TRANSVERSAL))
+        y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
+        certified = converged & count_certificate(m, modes, aero, grid[0], y[0])
         status = jnp.where((status == Status.FOUND) & ~certified, Status.NOT_CONVERGED,
                            status).astype(jnp.int32)
-        y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
         return y, status, _null_shape(m, modes, aero, y)
 
     def residual(y, params, shape):
         return matched_point_residual(params[0], modes, aero, y)
 
     return implicit_root(search, residual, (model, u_max, rtol))
+
+
+#: Newton steps beyond NEWTON_FINAL from the count search's start (its speed within a
+#: 256th of a grid step, its frequency where the phase falls fastest).
+COUNT_NEWTON_EXTRA = 6
 
 
 #: A certified matched point needs ``Re dp/dU · U/ω`` above this: a root crossing into the
@@ -348,7 +301,8 @@ _pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk
 
 def with_march_fallback(result, march):
     """``result`` with its ``NOT_CONVERGED`` members replaced by those of ``march()``
-    (the p-k march), where the call is concrete (outside ``jit``/``vmap``)."""
+    (the search driven by the root count), where the call is concrete (outside
+    ``jit``/``vmap``)."""
     status = result.status
     if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
         return result
@@ -357,12 +311,13 @@ def with_march_fallback(result, march):
 
 def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     """Theodorsen flutter; where the continuation from the Wagner point is not certified
-    (``NOT_CONVERGED``) and the call is concrete, the p-k march on
-    :data:`FALLBACK_N_GRID` speeds instead (certified the same way). ``march``: the p-k
-    march on ``n_grid`` speeds only. ``aero``: a model object or its name."""
+    (``NOT_CONVERGED``) and the call is concrete, the search driven by the count of
+    unstable roots on the same ``n_grid`` speeds instead (certified the same way; the
+    count is exact at every speed, so it needs no dense grid to follow branches).
+    ``march``: that count search only. ``aero``: a model object or its name."""
     aero = as_aero(aero)
     result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
     if march:
         return result
     return with_march_fallback(result, lambda: _pk_jit(
-        model, modes, aero, u_max, max(n_grid, FALLBACK_N_GRID), rtol, march=True))
+        model, modes, aero, u_max, n_grid, rtol, march=True))

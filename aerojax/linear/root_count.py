@@ -46,22 +46,21 @@ from aerojax.core.status import Status
 from aerojax.static.loaded import harmonic_system, neutral_band, still_air_stiffness
 
 #: Base grid: points per decade of ω, and the span below the lowest and above the highest
-#: frequency scale (uncoupled frequencies a_j and U/b) in decades.
-PER_DECADE = 16
+#: frequency scale (uncoupled frequencies a_j and U/b) in decades. Its length is that of
+#: a refinement pass, PER_PASS·(SPLIT − 1): 96 points, 11.9 decades at most.
+PER_DECADE = 8
 LOW_DECADES = 3.0
 HIGH_DECADES = 3.0
-#: Decades the base grid covers at most (its length is PER_DECADE·DECADES + 1).
-DECADES = 12
-#: The real axis (divergence-type roots: sign changes) is sampled on every REAL_STRIDE-th
-#: point of the base grid.
-REAL_STRIDE = 2
 #: An interval is split while its phase increment exceeds this [rad] (a root nearer the
 #: axis than the interval is wide turns it by ≈ π).
 MAX_TURN = 0.25 * jnp.pi
-#: Refinement budget: passes, intervals split per pass (fastest turn first), parts each.
+#: An interval is split too where NEWTON_REACH × its width exceeds the sum of the Newton
+#: distances |g/g'| at its ends: a pair of roots, whose turns may cancel, may lie inside.
+NEWTON_REACH = 0.8
+#: Refinement budget: passes, intervals split per pass (most urgent first), parts each.
 PASSES = 12
-PER_PASS = 4
-SPLIT = 16
+PER_PASS = 32
+SPLIT = 4
 #: Intervals narrower than this (relative) are not split: a turn left there is a root on
 #: the contour, and the count is uncertain.
 MIN_WIDTH = 1e-13
@@ -98,7 +97,8 @@ def _scales(model, split, modes):
 
 
 def _evaluator(model, split, modes, aero, a):
-    """``g(ω)`` on the contour, for a vector of ω ≥ 0 (``inf`` slots give 1)."""
+    """``(g, dg/dω)`` on the contour and ``(g, dg/dσ)`` on the positive real axis, each
+    for a vector of abscissae ≥ 0 (``inf`` slots give g = 1, slope 0)."""
     nu = neutral_band(model)
     mass = split.mass
     norm = dense_det(mass / jnp.diagonal(mass)[:, None])
@@ -109,38 +109,44 @@ def _evaluator(model, split, modes, aero, a):
         c, dc = jax.jvp(aero.lift_deficiency, (k,), (jnp.ones_like(k),))
         return c - 1j * nu * k * dc  # 𝒞(k(1 − iν)) to first order in ν
 
-    def one(omega):
-        finite = jnp.isfinite(omega)
-        w = jnp.where(finite, omega, 1.0)
+    def on_contour(w):
         p = (nu + 1j) * w
         m, c, k = split.with_factor(factor(split.reduced_frequencies(w)))
-        z = p**2 * m + p * c + k
         rows = 1.0 / (jnp.diagonal(mass) * (p + a) ** 2)
-        return jnp.where(finite, dense_det(rows[:, None] * z) / norm, 1.0 + 0j)
+        return dense_det(rows[:, None] * (p**2 * m + p * c + k)) / norm
 
     def on_real_axis(sigma):
         m, c, k = split.with_factor(aero.laplace_deficiency(split.semichords * sigma
                                                             / jnp.maximum(split.speed, 1e-300)))
         rows = 1.0 / (jnp.diagonal(mass) * (sigma + a) ** 2)
-        return dense_det(rows[:, None] * (sigma**2 * m + sigma * c + k)) / norm
+        return dense_det(rows[:, None] * (sigma**2 * m + sigma * c + k)) / norm + 0j
 
-    return jax.vmap(one), jax.vmap(on_real_axis)
+    def with_slope(g):
+        def one(x):
+            finite = jnp.isfinite(x)
+            value, slope = jax.jvp(g, (jnp.where(finite, x, 1.0),), (jnp.ones(()),))
+            return jnp.where(finite, value, 1.0 + 0j), jnp.where(finite, slope, 0j)
+
+        return jax.vmap(one)
+
+    return with_slope(on_contour), with_slope(on_real_axis)
 
 
-def _turns(omega, g):
+def _turns(x, g):
     """Phase increments [rad] of consecutive samples (0 past the last finite one)."""
     d = jnp.angle(g[1:] / g[:-1])
-    valid = jnp.isfinite(omega[1:])
-    return jnp.where(valid, d, 0.0)
+    return jnp.where(jnp.isfinite(x[1:]), d, 0.0)
 
 
 def _base_grid(lo, hi):
-    """0, then :data:`PER_DECADE`·:data:`DECADES` geometric points from 10^−LOW·lo to
-    10^HIGH·hi (fewer decades where they span less; more are cut, and the far-end check
-    then fails)."""
+    """0, then PER_PASS·(SPLIT − 1) − 1 geometric points, :data:`PER_DECADE` a decade,
+    from 10^−LOW·lo to 10^HIGH·hi (fewer decades where they span less; more are cut, and
+    the far-end check then fails)."""
+    n = PER_PASS * (SPLIT - 1) - 1
     start = lo * 10.0 ** (-LOW_DECADES)
-    span = jnp.minimum(jnp.log(hi * 10.0 ** HIGH_DECADES / start), DECADES * jnp.log(10.0))
-    t = jnp.linspace(0.0, 1.0, PER_DECADE * DECADES)
+    span = jnp.minimum(jnp.log(hi * 10.0 ** HIGH_DECADES / start),
+                       (n - 1) / PER_DECADE * jnp.log(10.0))
+    t = jnp.linspace(0.0, 1.0, n)
     return jnp.concatenate([jnp.zeros(1), start * jnp.exp(span * t)])
 
 
@@ -149,6 +155,57 @@ def _split_points(lo, hi):
     s = jnp.arange(1, SPLIT) / SPLIT
     geometric = lo * (hi / jnp.where(lo > 0, lo, 1.0)) ** s
     return jnp.where(lo > 0, geometric, hi * s)
+
+
+def _urgency(x, g, slope, turn_limit):
+    """Per interval: how far it is from resolved (> 1: split it) — the larger of its
+    phase turn over ``turn_limit`` and its width over NEWTON_REACH⁻¹ × the sum of the
+    Newton distances |g/g'| at its ends. One root inside (or near) an interval leaves that
+    sum ≳ its width; a pair, whose turns may cancel, about half of it (docs/theory.md
+    §6.9). 0 past the last sample and below :data:`MIN_WIDTH`."""
+    newton = jnp.abs(g) / jnp.maximum(jnp.abs(slope), 1e-300)
+    width = x[1:] - x[:-1]
+    reach = NEWTON_REACH * width / (newton[1:] + newton[:-1])
+    turn = jnp.abs(_turns(x, g)) / turn_limit
+    score = jnp.maximum(turn, reach)
+    valid = jnp.isfinite(x[1:]) & (width > MIN_WIDTH * x[1:])
+    return jnp.where(valid & jnp.isfinite(score), score, jnp.where(valid, jnp.inf, 0.0))
+
+
+def _refined(evaluate, base, turn_limit):
+    """``(x, g, resolved)``: ``evaluate`` at ``base``, then every interval with
+    :func:`_urgency` above 1 split into :data:`SPLIT` (:data:`PER_PASS` a pass, most
+    urgent first, at most :data:`PASSES` passes); ``resolved`` where none is left (none
+    below :data:`MIN_WIDTH` either). One lax loop whose first pass evaluates the base:
+    ``evaluate`` is compiled once (``base`` holds PER_PASS·(SPLIT − 1) points)."""
+    batch = base.shape[0]
+    capacity = batch * (PASSES + 1)
+    x = jnp.full(capacity, jnp.inf)
+    g = jnp.ones(capacity, complex)
+    slope = jnp.zeros(capacity, complex)
+
+    def cond(carry):
+        x, g, slope, it = carry
+        return (it == 0) | ((it <= PASSES) & jnp.any(_urgency(x, g, slope, turn_limit) > 1))
+
+    def body(carry):
+        x, g, slope, it = carry
+        top, idx = jax.lax.top_k(_urgency(x, g, slope, turn_limit), PER_PASS)
+        new = jax.vmap(_split_points)(x[idx], x[idx + 1])  # (PER_PASS, SPLIT−1)
+        new = jnp.where((top > 1)[:, None], new, jnp.inf).reshape(-1)
+        new = jnp.where(it == 0, base, new)
+        g_new, s_new = evaluate(new)
+        slots = it * batch + jnp.arange(batch)
+        x, g, slope = x.at[slots].set(new), g.at[slots].set(g_new), slope.at[slots].set(s_new)
+        order = jnp.argsort(x)
+        return x[order], g[order], slope[order], it + 1
+
+    x, g, slope, _ = jax.lax.while_loop(cond, body, (x, g, slope, jnp.array(0)))
+    width = x[1:] - x[:-1]
+    left = (_urgency(x, g, slope, turn_limit) > 1) | (
+        jnp.isfinite(x[1:]) & (width <= MIN_WIDTH * x[1:])
+        & (jnp.abs(_turns(x, g)) > jnp.minimum(turn_limit, jnp.pi / 2)))
+    return x, g, ~jnp.any(left)
 
 
 def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
@@ -160,37 +217,14 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     aero = as_aero(aero)
     split = harmonic_system(model, speed, modes)
     a, lo, hi = _scales(model, split, modes)
-    g_of, g_real = _evaluator(model, split, modes, aero, a)
+    on_contour, on_real_axis = _evaluator(model, split, modes, aero, a)
     base = _base_grid(lo, hi)
-    on_axis = g_real(jnp.concatenate([base[:-1:REAL_STRIDE], base[-1:]]))
-    real = jnp.sum(jnp.sign(on_axis[1:]) != jnp.sign(on_axis[:-1]))
-    capacity = base.shape[0] + PASSES * PER_PASS * (SPLIT - 1)
-    omega = jnp.concatenate([base, jnp.full(capacity - base.shape[0], jnp.inf)])
-    g = jnp.concatenate([g_of(base), jnp.ones(capacity - base.shape[0], complex)])
-
-    def flagged(omega, g):
-        """(turn of each interval to split, or 0; whether any turn is too large)."""
-        d = jnp.abs(_turns(omega, g))
-        wide = (omega[1:] - omega[:-1]) > MIN_WIDTH * omega[1:]
-        return jnp.where((d > MAX_TURN) & wide, d, 0.0), jnp.any(d > MAX_TURN)
-
-    def cond(carry):
-        omega, g, it = carry
-        return (it < PASSES) & jnp.any(flagged(omega, g)[0] > 0)
-
-    def body(carry):
-        omega, g, it = carry
-        top, idx = jax.lax.top_k(flagged(omega, g)[0], PER_PASS)
-        new = jax.vmap(_split_points)(omega[idx], omega[idx + 1])  # (PER_PASS, SPLIT−1)
-        new = jnp.where((top > 0)[:, None], new, jnp.inf).reshape(-1)
-        g_new = jnp.where(jnp.isfinite(new), g_of(new), 1.0 + 0j)
-        slots = base.shape[0] + it * PER_PASS * (SPLIT - 1) + jnp.arange(new.shape[0])
-        omega = omega.at[slots].set(new)
-        g = g.at[slots].set(g_new)
-        order = jnp.argsort(omega)
-        return omega[order], g[order], it + 1
-
-    omega, g, _ = jax.lax.while_loop(cond, body, (omega, g, jnp.array(0)))
+    # The real axis: sign changes of g(σ) (real), refined where a pair of roots may hide
+    # between two samples (a sign change itself is no reason to split).
+    sigma, g_sigma, real_resolved = _refined(on_real_axis, base, jnp.inf)
+    finite = jnp.isfinite(sigma[1:])
+    real = jnp.sum(finite & (jnp.sign(g_sigma[1:].real) != jnp.sign(g_sigma[:-1].real)))
+    omega, g, resolved = _refined(on_contour, base, MAX_TURN)
     d = _turns(omega, g)
     last = jnp.sum(jnp.isfinite(omega)) - 1
     g_far = g[last]
@@ -203,11 +237,12 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     steepest = jnp.argmin(rate)
     frequency = jnp.where(rate[steepest] < 0,
                           jnp.sqrt(omega[steepest] * omega[steepest + 1]), jnp.nan)
-    certain = (~flagged(omega, g)[1] & jnp.all(jnp.isfinite(g))
+    g_real_far = g_sigma[jnp.sum(jnp.isfinite(sigma)) - 1].real
+    certain = (resolved & real_resolved & jnp.all(jnp.isfinite(g))
+               & jnp.all(jnp.isfinite(g_sigma))
                & (jnp.abs(g_far - 1.0) < FAR_TOLERANCE) & (jnp.abs(count - rounded) < 0.1)
                & (jnp.abs(g[0].imag) <= 1e-8 * jnp.abs(g[0].real)) & (rounded >= 0)
-               & (on_axis[-1] > 0) & jnp.all(jnp.isfinite(on_axis)) & (real <= rounded)
-               & ((rounded - real) % 2 == 0))
+               & (g_real_far > 0) & (real <= rounded) & ((rounded - real) % 2 == 0))
     return RootCount(rounded.astype(jnp.int32), real.astype(jnp.int32), certain, frequency)
 
 
@@ -233,35 +268,35 @@ def count_certificate(model, modes, aero, u_low, u_f) -> Bool[Array, ""]:
             & (u_low < u_f * (1 - CERTIFY_DELTA)))
 
 
-#: Bisections of the first grid interval where the count rises, before the matched point.
-BISECTIONS = 8
-
-
 def count_search(model, modes, aero, grid):
     """``(U, status, λ)``: the first speed of ``grid`` where the count of unstable
-    oscillatory roots (``count − real``) rises above 0, the bracket then halved
-    :data:`BISECTIONS` times on the count, and
-    λ = iω at its upper end (ω where the phase falls fastest: the root that crossed) — the
-    start of Newton on the matched point. ``NOT_CONVERGED`` where a count up to there is
-    uncertain; ``UNSTABLE_AT_START`` where the count is positive at ``grid[0]``; else
-    ``NOT_FOUND`` where it stays 0 (traceable)."""
-    counts = _counts(model, grid, modes, aero)
-    positive = counts.count > counts.real
-    i = jnp.argmax(positive)
-    found = jnp.any(positive) & (i > 0)
-    upto = jnp.where(jnp.any(positive), i, grid.shape[0] - 1)
-    doubtful = jnp.any(~counts.certain & (jnp.arange(grid.shape[0]) <= upto))
+    oscillatory roots (``count − real``) rises above 0, then the first where it rises on
+    as many speeds evenly spaced in that grid interval (an uncertain count there counts as
+    risen: a root on the axis), and λ = iω there (ω where the phase falls fastest: the
+    root that crossed) — the start of Newton on the matched point. ``NOT_CONVERGED`` where
+    a count up to the rise is uncertain; ``UNSTABLE_AT_START`` where the count is positive
+    at ``grid[0]``; else ``NOT_FOUND`` where it stays 0. The two passes are one lax loop,
+    so the count is compiled once (traceable)."""
+    n = grid.shape[0]
 
-    def halve(_, bracket):
-        lo, hi = bracket
-        mid = 0.5 * (lo + hi)
-        up = unstable_root_count(model, mid, modes, aero)
-        rises = (up.count > up.real) | ~up.certain  # uncertain: a root on the axis
-        return jnp.where(rises, lo, mid), jnp.where(rises, mid, hi)
+    def stage(s, carry):
+        speeds, status, _, _ = carry
+        counts = _counts(model, speeds, modes, aero)
+        positive = counts.count > counts.real
+        first = s == 0
+        rises = positive | (~counts.certain & ~first)
+        i = jnp.argmax(rises)
+        risen = jnp.any(rises)
+        upto = jnp.where(risen, i, n - 1)
+        doubtful = jnp.any(~counts.certain & (jnp.arange(n) <= upto))
+        found = jnp.where(positive[0], Status.UNSTABLE_AT_START,
+                          jnp.where(risen, Status.FOUND, Status.NOT_FOUND))
+        status = jnp.where(first, jnp.where(doubtful, Status.NOT_CONVERGED, found), status)
+        lo, hi = speeds[jnp.maximum(i - 1, 0)], speeds[i]
+        return jnp.linspace(lo, hi, n), status.astype(jnp.int32), hi, counts.frequency[i]
 
-    lo, hi = jax.lax.fori_loop(0, BISECTIONS, halve, (grid[jnp.maximum(i - 1, 0)], grid[i]))
-    omega = unstable_root_count(model, hi, modes, aero).frequency
-    status = jnp.where(positive[0], Status.UNSTABLE_AT_START,
-                       jnp.where(found, Status.FOUND, Status.NOT_FOUND))
-    status = jnp.where(doubtful | (found & ~jnp.isfinite(omega)), Status.NOT_CONVERGED, status)
+    start = (grid, jnp.asarray(Status.NOT_FOUND, jnp.int32), grid[-1], jnp.asarray(jnp.nan))
+    _, status, hi, omega = jax.lax.fori_loop(0, 2, stage, start)
+    status = jnp.where((status == Status.FOUND) & ~jnp.isfinite(omega), Status.NOT_CONVERGED,
+                       status)
     return hi, status.astype(jnp.int32), 1j * jnp.where(jnp.isfinite(omega), omega, 1.0)

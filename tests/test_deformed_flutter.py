@@ -119,6 +119,7 @@ def test_load_sweep_is_flutter_point_by_point():
         aj.load_sweep(WING, {"mu": [1.0]}, MODES)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~17 s there)
 def test_a_lost_equilibrium_is_not_a_flutter_speed():
     """At 2° the equilibrium folds near 93 m/s, below the crossing: not certified."""
     r = aj.flutter(WING, MODES, loads=aj.StaticLoads(root_angle=np.radians(2.0)))

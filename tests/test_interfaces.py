@@ -84,6 +84,7 @@ def test_a_new_structural_model_runs_through_flutter(aero):
     assert float(ours.frequency) == pytest.approx(float(ref.frequency), rel=1e-9)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~9 s there)
 def test_a_new_structural_model_runs_through_divergence_eigenvalues_and_time():
     hp = aj.hodges_pierce_section()
     scaled_hp = ScaledSection(hp)

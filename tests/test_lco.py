@@ -144,6 +144,7 @@ def test_flap_nodal_line_near_054m_at_1_01(case1):
     assert 0.45 < x_min < float(line.station)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~10 s there)
 def test_mode_count_convergence(case1):
     """Figs. 9–11: 3-2-2 and 4-2-2 give nearly the same LCO (here 0.1 % at 1.04 U_F)."""
     wing = aerojax.paper_wing(1)

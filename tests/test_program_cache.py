@@ -125,7 +125,8 @@ def _flutter_json(out):
 
 
 @pytest.mark.parametrize("command", [
-    ("flutter",),
+    # moved out of the 5-minute default tier (~18 s there: six fresh processes)
+    pytest.param(("flutter",), marks=pytest.mark.slow),
     pytest.param(("lco", "--speed-ratio", "1.05"), marks=pytest.mark.slow),  # the issue's
 ])
 def test_case_1_then_case_2_twice_runs_every_time(tmp_path, command):

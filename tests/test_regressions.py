@@ -264,6 +264,7 @@ def test_qs_331_flutter_near_u_max_reported_not_found():
     check(wing, (3, 3, 1), truth=(FOUND, 2628.2007880271026))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~9 s there)
 def test_qs_533_crossing_reported_not_found_undamped_torsion():
     # wing 77. truth: 189.933181542 m/s at 1288.94283103 rad/s
     wing = W(mu=30.52367543642978, r_alpha=0.603356951427886, a_h=0.08726144825024018,
@@ -274,6 +275,7 @@ def test_qs_533_crossing_reported_not_found_undamped_torsion():
     check(wing, (5, 3, 3), truth=(FOUND, 189.93318154207282))
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~8 s there)
 def test_qs_533_low_frequency_crossing_reported_not_found_pitch_rate_moment():
     # wing 78. truth: 27.3195733003 m/s at 47.5848457876 rad/s
     wing = W(mu=7.288688047758546, r_alpha=0.26953818909979416, a_h=0.5136504488290303,

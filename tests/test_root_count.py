@@ -87,7 +87,7 @@ CASES = {
 
 
 #: The default run; the others are slow (one compilation each, ~8 s).
-_QUICK = {("issue_wing_2", "quasi_steady"), ("section", "wagner")}
+_QUICK = {("issue_wing_2", "quasi_steady")}  # (section, wagner) moved out (~12 s)
 
 
 @pytest.mark.parametrize("name, aero", [

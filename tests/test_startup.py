@@ -41,6 +41,7 @@ def test_import_aerojax_is_light():
     assert _imported(_python(code)) == set()
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~8 s there)
 def test_flutter_command_imports_no_plotting_or_time_domain():
     proc = _python(_CLI, "flutter", "--case", "1", "--modes", "1", "1", "1")
     assert _imported(proc) == set()

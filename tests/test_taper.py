@@ -152,7 +152,9 @@ def test_quasi_steady_matrices_of_a_tapered_wing_are_the_strip_integrals():
 
 
 @pytest.mark.parametrize("aero, factor", [
-    pytest.param("theodorsen", _theodorsen, marks=pytest.mark.slow), ("wagner", _jones)])
+    pytest.param("theodorsen", _theodorsen, marks=pytest.mark.slow),
+    # moved out of the 5-minute default tier (~14 s there)
+    pytest.param("wagner", _jones, marks=pytest.mark.slow)])
 def test_tapered_flutter_is_a_root_of_the_strip_by_strip_flutter_determinant(aero, factor):
     """At (U_F, ω_F) the frequency-domain equations with each strip's own k = ωb/U are
     singular: Theodorsen's C(k) and, for the Wagner state space, R.T. Jones' C(k)."""

@@ -10,7 +10,12 @@ numpy/scipy throughout:
   change ≤ 0 → > 0 refined by ``scipy.optimize.brentq``;
 * Theodorsen: p-k (Hassig) branches continued with adaptive sub-steps, C(k) from
   ``scipy.special.hankel2``, the first crossing refined by brentq and then to the matched
-  point ``det(K_s⁻¹ Z(U, ω)) = 0`` by ``scipy.optimize.root``.
+  point ``det(K_s⁻¹ Z(U, ω)) = 0`` by ``scipy.optimize.root``. A march follows branches and
+  can miss the first crossing (so can aerojax's, which is why aerojax counts), so every
+  answer is checked by an independent count of unstable roots (:func:`reference_count`:
+  the winding of det Z / det Z_qs on a dense, adaptively refined ω grid, plus numpy's
+  count of the quasi-steady eigenvalues); where the count says the march missed a crossing,
+  the count's own first rise is the reference.
 
 Statuses use aerojax's codes (0 found, 1 not_found, 2 unstable_at_start); a result whose
 crossing is tangential, discontinuous, or at the ends of the range is flagged
@@ -377,6 +382,121 @@ def _pk_margin(p):
     return re.max(), p[np.argmax(re)]
 
 
+#: Reference count: geometric ω samples, the span around the system's frequencies
+#: (decades), samples clustered at each quasi-steady root, the phase step refined below.
+COUNT_SAMPLES = 4000
+COUNT_DECADES = 4.0
+COUNT_CLUSTER = np.r_[-np.geomspace(64, 0.25, 9), 0.0, np.geomspace(0.25, 64, 9)]
+COUNT_TURN = np.pi / 6
+
+
+def reference_count(pk, u):
+    """``(oscillatory count, certain)``: the complex (flutter-type) roots of
+    det Z(U, p) = det(p²M + p(C₀ + 𝒞 LR) + K₀ + 𝒞 LD) in Re p > 0, 𝒞 = C(−ipb/U): the
+    winding number of det Z / det Z_qs (Z_qs: 𝒞 = 1, a polynomial, whose unstable roots
+    numpy's eigvals count) as ω runs over [0, ∞), by samples that are geometric, clustered
+    at every quasi-steady root (±64 of its damping) and bisected where the phase steps by
+    more than π/6, less the real roots (sign changes of det Z(σ) on σ > 0, scipy's K₀, K₁).
+    Independent of aerojax's count (another normalisation, another sampling rule) so that
+    their blind spots differ."""
+    m, c, k, lr, ld = (x[0] for x in pk.parts_at([u]))
+    lam_qs = np.linalg.eigvals(pk.matrices(u, [1.0])[0])
+    n_qs = int(np.sum(lam_qs.real > 0))
+    freq = np.abs(lam_qs.imag[np.abs(lam_qs.imag) > 0])
+    lo = min(freq.min() if len(freq) else 1.0, u / pk.b) * 10.0 ** -COUNT_DECADES
+    hi = max(freq.max() if len(freq) else 1.0, u / pk.b) * 10.0 ** COUNT_DECADES
+    clusters = (np.abs(lam_qs.imag)[:, None]
+                + np.abs(lam_qs.real)[:, None] * COUNT_CLUSTER[None, :]).ravel()
+    w = np.unique(np.r_[0.0, np.geomspace(lo, hi, COUNT_SAMPLES), clusters[clusters > 0]])
+
+    def ratio(w):
+        f = theodorsen_c(w * pk.b / u)[:, None, None]
+        p = 1j * w[:, None, None]
+        z = p**2 * m + p * (c + f * lr) + (k + f * ld)
+        z_qs = p**2 * m + p * (c + lr) + (k + ld)
+        return np.linalg.det(z) / np.linalg.det(z_qs)
+
+    r = ratio(w)
+    for _ in range(60):
+        step = np.abs(np.angle(r[1:] / r[:-1]))
+        bad = np.nonzero((step > COUNT_TURN) & (np.diff(w) > 1e-13 * w[1:]))[0]
+        if not len(bad):
+            break
+        mid = 0.5 * (w[bad] + w[bad + 1])
+        w, r = np.insert(w, bad + 1, mid), np.insert(r, bad + 1, ratio(mid))
+    step = np.angle(r[1:] / r[:-1])
+    total = np.sum(step) + np.angle(1.0 / r[-1])
+    count = -total / np.pi + n_qs
+    # real unstable roots (divergence type, not flutter): sign changes of det Z(σ), σ > 0,
+    # with C on the real axis K₁/(K₀ + K₁) (exponentially scaled Bessel functions)
+    sigma = np.r_[0.0, np.geomspace(lo, hi, COUNT_SAMPLES)]
+    x = np.maximum(sigma * pk.b / u, 1e-300)
+    f = np.where(sigma > 0, scipy.special.kve(1, x) / (scipy.special.kve(0, x)
+                                                       + scipy.special.kve(1, x)), 1.0)
+    sg = sigma[:, None, None]
+    d = np.linalg.det(sg**2 * m + sg * (c + f[:, None, None] * lr) + (k + f[:, None, None] * ld))
+    real = int(np.sum(np.sign(d[1:]) != np.sign(d[:-1])))
+    rounded = int(round(count))
+    certain = (np.all(np.abs(step) <= COUNT_TURN) and abs(count - rounded) < 0.05
+               and abs(r[-1] - 1) < 0.1 and abs(r[0].imag) <= 1e-8 * abs(r[0])
+               and (rounded - real) % 2 == 0 and real <= rounded)
+    return rounded - real, bool(certain)
+
+
+def _count_crossing(pk, grid, u_max, start):
+    """The first crossing by the count: the first grid speed where it is positive,
+    bisected (60 times) on the count, then the matched point from the speed above, at the
+    frequency of the p-k root nearest the axis there. A :class:`Reference`."""
+    counts = [reference_count(pk, u) for u in grid]
+    if not all(ok for _, ok in counts):
+        return Reference(NOT_CONVERGED, math.inf, math.nan, "the reference count is uncertain",
+                         u_max, start)
+    positive = np.array([n > 0 for n, _ in counts])
+    if positive[0]:
+        return Reference(UNSTABLE_AT_START, math.inf, math.nan, "", u_max, start)
+    if not positive.any():
+        return Reference(NOT_FOUND, math.inf, math.nan, "", u_max, start)
+    i = int(np.argmax(positive))
+    a, b = grid[i - 1], grid[i]
+    for _ in range(60):
+        mid = 0.5 * (a + b)
+        if reference_count(pk, mid)[0] > 0:
+            b = mid
+        else:
+            a = mid
+        if b - a <= 1e-14 * b:
+            break
+    p, _ = pk.initial(b)
+    crit = p[np.argmax(np.where(p.imag > 0, p.real, -np.inf))]
+    u, omega, res = _matched_point(pk, b, abs(crit.imag))
+    why = "" if res <= MATCHED_TOL and abs(u / b - 1) < 1e-6 else (
+        f"the count's crossing has no matched point (residual {res:.2e})")
+    return Reference(FOUND, u, omega, why, u_max, start, res)
+
+
+def _counted(pk, ref, grid, u_max, start):
+    """``ref`` (the march's answer) checked by :func:`reference_count`: 0 unstable roots
+    at the start and just below U_F, ≥ 2 just above; where the count is positive below the
+    march's answer (or at u_max when it found none) the march missed the first crossing,
+    and the count's own first crossing is the reference."""
+    if ref.status == FOUND and math.isfinite(ref.speed):
+        below = [reference_count(pk, grid[0]), reference_count(pk, ref.speed * (1 - 1e-4))]
+        above = reference_count(pk, ref.speed * (1 + 1e-4))
+        if all(ok and n == 0 for n, ok in below):
+            if above[1] and above[0] >= 2:
+                return ref
+            return dataclasses.replace(ref, ambiguous=ref.ambiguous or (
+                f"the count does not rise at the march's crossing ({above[0]})"))
+        upto = grid[grid < ref.speed]
+        return _count_crossing(pk, np.r_[upto, ref.speed * (1 - 1e-4)], u_max, start)
+    if ref.status == NOT_FOUND:
+        n, ok = reference_count(pk, grid[-1])
+        if ok and n == 0:
+            return ref
+        return _count_crossing(pk, grid, u_max, start)
+    return ref
+
+
 def _pk_reference(pk, u_max, start, n):
     grid = speed_grid(start * u_max, u_max, n)
     pk.prefetch(grid)
@@ -395,7 +515,8 @@ def _pk_reference(pk, u_max, start, n):
     def refine(a, b):
         return _refine_pk(pk, a, b, states[int(np.searchsorted(used, a))], u_max, start)
 
-    return _classify(used, g, scale, u_max, start, refine), used, g
+    ref = _classify(used, g, scale, u_max, start, refine)
+    return _counted(pk, ref, grid, u_max, start), used, g
 
 
 def _refine_pk(pk, a, b, p_lo, u_max, start):

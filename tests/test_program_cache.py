@@ -36,6 +36,17 @@ def _run(cache, *args):
     return _finish(_aerojax(cache, *args))
 
 
+@pytest.fixture(autouse=True)
+def _no_persistent_cache():
+    """The in-process tests compile their small programs afresh: an in-process CLI run of
+    another test file on this worker may have turned JAX's persistent cache on with no
+    minimum compile time, and a program JAX takes from it is (by design) not kept."""
+    before = jax.config.jax_enable_compilation_cache
+    jax.config.update("jax_enable_compilation_cache", False)
+    yield
+    jax.config.update("jax_enable_compilation_cache", before)
+
+
 def test_cached_program_keeps_reloads_and_replaces(tmp_path, monkeypatch):
     def double(x):
         return 2 * x

@@ -268,35 +268,57 @@ def count_certificate(model, modes, aero, u_low, u_f) -> Bool[Array, ""]:
             & (u_low < u_f * (1 - CERTIFY_DELTA)))
 
 
+#: Speeds counted at once by :func:`count_search`, and the levels of its refinement of
+#: the interval where the count rises (each divides it by CHUNK).
+CHUNK = 8
+LEVELS = 3
+
+
 def count_search(model, modes, aero, grid):
     """``(U, status, λ)``: the first speed of ``grid`` where the count of unstable
-    oscillatory roots (``count − real``) rises above 0, then the first where it rises on
-    as many speeds evenly spaced in that grid interval (an uncertain count there counts as
-    risen: a root on the axis), and λ = iω there (ω where the phase falls fastest: the
-    root that crossed) — the start of Newton on the matched point. ``NOT_CONVERGED`` where
-    a count up to the rise is uncertain; ``UNSTABLE_AT_START`` where the count is positive
-    at ``grid[0]``; else ``NOT_FOUND`` where it stays 0. The two passes are one lax loop,
-    so the count is compiled once (traceable)."""
+    oscillatory roots (``count − real``) rises above 0, found :data:`CHUNK` speeds at a
+    time up the grid (nothing above the rise is counted); then that grid interval divided
+    :data:`LEVELS` times into CHUNK parts, each time keeping the first part where the count
+    rises (an uncertain count there counts as risen: a root on the axis); and λ = iω at
+    the end (ω where the phase falls fastest: the root that crossed) — the start of Newton
+    on the matched point. ``NOT_CONVERGED`` where a count up to the rise is uncertain;
+    ``UNSTABLE_AT_START`` where the count is positive at ``grid[0]``; else ``NOT_FOUND``
+    where it stays 0. One lax loop, so the count is compiled once (traceable)."""
     n = grid.shape[0]
+    chunks = -(-n // CHUNK)
+    padded = jnp.concatenate([grid, jnp.full(chunks * CHUNK - n, grid[-1])])
 
-    def stage(s, carry):
-        speeds, status, _, _ = carry
+    def cond(carry):
+        chunk, level, *_ = carry
+        return (chunk < chunks) & (level <= LEVELS)
+
+    def body(carry):
+        chunk, level, lo, hi, status, omega = carry
+        scanning = level == 0
+        speeds = jnp.where(scanning, jax.lax.dynamic_slice(padded, (chunk * CHUNK,), (CHUNK,)),
+                           lo + (hi - lo) * jnp.arange(1, CHUNK + 1) / CHUNK)
         counts = _counts(model, speeds, modes, aero)
         positive = counts.count > counts.real
-        first = s == 0
-        rises = positive | (~counts.certain & ~first)
+        rises = positive | (~counts.certain & ~scanning)
         i = jnp.argmax(rises)
         risen = jnp.any(rises)
-        upto = jnp.where(risen, i, n - 1)
-        doubtful = jnp.any(~counts.certain & (jnp.arange(n) <= upto))
-        found = jnp.where(positive[0], Status.UNSTABLE_AT_START,
-                          jnp.where(risen, Status.FOUND, Status.NOT_FOUND))
-        status = jnp.where(first, jnp.where(doubtful, Status.NOT_CONVERGED, found), status)
-        lo, hi = speeds[jnp.maximum(i - 1, 0)], speeds[i]
-        return jnp.linspace(lo, hi, n), status.astype(jnp.int32), hi, counts.frequency[i]
+        doubtful = jnp.any(~counts.certain & (jnp.arange(CHUNK) <= jnp.where(risen, i, CHUNK)))
+        at_start = scanning & (chunk == 0) & positive[0]
+        before = jnp.where(i > 0, speeds[jnp.maximum(i - 1, 0)],
+                           jnp.where(scanning, padded[jnp.maximum(chunk * CHUNK - 1, 0)], lo))
+        status = jnp.where(scanning & doubtful, Status.NOT_CONVERGED,
+                           jnp.where(at_start, Status.UNSTABLE_AT_START,
+                                     jnp.where(scanning & risen, Status.FOUND, status)))
+        stop = scanning & (doubtful | at_start)
+        next_level = jnp.where(stop, LEVELS + 1, jnp.where(risen | ~scanning, level + 1, 0))
+        lo, hi = jnp.where(risen, before, lo), jnp.where(risen, speeds[i], hi)
+        omega = jnp.where(risen, counts.frequency[i], omega)
+        chunk = jnp.where(scanning & ~risen, chunk + 1, chunk)
+        return chunk, next_level, lo, hi, status.astype(jnp.int32), omega
 
-    start = (grid, jnp.asarray(Status.NOT_FOUND, jnp.int32), grid[-1], jnp.asarray(jnp.nan))
-    _, status, hi, omega = jax.lax.fori_loop(0, 2, stage, start)
+    start = (jnp.array(0), jnp.array(0), grid[0], grid[-1],
+             jnp.asarray(Status.NOT_FOUND, jnp.int32), jnp.asarray(jnp.nan))
+    _, _, _, hi, status, omega = jax.lax.while_loop(cond, body, start)
     status = jnp.where((status == Status.FOUND) & ~jnp.isfinite(omega), Status.NOT_CONVERGED,
                        status)
     return hi, status.astype(jnp.int32), 1j * jnp.where(jnp.isfinite(omega), omega, 1.0)

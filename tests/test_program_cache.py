@@ -40,11 +40,14 @@ def _run(cache, *args):
 def _no_persistent_cache():
     """The in-process tests compile their small programs afresh: an in-process CLI run of
     another test file on this worker may have turned JAX's persistent cache on with no
-    minimum compile time, and a program JAX takes from it is (by design) not kept."""
-    before = jax.config.jax_enable_compilation_cache
-    jax.config.update("jax_enable_compilation_cache", False)
+    minimum compile time, and a program JAX takes from it is (by design) not kept. (JAX
+    decides once per process whether its cache is used, so the cache stays on; nothing
+    compiled here is written to it.)"""
+    name = "jax_persistent_cache_min_compile_time_secs"
+    before = getattr(jax.config, name)
+    jax.config.update(name, 1e9)
     yield
-    jax.config.update("jax_enable_compilation_cache", before)
+    jax.config.update(name, before)
 
 
 def test_cached_program_keeps_reloads_and_replaces(tmp_path, monkeypatch):

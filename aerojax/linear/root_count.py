@@ -59,6 +59,9 @@ MAX_TURN = 0.25 * jnp.pi
 NEWTON_REACH = 0.8
 #: Refinement budget: passes, intervals split per pass (most urgent first), parts each.
 PASSES = 12
+#: Passes on the ray of a loaded wing, where an undamped mode that no load couples lies
+#: ν|p| from the contour: splits by 4 down to ~1e-10 of |p| take about 16 more.
+LOADED_PASSES = 28
 PER_PASS = 32
 SPLIT = 4
 #: Intervals narrower than this (relative) are not split: a turn left there is a root on
@@ -172,21 +175,21 @@ def _urgency(x, g, slope, turn_limit):
     return jnp.where(valid & jnp.isfinite(score), score, jnp.where(valid, jnp.inf, 0.0))
 
 
-def _refined(evaluate, base, turn_limit):
+def _refined(evaluate, base, turn_limit, passes=PASSES):
     """``(x, g, resolved)``: ``evaluate`` at ``base``, then every interval with
     :func:`_urgency` above 1 split into :data:`SPLIT` (:data:`PER_PASS` a pass, most
-    urgent first, at most :data:`PASSES` passes); ``resolved`` where none is left (none
+    urgent first, at most ``passes``); ``resolved`` where none is left (none
     below :data:`MIN_WIDTH` either). One lax loop whose first pass evaluates the base:
     ``evaluate`` is compiled once (``base`` holds PER_PASS·(SPLIT − 1) points)."""
     batch = base.shape[0]
-    capacity = batch * (PASSES + 1)
+    capacity = batch * (passes + 1)
     x = jnp.full(capacity, jnp.inf)
     g = jnp.ones(capacity, complex)
     slope = jnp.zeros(capacity, complex)
 
     def cond(carry):
         x, g, slope, it = carry
-        return (it == 0) | ((it <= PASSES) & jnp.any(_urgency(x, g, slope, turn_limit) > 1))
+        return (it == 0) | ((it <= passes) & jnp.any(_urgency(x, g, slope, turn_limit) > 1))
 
     def body(carry):
         x, g, slope, it = carry
@@ -224,7 +227,8 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     sigma, g_sigma, real_resolved = _refined(on_real_axis, base, jnp.inf)
     finite = jnp.isfinite(sigma[1:])
     real = jnp.sum(finite & (jnp.sign(g_sigma[1:].real) != jnp.sign(g_sigma[:-1].real)))
-    omega, g, resolved = _refined(on_contour, base, MAX_TURN)
+    passes = PASSES if neutral_band(model) == 0.0 else LOADED_PASSES
+    omega, g, resolved = _refined(on_contour, base, MAX_TURN, passes)
     d = _turns(omega, g)
     last = jnp.sum(jnp.isfinite(omega)) - 1
     g_far = g[last]

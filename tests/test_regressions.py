@@ -72,6 +72,7 @@ def test_theodorsen_pk_skips_first_crossing():
     check(wing, aero="theodorsen", truth=(FOUND, 65.9707453037635), n=6000)
 
 
+@pytest.mark.slow  # moved out of the 5-minute default tier (~19 s there)
 def test_theodorsen_pk_misses_narrow_hump():
     # campaign theodorsen 4-2-2 seed 6, wing 24. truth: matched point 1020.18055848 m/s
     # at 443.996508775 rad/s (the margin stays positive up to ~1032 m/s, peak Re p

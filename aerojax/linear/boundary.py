@@ -28,8 +28,16 @@ from aerojax.model.structure import StructuralModel
 DEFAULT_U_MAX_FACTOR = 2.0
 #: Eigenvalues with Im λ below this fraction of |λ| count as real (non-oscillatory).
 OSCILLATORY = 1e-9
-#: Speeds of the eigenvalue grid (or p-k march) that re-checks an uncertified answer.
+#: Speeds of the eigenvalue grid that re-checks an uncertified answer.
 FALLBACK_N_GRID = 400
+
+
+def fallback_n_grid(aero, n_grid: int) -> int:
+    """Speeds of the search that re-checks an uncertified answer: at least
+    :data:`FALLBACK_N_GRID` for the eigenvalue grid (it tracks branches between speeds);
+    ``n_grid`` for a frequency-domain ``aero``, whose fallback, the count of unstable roots
+    (:func:`aerojax.linear.root_count.count_search`), is exact at every speed."""
+    return max(n_grid, FALLBACK_N_GRID) if aero.has_state_matrix else n_grid
 
 
 def critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:

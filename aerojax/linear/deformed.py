@@ -29,6 +29,7 @@ from aerojax.linear.boundary import (
     GRID_HUMPS,
     OSCILLATORY,
     crossing_result,
+    fallback_n_grid,
     grid_speeds,
     implicit_boundary,
     mark_invalid,
@@ -190,4 +191,4 @@ def deformed_flutter(model, loads, modes, u_max, n_grid, rtol, aero, method="aut
                                       march=True)
     result = _matched_point_flutter(model, loads, modes, u_max, n_grid, rtol, aero)
     return with_march_fallback(result, lambda: _matched_point_flutter(
-        model, loads, modes, u_max, n_grid, rtol, aero, march=True))
+        model, loads, modes, u_max, fallback_n_grid(aero, n_grid), rtol, aero, march=True))

@@ -188,17 +188,20 @@ def flutter(wing: AnyWing, modes=(4, 2, 2), *, u_max=None, n_grid: int = DEFAULT
             sign change (the ``"auto"`` choice for Wagner, and for more than 16 states).
             Theodorsen: ``"auto"`` continues the Wagner model's first crossing to
             Theodorsen's matched point (:func:`aerojax.linear.pk.homotopy_matched_point`);
-            ``"grid"`` is the classic p-k march over ``n_grid`` speeds.
+            ``"grid"`` is the search driven by the count of unstable roots (argument
+            principle, :mod:`aerojax.linear.root_count`) over ``n_grid`` speeds; every
+            Theodorsen ``FOUND`` is certified by that count (docs/theory.md §6.9).
             A ``"routh"`` or continued answer that cannot be certified (the eigenvalue
             at the crossing off the axis, Newton not converged) is ``NOT_CONVERGED``;
             with ``"auto"`` in a concrete call (outside ``jit``/``vmap``) the eigenvalue
-            grid or the p-k march on :data:`FALLBACK_N_GRID` speeds then answers instead.
+            grid on :data:`FALLBACK_N_GRID` speeds or the count search then answers
+            instead.
         loads: :class:`~aerojax.StaticLoads` (root angle, gravity, concentrated loads):
             the flutter of the deformed wing, linearized about its static equilibrium at
             each speed (:mod:`aerojax.linear.deformed`, docs/theory.md §13.3) on all
             coordinates, lag included: the eigenvalue grid (``method`` "auto" or "grid")
             with "quasi_steady" or "wagner"; with "theodorsen" the deformed Wagner crossing
-            continued to Theodorsen's matched point ("auto") or the p-k march ("grid"), as
+            continued to Theodorsen's matched point ("auto") or the count search ("grid"), as
             for the straight wing. ``static_tip`` of the result is the equilibrium's tip
             deflection at U_F. None (default): the straight wing.
 

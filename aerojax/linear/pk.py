@@ -41,6 +41,7 @@ from aerojax.core.implicit import implicit_root
 from aerojax.linear.boundary import (
     critical_eigenpair,
     crossing_result,
+    fallback_n_grid,
     flutter_grid_search,
     grid_speeds,
     mark_invalid,
@@ -251,7 +252,7 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
 
 
 #: Newton steps beyond NEWTON_FINAL from the count search's start (its speed within a
-#: 256th of a grid step, its frequency where the phase falls fastest).
+#: 512th of a grid step, its frequency where the phase falls fastest).
 COUNT_NEWTON_EXTRA = 6
 
 
@@ -312,12 +313,12 @@ def with_march_fallback(result, march):
 def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     """Theodorsen flutter; where the continuation from the Wagner point is not certified
     (``NOT_CONVERGED``) and the call is concrete, the search driven by the count of
-    unstable roots on the same ``n_grid`` speeds instead (certified the same way; the
-    count is exact at every speed, so it needs no dense grid to follow branches).
+    unstable roots instead (certified the same way; on
+    :func:`~aerojax.linear.boundary.fallback_n_grid` speeds).
     ``march``: that count search only. ``aero``: a model object or its name."""
     aero = as_aero(aero)
     result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
     if march:
         return result
     return with_march_fallback(result, lambda: _pk_jit(
-        model, modes, aero, u_max, n_grid, rtol, march=True))
+        model, modes, aero, u_max, fallback_n_grid(aero, n_grid), rtol, march=True))

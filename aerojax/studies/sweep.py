@@ -36,7 +36,7 @@ from aerojax.aero.models import as_aero
 from aerojax.core.compile import THROUGHPUT, jit
 from aerojax.core.errors import AerojaxInputError
 from aerojax.core.precision import require_x64
-from aerojax.linear.boundary import FALLBACK_N_GRID
+from aerojax.linear.boundary import fallback_n_grid
 from aerojax.linear.flutter import DEFAULT_N_GRID, Status, check_search, divergence, flutter
 from aerojax.model.assembly import check_modes
 from aerojax.model.loads import StaticLoads
@@ -153,10 +153,10 @@ def _redo_uncertified(base, points, speed, freq, status, grads, names, sens, mod
                       u_max, rtol, aero):
     """Re-solve, one by one, the points whose fast search could not certify its answer
     (``NOT_CONVERGED``) with the searches it falls back to (:func:`aerojax.flutter`:
-    the eigenvalue grid, or the p-k march for Theodorsen), in place."""
-
+    the eigenvalue grid, or the count search for Theodorsen), in place."""
+    fallback_grid = fallback_n_grid(as_aero(aero), n_grid)
     for i in np.flatnonzero(status == Status.NOT_CONVERGED):
-        out = _fallback_point(base, names, sens, modes, max(n_grid, FALLBACK_N_GRID), u_max,
+        out = _fallback_point(base, names, sens, modes, fallback_grid, u_max,
                               rtol, aero, jnp.asarray(points[i]))
         speed[i], freq[i], status[i] = (np.asarray(x) for x in out[:3])
         for k in grads:

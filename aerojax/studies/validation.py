@@ -298,8 +298,8 @@ def pazy_rows() -> list[ValidationRow]:
                                   published[label], ours[label], 0.02,
                                   source="Riso & Cesnik 2023, UM/NAST beam"))
     modes = check_modes(PAZY_FLUTTER_MODES)
-    # the p-k march: the default search continues Wagner's first crossing, another branch
-    # on this wing, and falls back to this same march (docs/theory.md §11.4)
+    # the count search: the default search continues Wagner's first crossing, another
+    # branch on this wing, and falls back to this same search (docs/theory.md §6.6, §11.4)
     res = flutter(pazy, modes, aero="theodorsen", method="grid")
     u_div = _divergence_speed(pazy, modes)
     hz = float(res.frequency) / (2 * math.pi)

@@ -33,10 +33,11 @@ X = np.concatenate([np.logspace(-7, 3, 700), [24.999999, 25.0, 25.000001]])
 
 @pytest.mark.parametrize("index, reference", [(0, sp.j0), (1, sp.j1), (2, sp.y0), (3, sp.y1)])
 def test_bessel_functions_match_scipy(index, reference):
-    value = np.asarray(jax.jit(bessel_j0_j1_y0_y1)(X)[index])
-    ref = reference(X)
+    x = X[X <= 25.0]  # the range the interpolant of C(k) is built on
+    value = bessel_j0_j1_y0_y1(x)[index]
+    ref = reference(x)
     # relative to the envelope √(2/πx) of the oscillating functions (absolute near zeros)
-    scale = np.maximum(np.abs(ref), np.sqrt(2 / (np.pi * X)))
+    scale = np.maximum(np.abs(ref), np.sqrt(2 / (np.pi * x)))
     assert np.max(np.abs(value - ref) / scale) < 1e-14
 
 
@@ -45,6 +46,30 @@ def test_theodorsen_matches_scipy_hankel_functions():
     ref = h1 / (h1 + 1j * h0)
     value = np.asarray(jax.jit(theodorsen)(X))
     assert np.max(np.abs(value - ref)) < 1e-14
+
+
+def test_theodorsen_interpolant_matches_scipy_between_its_nodes():
+    # random points inside every piece of the Chebyshev interpolant, its derivative too
+    k = np.exp(np.random.default_rng(5).uniform(np.log(1e-14), np.log(25.0), 4000))
+    h0, h1 = sp.hankel2(0, k), sp.hankel2(1, k)
+    assert np.max(np.abs(np.asarray(jax.jit(theodorsen)(k)) - h1 / (h1 + 1j * h0))) < 1e-14
+    kd = np.exp(np.linspace(np.log(1e-3), np.log(24.0), 40))  # (smaller: FD noise)
+    slope = jax.vmap(jax.jacfwd(theodorsen))(kd)
+    step = 1e-5 * kd
+    hp0, hp1 = sp.hankel2(0, kd + step), sp.hankel2(1, kd + step)
+    hm0, hm1 = sp.hankel2(0, kd - step), sp.hankel2(1, kd - step)
+    fd = (hp1 / (hp1 + 1j * hp0) - hm1 / (hm1 + 1j * hm0)) / (2 * step)
+    assert np.max(np.abs(np.asarray(slope) - fd) / np.maximum(np.abs(fd), 1.0)) < 1e-7
+
+
+def test_continued_theodorsen_matches_scipy_on_the_real_axis():
+    from aerojax.aero.theodorsen import theodorsen_laplace
+
+    s = np.concatenate([np.exp(np.random.default_rng(6).uniform(np.log(1e-14), np.log(1e3),
+                                                               3000)), [25.0, 25.000001]])
+    k0, k1 = sp.kve(0, s), sp.kve(1, s)
+    assert np.max(np.abs(np.asarray(jax.jit(theodorsen_laplace)(s)) - k1 / (k0 + k1))) < 1e-14
+    assert float(theodorsen_laplace(0.0)) == 1.0
 
 
 def test_theodorsen_limits_and_sign():

@@ -1,4 +1,4 @@
-"""Theodorsen's lift-deficiency function C(k), exactly, in pure JAX float64.
+"""Theodorsen's lift-deficiency function C(k), in pure JAX float64, loop-free.
 
 For harmonic motion ``e^{iωt}`` at reduced frequency ``k = ωb/U`` the circulatory part of
 the thin-airfoil loads (docs/theory.md §5.1, where C = 1) carries the factor
@@ -6,27 +6,25 @@ the thin-airfoil loads (docs/theory.md §5.1, where C = 1) carries the factor
     C(k) = H₁⁽²⁾(k) / (H₁⁽²⁾(k) + i H₀⁽²⁾(k)),   H_ν⁽²⁾ = J_ν − i Y_ν
 
 (Theodorsen 1935, NACA Report 496; Bisplinghoff, Ashley & Halfman §5-6). C(0) = 1 (the
-quasi-steady limit), C(∞) = ½.
+quasi-steady limit), C(∞) = ½ (docs/theory.md §5.3).
 
-The Bessel functions are evaluated without scipy, so that C(k) is jit-, vmap- and
-grad-able:
+:func:`theodorsen` is jit-, vmap- and grad-able and has no loop:
 
-* ``k ≤ 25``: Miller's backward recurrence ``J_{n−1} = (2n/k) J_n − J_{n+1}`` from
-  n = :data:`_MILLER_START`, normalized by ``J₀ + 2ΣJ_{2n} = 1`` and rescaled at every
-  step (no overflow for small k); Y₀ and Y₁ from the Neumann series (A&S 9.1.88 and its
-  derivative)
-
-      Y₀ = (2/π)[(ln(k/2)+γ) J₀ − 2 Σ (−1)ⁿ J_{2n}/n]
-      Y₁ = (2/π)[(ln(k/2)+γ) J₁ − J₀/k + Σ (−1)ⁿ (J_{2n−1} − J_{2n+1})/n]
-
-  accumulated in the same backward sweep;
+* ``k ≤ 25``: a piecewise Chebyshev interpolant of C in ``t = ln k`` (:data:`_PIECES`
+  pieces of unit width down to k ≈ 6e-15, degree :data:`_DEGREE`; C is analytic in t
+  within π/2 of the real axis, so the pieces converge geometrically), built once per
+  process from the exact Bessel functions at its nodes (:func:`bessel_j0_j1_y0_y1`);
 * ``k > 25``: Hankel's asymptotic expansion (A&S 9.2.5–9.2.10) with
-  :data:`_ASYMPTOTIC_TERMS` terms.
+  :data:`_ASYMPTOTIC_TERMS` terms, in which the oscillating factor cancels.
 
-Both agree with ``scipy.special`` to ~1e-15 (``tests/test_unsteady.py``).
+Both agree with ``scipy.special`` to ~2e-15 (``tests/test_unsteady.py``). The
+interpolant replaced a 90-step backward recurrence evaluated at every use: the root count
+evaluates C at hundreds of frequencies per speed (docs/theory.md §6.9), and the recurrence
+was half of its run time.
 """
 
-import jax
+import functools
+
 import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Complex, Float
@@ -37,80 +35,121 @@ _MILLER_START = 90
 _SWITCH = 25.0
 _ASYMPTOTIC_TERMS = 26
 _EULER_GAMMA = 0.57721566490153286061
+#: The interpolant: unit-width pieces in t = ln k ending at ln 25, of this degree
+#: (2e-15 against scipy; degree 12 gives 3e-14).
+_PIECES = 36
+_DEGREE = 14
+_T_TOP = float(np.log(_SWITCH))
+_T_BOTTOM = _T_TOP - _PIECES
 
 
-def _miller(x):
-    """J₀, J₁, Y₀, Y₁ for 0 < x ≤ 25 by one backward sweep (see module docstring)."""
-    n_start = _MILLER_START
+def bessel_j0_j1_y0_y1(x):
+    """``(J₀(x), J₁(x), Y₀(x), Y₁(x))`` for real 0 < x ≤ 25 (numpy, float64, ~1e-15):
+    Miller's backward recurrence ``J_{n−1} = (2n/x) J_n − J_{n+1}`` from
+    n = :data:`_MILLER_START`, normalized by ``J₀ + 2ΣJ_{2n} = 1`` and rescaled at every
+    step; Y₀ and Y₁ from the Neumann series (A&S 9.1.88 and its derivative)
 
-    def body(i, carry):
-        # carry: (J_{n+1}, J_n, norm, s0, s1) for the current n = n_start − i, all
-        # scaled by a common unknown factor.
-        j_up, j_n, norm, s0, s1 = carry
-        n = n_start - i
-        j_down = 2.0 * n / x * j_n - j_up  # J_{n−1}
-        m = n - 1  # index of j_down
-        even = (m % 2 == 0) & (m > 0)
-        odd = m % 2 == 1
-        half = jnp.maximum(m // 2, 1)
-        sign_even = jnp.where((m // 2) % 2 == 0, 1.0, -1.0)  # (−1)^{m/2}
-        norm = norm + jnp.where(even, 2.0 * j_down, 0.0)
-        s0 = s0 + jnp.where(even, sign_even * j_down / half, 0.0)
-        # J_m with m odd enters Y₁ as (−1)^p/p for m = 2p−1 and −(−1)^p/p for m = 2p+1.
-        p_lo = (m + 1) // 2  # m = 2p − 1
-        p_hi = (m - 1) // 2  # m = 2p + 1 (p ≥ 1)
-        sgn_lo = jnp.where(p_lo % 2 == 0, 1.0, -1.0) / jnp.maximum(p_lo, 1)
-        sgn_hi = jnp.where(p_hi >= 1, -jnp.where(p_hi % 2 == 0, 1.0, -1.0)
-                           / jnp.maximum(p_hi, 1), 0.0)
-        s1 = s1 + jnp.where(odd, (sgn_lo + sgn_hi) * j_down, 0.0)
-        scale = jnp.maximum(jnp.abs(j_down), jnp.abs(j_n))
-        return (j_n / scale, j_down / scale, norm / scale, s0 / scale, s1 / scale)
+        Y₀ = (2/π)[(ln(x/2)+γ) J₀ − 2 Σ (−1)ⁿ J_{2n}/n]
+        Y₁ = (2/π)[(ln(x/2)+γ) J₁ − J₀/x + Σ (−1)ⁿ (J_{2n−1} − J_{2n+1})/n]
 
-    init = (jnp.zeros_like(x), jnp.full_like(x, 1e-30), jnp.zeros_like(x),
-            jnp.zeros_like(x), jnp.zeros_like(x))
-    # after n_start steps the pair is (J₁, J₀)
-    j1, j0, norm, s0, s1 = jax.lax.fori_loop(0, n_start, body, init)
+    accumulated in the same sweep. What the interpolant of :func:`theodorsen` is built
+    from."""
+    x = np.asarray(x, dtype=np.float64)
+    j_up, j_n = np.zeros_like(x), np.full_like(x, 1e-30)
+    norm, s0, s1 = np.zeros_like(x), np.zeros_like(x), np.zeros_like(x)
+    for n in range(_MILLER_START, 0, -1):
+        j_down = 2.0 * n / x * j_n - j_up  # J_{n−1}, all scaled by a common factor
+        m = n - 1
+        if m > 0 and m % 2 == 0:
+            norm = norm + 2.0 * j_down
+            s0 = s0 + (-1.0) ** (m // 2) * j_down / (m // 2)
+        elif m % 2 == 1:  # J_m enters Y₁ as (−1)^p/p for m = 2p−1, −(−1)^p/p for m = 2p+1
+            p_lo, p_hi = (m + 1) // 2, (m - 1) // 2
+            weight = (-1.0) ** p_lo / p_lo - ((-1.0) ** p_hi / p_hi if p_hi >= 1 else 0.0)
+            s1 = s1 + weight * j_down
+        scale = np.maximum(np.abs(j_down), np.abs(j_n))
+        j_up, j_n, norm, s0, s1 = j_n / scale, j_down / scale, norm / scale, s0 / scale, s1 / scale
+    j1, j0 = j_up, j_n
     norm = norm + j0
     j0, j1, s0, s1 = j0 / norm, j1 / norm, s0 / norm, s1 / norm
-    log_term = jnp.log(x / 2) + _EULER_GAMMA
-    y0 = 2 / jnp.pi * (log_term * j0 - 2.0 * s0)
-    y1 = 2 / jnp.pi * (log_term * j1 - j0 / x + s1)
+    log_term = np.log(x / 2) + _EULER_GAMMA
+    y0 = 2 / np.pi * (log_term * j0 - 2.0 * s0)
+    y1 = 2 / np.pi * (log_term * j1 - j0 / x + s1)
     return j0, j1, y0, y1
 
 
-def _hankel_pq(x, nu: int):
-    """Hankel's P_ν(x), Q_ν(x) (A&S 9.2.9–9.2.10): the terms as one cumulative product
-    over k (a few operations, not one per term, so every use compiles small)."""
-    k = np.arange(1, _ASYMPTOTIC_TERMS)
-    factors = (4.0 * nu * nu - (2 * k - 1) ** 2) / (8.0 * k) / x[..., None]
-    terms = jnp.cumprod(factors, axis=-1) * (-1.0) ** (k // 2)
-    p = 1.0 + jnp.sum(jnp.where(k % 2 == 0, terms, 0.0), axis=-1)
-    q = jnp.sum(jnp.where(k % 2 == 1, terms, 0.0), axis=-1)
-    return p, q
+def _exact_small(k):
+    """C(k) for 0 < k ≤ 25 from the Bessel functions (numpy)."""
+    j0, j1, y0, y1 = bessel_j0_j1_y0_y1(k)
+    h0, h1 = j0 - 1j * y0, j1 - 1j * y1
+    return h1 / (h1 + 1j * h0)
 
 
-def _asymptotic(x):
-    """J₀, J₁, Y₀, Y₁ for large x by Hankel's expansion (A&S 9.2.5–9.2.6)."""
-    amp = jnp.sqrt(2 / (jnp.pi * x))
-    out = []
+#: Trapezoidal nodes of the integrals of :func:`_laplace_exact`, and the exponent at
+#: which they are cut (e^{−40}: below rounding).
+_LAPLACE_NODES = 64
+_LAPLACE_CUT = 40.0
+
+
+def _laplace_exact(s):
+    """``K₁(s)/(K₀(s) + K₁(s))`` for s > 0 (numpy): ``e^s K_ν(s) = ∫₀^∞ e^{−s(cosh t − 1)}
+    cosh νt dt`` by the trapezoidal rule on :data:`_LAPLACE_NODES` nodes up to
+    ``s(cosh T − 1) = 40`` (the integrand is analytic in the strip |Im t| < π/2: the rule
+    converges geometrically, ~1e-15)."""
+    s = np.asarray(s, dtype=np.float64)
+    top = np.arccosh(1.0 + _LAPLACE_CUT / s)
+    t = top[..., None] * np.linspace(0.0, 1.0, _LAPLACE_NODES + 1)
+    w = np.exp(-s[..., None] * (np.cosh(t) - 1.0))
+    w[..., 0] *= 0.5
+    w[..., -1] *= 0.5
+    k0, k1 = np.sum(w, axis=-1), np.sum(w * np.cosh(t), axis=-1)
+    return k1 / (k0 + k1)
+
+
+@functools.cache
+def _chebyshev_table(laplace: bool) -> np.ndarray:
+    """Chebyshev coefficients of C on each piece of t = ln k (or of the continued C on
+    t = ln s), ``(_PIECES, _DEGREE + 1)``: interpolation at the Chebyshev points of the
+    first kind."""
+    nodes = np.cos(np.pi * (np.arange(_DEGREE + 1) + 0.5) / (_DEGREE + 1))
+    t = _T_BOTTOM + np.arange(_PIECES)[:, None] + (nodes + 1) / 2
+    values = (_laplace_exact if laplace else _exact_small)(np.exp(t))
+    vander = np.polynomial.chebyshev.chebvander(nodes, _DEGREE)
+    return np.linalg.solve(vander, values.T).T
+
+
+def _interpolated(x, laplace: bool):
+    """The table of :func:`_chebyshev_table` at 0 < x ≤ 25 (Clenshaw's recurrence,
+    unrolled: no loop)."""
+    t = jnp.log(x)
+    piece = jnp.clip(jnp.floor(t - _T_BOTTOM), 0, _PIECES - 1).astype(jnp.int32)
+    u = 2.0 * (t - _T_BOTTOM - piece) - 1.0
+    coefficients = jnp.asarray(_chebyshev_table(laplace))[piece]  # (..., _DEGREE + 1)
+    b1 = b2 = jnp.zeros_like(coefficients[..., 0])
+    for j in range(_DEGREE, 0, -1):
+        b1, b2 = coefficients[..., j] + 2.0 * u * b1 - b2, b1
+    return coefficients[..., 0] + u * b1 - b2
+
+
+def _asymptotic_coefficients(nu: int) -> np.ndarray:
+    """``c_m = Π_{j ≤ m} (4ν² − (2j − 1)²)/(8j)``, m < :data:`_ASYMPTOTIC_TERMS`: Hankel's
+    expansions (A&S 9.2.5–9.2.10, 9.7.2) are ``H_ν⁽²⁾(x) ∝ Σ c_m (−i/x)^m`` and
+    ``K_ν(s) ∝ Σ c_m s^{−m}``, with the same prefactor for ν = 0 and 1 up to a factor that
+    cancels from C."""
+    j = np.arange(1, _ASYMPTOTIC_TERMS)
+    return np.concatenate([[1.0], np.cumprod((4.0 * nu * nu - (2 * j - 1) ** 2) / (8.0 * j))])
+
+
+def _far(w):
+    """C from the asymptotic series at ``w = −i/k`` (w = 1/s on the real axis):
+    ``S₁(w)/(S₁(w) + S₀(w))``, ``S_ν(w) = Σ c_m w^m`` by Horner (no loop)."""
+    sums = []
     for nu in (0, 1):
-        p, q = _hankel_pq(x, nu)
-        chi = x - (nu / 2 + 0.25) * jnp.pi
-        out.append((amp * (p * jnp.cos(chi) - q * jnp.sin(chi)),
-                    amp * (p * jnp.sin(chi) + q * jnp.cos(chi))))
-    (j0, y0), (j1, y1) = out
-    return j0, j1, y0, y1
-
-
-def bessel_j0_j1_y0_y1(x: Float[Array, "..."]):
-    """``(J₀(x), J₁(x), Y₀(x), Y₁(x))`` for real x > 0, float64, to ~1e-15."""
-    x = jnp.asarray(x, dtype=jnp.float64)
-    small = x <= _SWITCH
-    xm = jnp.where(small, jnp.maximum(x, 1e-300), _SWITCH)
-    xa = jnp.where(small, 2 * _SWITCH, x)
-    near = _miller(xm)
-    far = _asymptotic(xa)
-    return tuple(jnp.where(small, a, b) for a, b in zip(near, far))
+        total = jnp.zeros_like(w)
+        for c in _asymptotic_coefficients(nu)[::-1]:
+            total = total * w + c
+        sums.append(total)
+    return sums[1] / (sums[1] + sums[0])
 
 
 #: Below this reduced frequency C(k) = 1 − (π/2 + ...)k is replaced by its limit 1.
@@ -127,17 +166,25 @@ def theodorsen(k: Float[Array, "..."]) -> Complex[Array, "..."]:
     zero = k < _K_ZERO
     ks = jnp.where(zero, 1.0, k)
     small = ks <= _SWITCH
-    # small k: from the Bessel functions
-    j0, j1, y0, y1 = _miller(jnp.where(small, ks, _SWITCH))
-    h0 = j0 - 1j * y0
-    h1 = j1 - 1j * y1
-    c_small = h1 / (h1 + 1j * h0)
-    # large k: the oscillating factor √(2/πk)e^{−ik} cancels, leaving P and Q only
-    xa = jnp.where(small, 2 * _SWITCH, ks)
-    p0, q0 = _hankel_pq(xa, 0)
-    p1, q1 = _hankel_pq(xa, 1)
-    c_large = (p1 - 1j * q1) / ((p1 - 1j * q1) + (p0 - 1j * q0))
-    return jnp.where(zero, 1.0 + 0j, jnp.where(small, c_small, c_large))
+    near = _interpolated(jnp.where(small, ks, _SWITCH), laplace=False)
+    far = _far(-1j / jnp.where(small, 2 * _SWITCH, ks))
+    return jnp.where(zero, 1.0 + 0j, jnp.where(small, near, far))
+
+
+def theodorsen_laplace(s: Float[Array, "..."]) -> Float[Array, "..."]:
+    """Theodorsen's function continued to a real, positive Laplace variable
+    ``s = pb/U`` (p real > 0, i.e. k = −is): ``C = K₁(s)/(K₀(s) + K₁(s))``, real, 1 at
+    s = 0 and ½ as s → ∞ — the factor on the positive real axis, where the divergence-type
+    roots of the flutter determinant lie. Loop-free, as :func:`theodorsen`: a Chebyshev
+    interpolant in ln s for s ≤ 25 (built from an integral representation), the
+    asymptotic series above; ~1e-15."""
+    s = jnp.asarray(s, dtype=jnp.float64)
+    tiny = s < _K_ZERO
+    x = jnp.where(tiny, 1.0, s)
+    small = x <= _SWITCH
+    near = _interpolated(jnp.where(small, x, _SWITCH), laplace=True)
+    far = _far(1.0 / jnp.where(small, 2 * _SWITCH, x)).real
+    return jnp.where(tiny, 1.0, jnp.where(small, near, far))
 
 
 #: R.T. Jones' coefficients (ψ₁, ψ₂) and exponents (ε₁, ε₂) of Wagner's function
@@ -156,31 +203,3 @@ def jones_approximation(k: Float[Array, "..."], psi=JONES_PSI,
     k = jnp.asarray(k, dtype=jnp.float64)
     ik = 1j * k
     return 1.0 - sum(p * ik / (ik + e) for p, e in zip(psi, eps))
-
-
-
-#: Trapezoidal nodes of the integrals of :func:`theodorsen_laplace`, and the exponent at
-#: which they are cut (e^{−40}: below rounding).
-_LAPLACE_NODES = 64
-_LAPLACE_CUT = 40.0
-
-
-def theodorsen_laplace(s: Float[Array, "..."]) -> Float[Array, "..."]:
-    """Theodorsen's function continued to a real, positive Laplace variable
-    ``s = pb/U`` (p real > 0, i.e. k = −is): ``C = K₁(s)/(K₀(s) + K₁(s))``, real, 1 at
-    s = 0 and ½ as s → ∞ — the factor on the positive real axis, where the divergence-type
-    roots of the flutter determinant lie.
-
-    ``e^s K_ν(s) = ∫₀^∞ e^{−s(cosh t − 1)} cosh νt dt`` by the trapezoidal rule on
-    :data:`_LAPLACE_NODES` nodes up to ``s(cosh T − 1) = 40`` (the integrand is analytic in
-    the strip |Im t| < π/2: the rule converges geometrically, ~1e-15 here)."""
-    s = jnp.asarray(s, dtype=jnp.float64)
-    tiny = s < 1e-14
-    x = jnp.where(tiny, 1.0, s)
-    top = jnp.arccosh(1.0 + _LAPLACE_CUT / x)
-    t = top[..., None] * jnp.linspace(0.0, 1.0, _LAPLACE_NODES + 1)
-    w = jnp.exp(-x[..., None] * (jnp.cosh(t) - 1.0))
-    w = w.at[..., 0].multiply(0.5).at[..., -1].multiply(0.5)
-    k0 = jnp.sum(w, axis=-1)
-    k1 = jnp.sum(w * jnp.cosh(t), axis=-1)
-    return jnp.where(tiny, 1.0, k1 / (k0 + k1))

@@ -12,15 +12,19 @@ the process is unaffected — where the installed XLA knows the option
 (:func:`compiler_options`). Pass the same options to your own ``jax.jit`` around aerojax
 calls: ``jax.jit(f, compiler_options=aerojax.compiler_options())``.
 
-Two profiles (:data:`LATENCY`, :data:`THROUGHPUT`). A program that is compiled to run once
-or a few times — one wing's flutter or divergence search, its eigenvalues, a tuning step —
-waits on its compilation, not on its run: it is compiled with LLVM's optimisations off
-(``xla_backend_optimization_level=0``; measured on the 2-core machine, 4-2-2 wing: one
-flutter solve compiles in 2.7 s instead of 4.4 s and runs in 1.1 ms instead of 0.6 ms; its
-value and gradient compile in 4.2 s instead of 8.2 s and run in 2.6 instead of 1.2 ms; the
-answers agree to 1e-13 relative). A program whose run dominates — the batched sweep
-chunks, time integration and LCO — keeps XLA's full optimisation (the 1681-wing sweep of
-Fig. 33(a) would run 3× slower without it).
+Three profiles (:data:`LATENCY`, :data:`BALANCED`, :data:`THROUGHPUT`). A program that is
+compiled to run once or a few times — one wing's flutter or divergence search, its
+eigenvalues, a tuning step — waits on its compilation, not on its run: it is compiled with
+LLVM's optimisations off (``xla_backend_optimization_level=0``; measured on the 2-core
+machine, 4-2-2 wing: one flutter solve compiles in 2.7 s instead of 4.4 s and runs in
+1.1 ms instead of 0.6 ms; its value and gradient compile in 4.2 s instead of 8.2 s and run
+in 2.6 instead of 1.2 ms; the answers agree to 1e-13 relative). A program whose run
+dominates — the batched sweep chunks, time integration and LCO — keeps XLA's full
+optimisation (the 1681-wing sweep of Fig. 33(a) would run 3× slower without it). Between
+them, a program that is compiled per wing but runs long loops — the root count that
+certifies every Theodorsen answer (docs/theory.md §6.9) — is compiled at level 1
+(:data:`BALANCED`; Goland wing, the certificate's three counts: compiled in 2.6 s instead
+of 1.3 s at level 0, run in 13 ms instead of 63 ms).
 """
 
 import functools
@@ -35,8 +39,8 @@ _WANTED = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_multi_thread_eigen": F
 #: Profiles: LLVM's optimisation level for programs that run once (compile-bound) and for
 #: programs whose run dominates (3 is XLA's default; explicit, so that it also holds in a
 #: process whose ``XLA_FLAGS`` ask for less, as the test suite's do).
-LATENCY, THROUGHPUT = "latency", "throughput"
-_LEVELS = {LATENCY: 0, THROUGHPUT: 3}
+LATENCY, BALANCED, THROUGHPUT = "latency", "balanced", "throughput"
+_LEVELS = {LATENCY: 0, BALANCED: 1, THROUGHPUT: 3}
 #: jaxlib versions known to accept the same choice as an ``XLA_FLAGS`` entry (XLA aborts
 #: the process on an unknown flag, so it is never guessed).
 _FLAG_VERSIONS = ("0.10.",)
@@ -66,7 +70,8 @@ def compiler_options(profile: str = THROUGHPUT) -> dict:
     False, "xla_cpu_multi_thread_eigen": False, "xla_backend_optimization_level": 3}``
     (``profile="throughput"``, for programs whose run dominates, such as your own
     ``jit(vmap(...))`` of a parameter sweep) or the same with level 0
-    (``profile="latency"``, for programs that run once), where this XLA accepts them,
+    (``profile="latency"``, for programs that run once; ``"balanced"``: level 1, for
+    programs compiled per wing that run long loops), where this XLA accepts them,
     else ``{}``; the numerics are the same to rounding."""
     options = _profile_options(profile)
     return options if _accepted() else {}
@@ -88,7 +93,8 @@ def process_flag(profile: str = THROUGHPUT) -> str | None:
 def jit(fun, *, profile: str = LATENCY, **jit_kwargs):
     """``jax.jit(fun, **jit_kwargs)``, compiled with ``compiler_options(profile)`` when
     called at top level (``profile``: :data:`LATENCY` for programs that run once,
-    :data:`THROUGHPUT` where the run dominates). JAX accepts compiler options only on the
+    :data:`BALANCED` for those that run long loops, :data:`THROUGHPUT` where the run
+    dominates). JAX accepts compiler options only on the
     outermost ``jit``: called with traced arguments (under another transformation) or from
     inside another ``jit``, the plain version runs, and the enclosing program's options
     apply."""

@@ -25,13 +25,14 @@ from __future__ import annotations
 
 from functools import partial
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from aerojax.aero.models import QuasiSteady, Wagner, as_aero
 from aerojax.aero.unsteady import frequency_matrix
-from aerojax.core.compile import jit
+from aerojax.core.compile import BALANCED, jit
 from aerojax.core.dense import det as dense_det
 from aerojax.core.dense import eigvals as dense_eigvals
 from aerojax.core.dense import solve as dense_solve
@@ -212,7 +213,8 @@ def wagner_start(model, modes, u_max, n_grid, rtol):
 _WAGNER_STATE = partial(linear_state_matrix, aero=Wagner())
 
 
-def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, start):
+def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, start,
+                         certify=True):
     """``(y, status, shape)``, ``y = (U_F, ω_F)`` with the tangent of the matched-point
     equations (traceable; the model screened). ``start(model, modes, u_max, n_grid,
     rtol) -> (U, status, λ)`` gives the Wagner crossing continued to Theodorsen's matched
@@ -221,7 +223,8 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
     ``n_grid`` speeds, then Newton on the matched point), which cannot miss a crossing
     that a branch march misses. Either way ``FOUND`` only where Newton converges to a
     matched point in the search range that the count certifies as the first crossing
-    (:func:`~aerojax.linear.root_count.count_certificate`, docs/theory.md §6.9).
+    (:func:`~aerojax.linear.root_count.count_certificate`, docs/theory.md §6.9); with
+    ``certify=False`` that certificate is left to the caller (:func:`certified`).
     ``model`` may be a :class:`~aerojax.static.loaded.LoadedWing`: then every step runs on
     the wing linearized about its equilibrium (:func:`~aerojax.static.loaded.harmonic_system`)."""
 
@@ -240,8 +243,9 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
                      & (y[0] <= um) & (y[1] > 0)
                      & (crossing_rate(m, modes, aero, y) * y[0] / y[1] > TRANSVERSAL))
         y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
-        certified = converged & count_certificate(m, modes, aero, grid[0], y[0])
-        status = jnp.where((status == Status.FOUND) & ~certified, Status.NOT_CONVERGED,
+        if certify:
+            converged = converged & count_certificate(m, modes, aero, grid[0], y[0])
+        status = jnp.where((status == Status.FOUND) & ~converged, Status.NOT_CONVERGED,
                            status).astype(jnp.int32)
         return y, status, _null_shape(m, modes, aero, y)
 
@@ -280,13 +284,43 @@ def crossing_rate(model, modes, aero, y):
     return (-h_u / h_p).real
 
 
-def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
+def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False, certify=True):
     """Theodorsen flutter of the straight wing (see :func:`aerojax.flutter`,
     :func:`matched_point_search`)."""
     model, u_max, rtol, invalid = screen(model, u_max, rtol, modes)
     y, status, shape = matched_point_search(model, modes, aero, u_max, n_grid, rtol,
-                                            march=march, start=wagner_start)
+                                            march=march, start=wagner_start, certify=certify)
     return matched_result(model, y, mark_invalid(status, invalid), shape, u_max)
+
+
+def _certificate(model, modes, aero, u_max, speed):
+    """:func:`~aerojax.linear.root_count.count_certificate` of ``speed`` as the first
+    flutter speed of the wing above its lowest searched speed (a stand-in speed where
+    ``speed`` is not finite, the answer then unused)."""
+    model, u_max, _, _ = screen(model, u_max, 1e-12, modes)
+    u_low = grid_speeds(model, u_max, 1)[0]  # the grids' first speed, whatever n_grid
+    speed = jnp.where(jnp.isfinite(speed) & (speed > u_low), speed, u_max)
+    return count_certificate(model, modes, aero, u_low, speed)
+
+
+# Its own program, compiled at LLVM level 1 (BALANCED): the count's loops run ~3x faster
+# than at level 0 for +0.9 s of compilation, and the default search, the count search
+# and every n_grid share it (docs/theory.md §6.9).
+_certificate_jit = partial(jit, profile=BALANCED, static_argnames=("modes", "aero"))(
+    _certificate)
+
+
+def certified(model, modes, aero, u_max, result: FlutterResult) -> FlutterResult:
+    """``result`` with every ``FOUND`` that the count does not certify
+    (:func:`_certificate`) turned ``NOT_CONVERGED``; nothing is counted where nothing was
+    found (concrete calls). The count is not differentiated (its inputs stopped)."""
+    found = result.status == Status.FOUND
+    if is_concrete(found) and not bool(jnp.any(found)):
+        return result
+    wing, u_max, speed = jax.lax.stop_gradient((model, u_max, result.speed))
+    ok = _certificate_jit(wing, modes, aero, u_max, speed)
+    status = jnp.where(found & ~ok, Status.NOT_CONVERGED, result.status).astype(jnp.int32)
+    return eqx.tree_at(lambda r: r.status, result, status)
 
 
 def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:
@@ -297,7 +331,8 @@ def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:
                            **extra)
 
 
-_pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)
+_pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march", "certify"))(
+    _pk_result)
 
 
 def with_march_fallback(result, march):
@@ -317,8 +352,13 @@ def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     :func:`~aerojax.linear.boundary.fallback_n_grid` speeds).
     ``march``: that count search only. ``aero``: a model object or its name."""
     aero = as_aero(aero)
-    result = _pk_jit(model, modes, aero, u_max, n_grid, rtol, march=march)
+
+    def solve(n, count_search_only):
+        result = _pk_jit(model, modes, aero, u_max, n, rtol, march=count_search_only,
+                         certify=False)
+        return certified(model, modes, aero, u_max, result)
+
+    result = solve(n_grid, march)
     if march:
         return result
-    return with_march_fallback(result, lambda: _pk_jit(
-        model, modes, aero, u_max, fallback_n_grid(aero, n_grid), rtol, march=True))
+    return with_march_fallback(result, lambda: solve(fallback_n_grid(aero, n_grid), True))

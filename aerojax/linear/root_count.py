@@ -16,21 +16,22 @@ apparent mass, so p²M dominates), hence
 
 counted on ω ≥ 0 only (g(−iω) is the conjugate of g(iω): 𝒞(−k) = conj 𝒞(k)). The phase is
 sampled on a logarithmic grid and every interval whose phase increment exceeds
-:data:`MAX_TURN` is split (:data:`SPLIT` parts, :data:`PASSES` passes, at most
-:data:`PER_PASS` intervals a pass, fastest first), so a root near the axis, which turns
-the phase by ≈ ±π within a width of its distance to the axis, is always resolved. Where
-the budget runs out, a root sits on the axis or the far end has not yet converged, the
-count says it is uncertain — never a silently wrong integer.
+:data:`MAX_TURN`, or that may hide a pair of roots (:data:`NEWTON_REACH`), is split
+(:data:`SPLIT` parts, :data:`PER_PASS` intervals a pass, most urgent first, at most
+:data:`PASSES` passes), so a root near the axis, which turns the phase by ≈ ±π within a
+width of its distance to the axis, is always resolved; the positive real axis, where the
+divergence-type roots lie, is sampled in the same loop. Where the budget runs out, a root
+sits on the axis or the far end has not yet converged, the count says it is uncertain —
+never a silently wrong integer.
 
 For a :class:`~aerojax.static.loaded.LoadedWing` the contour is the ray
 p = (ν + i)ω, ν = :data:`~aerojax.static.loaded.NEUTRAL`: undamped modes that no load
 couples sit on the axis and count as neutral, as in the eigenvalue searches (𝒞 there
 from its first-order expansion in the tiny imaginary part of k).
 
-Status: tested against the eigenvalue counts (tests/test_root_count.py) but not yet the
-certificate of the Theodorsen searches: wired into them, it refused the Pazy wing's
-answer (the count at the lowest searched speed, where lightly damped modes sit next to the
-axis, is uncertain), docs/theory.md §6.9.
+The certificate of every Theodorsen flutter answer (:func:`count_certificate`) and the
+search driven by the count (:func:`count_search`) are built on it (docs/theory.md §6.6,
+§6.9).
 """
 
 from __future__ import annotations
@@ -46,11 +47,12 @@ from aerojax.core.status import Status
 from aerojax.static.loaded import harmonic_system, neutral_band, still_air_stiffness
 
 #: Base grid: points per decade of ω, and the span below the lowest and above the highest
-#: frequency scale (uncoupled frequencies a_j and U/b) in decades. Its length is that of
-#: a refinement pass, PER_PASS·(SPLIT − 1): 96 points, 11.9 decades at most.
+#: frequency scale (uncoupled frequencies a_j and U/b) in decades; BASE_POINTS in all
+#: (11.9 decades at most), evaluated in BASE_POINTS / (PER_PASS·(SPLIT − 1)) loop passes.
 PER_DECADE = 8
 LOW_DECADES = 3.0
 HIGH_DECADES = 3.0
+BASE_POINTS = 96
 #: An interval is split while its phase increment exceeds this [rad] (a root nearer the
 #: axis than the interval is wide turns it by ≈ π).
 MAX_TURN = 0.25 * jnp.pi
@@ -58,11 +60,14 @@ MAX_TURN = 0.25 * jnp.pi
 #: distances |g/g'| at its ends: a pair of roots, whose turns may cancel, may lie inside.
 NEWTON_REACH = 0.8
 #: Refinement budget: passes, intervals split per pass (most urgent first), parts each.
-PASSES = 12
+#: A pass evaluates PER_PASS·(SPLIT − 1) = 24 points: a speed's refinement splits 3–21
+#: intervals a pass (measured on the Goland wing), so larger passes were mostly padding
+#: (32 intervals a pass evaluated 4× the points and took as many passes).
+PASSES = 40
 #: Passes on the ray of a loaded wing, where an undamped mode that no load couples lies
 #: ν|p| from the contour: splits by 4 down to ~1e-10 of |p| take about 16 more.
-LOADED_PASSES = 28
-PER_PASS = 32
+LOADED_PASSES = 60
+PER_PASS = 8
 SPLIT = 4
 #: Intervals narrower than this (relative) are not split: a turn left there is a root on
 #: the contour, and the count is uncertain.
@@ -99,40 +104,35 @@ def _scales(model, split, modes):
     return a, jnp.min(a), jnp.maximum(jnp.max(a), aero_rate)
 
 
-def _evaluator(model, split, modes, aero, a):
-    """``(g, dg/dω)`` on the contour and ``(g, dg/dσ)`` on the positive real axis, each
-    for a vector of abscissae ≥ 0 (``inf`` slots give g = 1, slope 0)."""
+def _evaluator(model, split, aero, a):
+    """``evaluate(x, real) -> (g, dg/dx)`` for vectors of abscissae x ≥ 0: on the contour
+    (x = ω) where ``real`` is False, on the positive real axis (x = σ) where it is True;
+    one determinant for both (``inf`` slots give g = 1, slope 0)."""
     nu = neutral_band(model)
     mass = split.mass
     norm = dense_det(mass / jnp.diagonal(mass)[:, None])
 
-    def factor(k):
+    def contour_factor(k):
         if nu == 0.0:
             return aero.lift_deficiency(k)
         c, dc = jax.jvp(aero.lift_deficiency, (k,), (jnp.ones_like(k),))
         return c - 1j * nu * k * dc  # 𝒞(k(1 − iν)) to first order in ν
 
-    def on_contour(w):
-        p = (nu + 1j) * w
-        m, c, k = split.with_factor(factor(split.reduced_frequencies(w)))
+    def g(x, real):
+        p = jnp.where(real, x + 0j, (nu + 1j) * x)
+        k = split.reduced_frequencies(x)  # k, or s = σb/U on the real axis
+        factor = jnp.where(real, aero.laplace_deficiency(k) + 0j, contour_factor(k))
+        m, c, k = split.with_factor(factor)
         rows = 1.0 / (jnp.diagonal(mass) * (p + a) ** 2)
         return dense_det(rows[:, None] * (p**2 * m + p * c + k)) / norm
 
-    def on_real_axis(sigma):
-        m, c, k = split.with_factor(aero.laplace_deficiency(split.semichords * sigma
-                                                            / jnp.maximum(split.speed, 1e-300)))
-        rows = 1.0 / (jnp.diagonal(mass) * (sigma + a) ** 2)
-        return dense_det(rows[:, None] * (sigma**2 * m + sigma * c + k)) / norm + 0j
+    def one(x, real):
+        finite = jnp.isfinite(x)
+        value, slope = jax.jvp(lambda y: g(y, real), (jnp.where(finite, x, 1.0),),
+                               (jnp.ones(()),))
+        return jnp.where(finite, value, 1.0 + 0j), jnp.where(finite, slope, 0j)
 
-    def with_slope(g):
-        def one(x):
-            finite = jnp.isfinite(x)
-            value, slope = jax.jvp(g, (jnp.where(finite, x, 1.0),), (jnp.ones(()),))
-            return jnp.where(finite, value, 1.0 + 0j), jnp.where(finite, slope, 0j)
-
-        return jax.vmap(one)
-
-    return with_slope(on_contour), with_slope(on_real_axis)
+    return jax.vmap(one)
 
 
 def _turns(x, g):
@@ -142,10 +142,10 @@ def _turns(x, g):
 
 
 def _base_grid(lo, hi):
-    """0, then PER_PASS·(SPLIT − 1) − 1 geometric points, :data:`PER_DECADE` a decade,
-    from 10^−LOW·lo to 10^HIGH·hi (fewer decades where they span less; more are cut, and
-    the far-end check then fails)."""
-    n = PER_PASS * (SPLIT - 1) - 1
+    """0, then BASE_POINTS − 1 geometric points, :data:`PER_DECADE` a decade, from
+    10^−LOW·lo to 10^HIGH·hi (fewer decades where they span less; more are cut, and the
+    far-end check then fails)."""
+    n = BASE_POINTS - 1
     start = lo * 10.0 ** (-LOW_DECADES)
     span = jnp.minimum(jnp.log(hi * 10.0 ** HIGH_DECADES / start),
                        (n - 1) / PER_DECADE * jnp.log(10.0))
@@ -175,40 +175,97 @@ def _urgency(x, g, slope, turn_limit):
     return jnp.where(valid & jnp.isfinite(score), score, jnp.where(valid, jnp.inf, 0.0))
 
 
-def _refined(evaluate, base, turn_limit, passes=PASSES):
-    """``(x, g, resolved)``: ``evaluate`` at ``base``, then every interval with
-    :func:`_urgency` above 1 split into :data:`SPLIT` (:data:`PER_PASS` a pass, most
-    urgent first, at most ``passes``); ``resolved`` where none is left (none
-    below :data:`MIN_WIDTH` either). One lax loop whose first pass evaluates the base:
-    ``evaluate`` is compiled once (``base`` holds PER_PASS·(SPLIT − 1) points)."""
-    batch = base.shape[0]
-    capacity = batch * (passes + 1)
-    x = jnp.full(capacity, jnp.inf)
-    g = jnp.ones(capacity, complex)
-    slope = jnp.zeros(capacity, complex)
+def _most_urgent(urgency):
+    """``(urgency, index)`` of the :data:`PER_PASS` largest entries, by repeated argmax
+    (``lax.top_k`` sorts the whole array on the CPU: measured, half the count's time)."""
+    tops, picks = [], []
+    for _ in range(PER_PASS):
+        i = jnp.argmax(urgency)
+        tops.append(urgency[i])
+        picks.append(i)
+        urgency = urgency.at[i].set(-jnp.inf)
+    return jnp.stack(tops), jnp.stack(picks)
+
+
+def _merged(x, g, slope, new_x, new_g, new_slope):
+    """The sorted samples ``(x, g, slope)`` (``inf`` slots last) with the new samples
+    merged in (``inf`` ones left out): the few new ones sorted, every sample placed by a
+    binary search in the other array (measured: a sort of the whole array each pass was a
+    third of the count's time)."""
+    capacity = x.shape[0]
+    order = jnp.argsort(new_x)
+    new_x, new_g, new_slope = new_x[order], new_g[order], new_slope[order]
+    at_new = jnp.arange(new_x.shape[0]) + jnp.searchsorted(x, new_x, side="right")
+    at_old = jnp.arange(capacity) + jnp.searchsorted(new_x, x, side="left")
+    at_new = jnp.where(jnp.isfinite(new_x), at_new, capacity)  # out of range: dropped
+    at_old = jnp.where(jnp.isfinite(x), at_old, capacity)
+
+    def place(old, fresh, empty):
+        out = jnp.full_like(old, empty)
+        return out.at[at_old].set(old, mode="drop").at[at_new].set(fresh, mode="drop")
+
+    return place(x, new_x, jnp.inf), place(g, new_g, 1.0 + 0j), place(slope, new_slope, 0j)
+
+
+#: The real axis starts from every REAL_BASE_STRIDE-th point of the base grid: g is real
+#: there, its sign changes are its roots, and a pair that may hide in a wide interval
+#: makes it split (the Newton reach), so it needs no fine start.
+REAL_BASE_STRIDE = 3
+
+#: Turn limits of the two sequences of :func:`_refined`: the contour's, and none on the
+#: real axis (there g is real: a sign change is a root, no reason to split).
+_TURN_LIMITS = (MAX_TURN, jnp.inf)
+
+
+def _refined(evaluate, base, passes=PASSES):
+    """``(x, g, resolved)``, each with a row for the contour and one for the real axis:
+    ``evaluate`` at ``base`` on both, then every interval with :func:`_urgency` above 1
+    split into :data:`SPLIT` (:data:`PER_PASS` a pass over both rows, most urgent first,
+    at most ``passes``); ``resolved`` where none is left (none below :data:`MIN_WIDTH`
+    either). One lax loop whose first passes evaluate the base: ``evaluate`` is traced
+    and compiled once, for PER_PASS·(SPLIT − 1) points."""
+    batch = PER_PASS * (SPLIT - 1)
+    real_base = base[::REAL_BASE_STRIDE]
+    n_base = base.shape[0] + real_base.shape[0]
+    base_passes = -(-n_base // batch)
+    pad = base_passes * batch - n_base
+    base_x = jnp.concatenate([base, real_base, jnp.full(pad, jnp.inf)])
+    base_row = jnp.concatenate([jnp.zeros(base.shape[0], jnp.int32),
+                                jnp.ones(real_base.shape[0] + pad, jnp.int32)])
+    capacity = batch * (base_passes + passes)
+    limits = jnp.asarray(_TURN_LIMITS)
+    urgency_of = jax.vmap(_urgency)
+    rows = jnp.arange(2)[:, None]
 
     def cond(carry):
-        x, g, slope, it = carry
-        return (it == 0) | ((it <= passes) & jnp.any(_urgency(x, g, slope, turn_limit) > 1))
+        *_, urgency, it = carry
+        return (it < base_passes) | ((it < base_passes + passes) & jnp.any(urgency > 1))
 
     def body(carry):
-        x, g, slope, it = carry
-        top, idx = jax.lax.top_k(_urgency(x, g, slope, turn_limit), PER_PASS)
-        new = jax.vmap(_split_points)(x[idx], x[idx + 1])  # (PER_PASS, SPLIT−1)
+        x, g, slope, urgency, it = carry
+        top, idx = _most_urgent(urgency.reshape(-1))
+        row, j = idx // (capacity - 1), idx % (capacity - 1)
+        new = jax.vmap(_split_points)(x[row, j], x[row, j + 1])  # (PER_PASS, SPLIT−1)
         new = jnp.where((top > 1)[:, None], new, jnp.inf).reshape(-1)
-        new = jnp.where(it == 0, base, new)
-        g_new, s_new = evaluate(new)
-        slots = it * batch + jnp.arange(batch)
-        x, g, slope = x.at[slots].set(new), g.at[slots].set(g_new), slope.at[slots].set(s_new)
-        order = jnp.argsort(x)
-        return x[order], g[order], slope[order], it + 1
+        row = jnp.repeat(row, SPLIT - 1)
+        start = jnp.minimum(it, base_passes - 1) * batch
+        in_base = it < base_passes
+        new = jnp.where(in_base, jax.lax.dynamic_slice(base_x, (start,), (batch,)), new)
+        row = jnp.where(in_base, jax.lax.dynamic_slice(base_row, (start,), (batch,)), row)
+        g_new, s_new = evaluate(new, row == 1)
+        mine = row[None, :] == rows  # (2, batch): which row each new point belongs to
+        x, g, slope = jax.vmap(_merged, in_axes=(0, 0, 0, 0, None, None))(
+            x, g, slope, jnp.where(mine, new, jnp.inf), g_new, s_new)
+        return x, g, slope, urgency_of(x, g, slope, limits), it + 1
 
-    x, g, slope, _ = jax.lax.while_loop(cond, body, (x, g, slope, jnp.array(0)))
-    width = x[1:] - x[:-1]
-    left = (_urgency(x, g, slope, turn_limit) > 1) | (
-        jnp.isfinite(x[1:]) & (width <= MIN_WIDTH * x[1:])
-        & (jnp.abs(_turns(x, g)) > jnp.minimum(turn_limit, jnp.pi / 2)))
-    return x, g, ~jnp.any(left)
+    start = (jnp.full((2, capacity), jnp.inf), jnp.ones((2, capacity), complex),
+             jnp.zeros((2, capacity), complex), jnp.zeros((2, capacity - 1)), jnp.array(0))
+    x, g, slope, urgency, _ = jax.lax.while_loop(cond, body, start)
+    width = x[:, 1:] - x[:, :-1]
+    turns = jax.vmap(_turns)(x, g)
+    left = (urgency > 1) | (jnp.isfinite(x[:, 1:]) & (width <= MIN_WIDTH * x[:, 1:])
+                            & (jnp.abs(turns) > jnp.minimum(limits, jnp.pi / 2)[:, None]))
+    return x, g, ~jnp.any(left, axis=1)
 
 
 def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
@@ -220,15 +277,13 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     aero = as_aero(aero)
     split = harmonic_system(model, speed, modes)
     a, lo, hi = _scales(model, split, modes)
-    on_contour, on_real_axis = _evaluator(model, split, modes, aero, a)
-    base = _base_grid(lo, hi)
+    passes = PASSES if neutral_band(model) == 0.0 else LOADED_PASSES
+    x, gs, resolved = _refined(_evaluator(model, split, aero, a), _base_grid(lo, hi), passes)
+    (omega, sigma), (g, g_sigma) = x, gs
     # The real axis: sign changes of g(σ) (real), refined where a pair of roots may hide
     # between two samples (a sign change itself is no reason to split).
-    sigma, g_sigma, real_resolved = _refined(on_real_axis, base, jnp.inf)
     finite = jnp.isfinite(sigma[1:])
     real = jnp.sum(finite & (jnp.sign(g_sigma[1:].real) != jnp.sign(g_sigma[:-1].real)))
-    passes = PASSES if neutral_band(model) == 0.0 else LOADED_PASSES
-    omega, g, resolved = _refined(on_contour, base, MAX_TURN, passes)
     d = _turns(omega, g)
     last = jnp.sum(jnp.isfinite(omega)) - 1
     g_far = g[last]
@@ -242,7 +297,7 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     frequency = jnp.where(rate[steepest] < 0,
                           jnp.sqrt(omega[steepest] * omega[steepest + 1]), jnp.nan)
     g_real_far = g_sigma[jnp.sum(jnp.isfinite(sigma)) - 1].real
-    certain = (resolved & real_resolved & jnp.all(jnp.isfinite(g))
+    certain = (jnp.all(resolved) & jnp.all(jnp.isfinite(g))
                & jnp.all(jnp.isfinite(g_sigma))
                & (jnp.abs(g_far - 1.0) < FAR_TOLERANCE) & (jnp.abs(count - rounded) < 0.1)
                & (jnp.abs(g[0].imag) <= 1e-8 * jnp.abs(g[0].real)) & (rounded >= 0)

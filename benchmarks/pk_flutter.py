@@ -3,10 +3,12 @@
 Both solve the same model (strip theory, exact Theodorsen C(k), docs/theory.md §9.6) in the same
 run:
 
-* aerojax: ``aerojax.flutter(goland, (4, 2, 1), aero="theodorsen")`` — jit-compiled p-k:
-  every branch iterated on k = ωb/U with a pure-JAX C(k) along a 48-speed grid, the first
-  sign change refined by the Illinois method to 1e-12. The first call (trace + XLA
-  compilation + run) is timed separately; steady state is the median of repeated calls.
+* aerojax: ``aerojax.flutter(goland, (4, 2, 1), aero="theodorsen")`` — the Wagner model's
+  certified crossing continued to Theodorsen's matched point det Z(U, iω) = 0 by Newton
+  (docs/theory.md §6.6), then certified by counting the unstable roots of the exact
+  Theodorsen system at three speeds (argument principle, docs/theory.md §6.9; its own
+  program). The first call (trace + XLA compilation + run) is timed separately; steady
+  state is the median of repeated calls.
 * baseline: the same p-k written here in numpy/scipy from the textbook Theodorsen loads
   (``scipy.special.hankel2``, ``scipy.linalg.eigvals``, ``scipy.optimize.brentq`` to
   1e-12), on the mode integrals of ``benchmarks/baseline_numpy.py`` (written without

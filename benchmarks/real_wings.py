@@ -9,8 +9,9 @@ masses, finite-element in-vacuo modes as the Ritz basis, docs/theory.md §11), m
   every element's GJ, EI_flap, EI_lag, mass, inertia and cg offset and every concentrated
   mass's mass, chordwise offset and station — 138 entries — in one reverse pass). Quasi-
   steady: the eigenvalue grid search (24 states: above the Routh search's 16); Theodorsen:
-  the Wagner continuation, which on this wing cannot certify and falls back to the p-k
-  march on 400 speeds (docs/theory.md §6.8, §11.4). Timed in fresh processes
+  the Wagner continuation, which on this wing cannot certify and falls back to the search
+  driven by the count of unstable roots (docs/theory.md §6.9, §11.4); every Theodorsen
+  answer is certified by that count. Timed in fresh processes
   (``python -c "import aerojax; ..."``, launched by this script): the first calls (trace +
   compile + run) with the persistent compilation cache off (``AEROJAX_CACHE_DIR=off``:
   cold), with an empty cache folder (cold, and filling it) and with that folder filled

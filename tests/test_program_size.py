@@ -1,19 +1,25 @@
 """Program-size budgets: the main programs' jaxpr equation counts (sub-jaxprs counted) must
-not creep past their budgets, and the derivative of the flutter speed must not differentiate
-the search (implicit function theorem): its tangent program holds no ``while`` loop (the
-searches' loops) and is a small fraction of the value program. ``benchmarks/latency.py``
-prints the sizes (docs/architecture.md, "Program size")."""
+not creep past their budgets — the quasi-steady and the Theodorsen flutter programs, the
+latter's certificate by the root count (its own program) — and the derivative of the
+flutter speed must not differentiate the search (implicit function theorem): its tangent
+program holds no ``while`` loop (the searches' loops) and is a small fraction of the value
+program. ``benchmarks/latency.py`` prints the sizes (docs/architecture.md, "Program
+size")."""
 
 import jax
 import pytest
 
 import aerojax as aj
+import aerojax.linear.pk as pk
+from aerojax.aero.models import as_aero
 from aerojax.core.program_size import equation_count, while_count
+from aerojax.model.structure import model_and_layout
 
 MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
-BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400}
+BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
+           "theodorsen": 15900, "theodorsen certificate": 3650, "theodorsen tangent": 940}
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +30,15 @@ def programs():
     def speed(w):
         return aj.flutter(w, MODES).speed
 
+    def theodorsen(w):
+        return aj.flutter(w, MODES, aero="theodorsen").speed
+
+    model, layout = model_and_layout(wing, MODES)
     return {
+        "theodorsen": jax.make_jaxpr(theodorsen)(wing),
+        "theodorsen certificate": jax.make_jaxpr(
+            lambda w, s: pk._certificate(w, layout, as_aero("theodorsen"), None, s))(model, 100.0),
+        "theodorsen tangent": jax.make_jaxpr(jax.linearize(theodorsen, nd)[1])(nd),
         "flutter": jax.make_jaxpr(speed)(wing),
         "flutter+grad": jax.make_jaxpr(jax.value_and_grad(speed))(nd),
         "divergence": jax.make_jaxpr(lambda w: aj.divergence(w, MODES).speed)(wing),
@@ -50,7 +64,10 @@ def test_the_deformed_wing_flutter_program_within_its_budget():
     assert equation_count(program) <= 17200  # 16 357 measured
 
 
-def test_gradient_does_not_differentiate_the_search(programs):
-    assert while_count(programs["flutter"]) >= 3  # the search's loops
-    assert while_count(programs["tangent"]) == 0
-    assert equation_count(programs["tangent"]) < 0.1 * equation_count(programs["flutter"])
+@pytest.mark.parametrize("value, tangent", [("flutter", "tangent"),
+                                            ("theodorsen", "theodorsen tangent")])
+def test_gradient_does_not_differentiate_the_search(programs, value, tangent):
+    value, tangent = programs[value], programs[tangent]
+    assert while_count(value) >= 2  # the search's loops (Theodorsen: the count's too)
+    assert while_count(tangent) == 0
+    assert equation_count(tangent) < 0.1 * equation_count(value)

@@ -60,14 +60,15 @@ MAX_TURN = 0.25 * jnp.pi
 #: distances |g/g'| at its ends: a pair of roots, whose turns may cancel, may lie inside.
 NEWTON_REACH = 0.8
 #: Refinement budget: passes, intervals split per pass (most urgent first), parts each.
-#: A pass evaluates PER_PASS·(SPLIT − 1) = 24 points: a speed's refinement splits 3–21
+#: A pass evaluates PER_PASS·(SPLIT − 1) = 18 points: a speed's refinement splits 1–7
 #: intervals a pass (measured on the Goland wing), so larger passes were mostly padding
-#: (32 intervals a pass evaluated 4× the points and took as many passes).
-PASSES = 40
+#: (the Goland certificate's three counts at LLVM level 1: 11 ms with 6 intervals a pass,
+#: 15 ms with 8, 29 ms with 16; 32 a pass evaluated 4× the points and took as many passes).
+PASSES = 54
 #: Passes on the ray of a loaded wing, where an undamped mode that no load couples lies
 #: ν|p| from the contour: splits by 4 down to ~1e-10 of |p| take about 16 more.
-LOADED_PASSES = 60
-PER_PASS = 8
+LOADED_PASSES = 80
+PER_PASS = 6
 SPLIT = 4
 #: Intervals narrower than this (relative) are not split: a turn left there is a root on
 #: the contour, and the count is uncertain.

@@ -209,22 +209,22 @@ def test_an_uncoupled_undamped_mode_is_not_a_flutter_crossing():
     from aerojax.aero.models import Theodorsen
     from aerojax.linear.pk import TRANSVERSAL, crossing_rate
     from aerojax.model.assembly import Modes
-    from aerojax.static.loaded import LoadedWing
+    from aerojax.static.loaded import LoadedWing, frequency_system
 
     modes = Modes(*MODES)
     wing = WING.replace(c_lag=0.0).prepared(modes)
-    loaded = LoadedWing(wing, aj.StaticLoads())
+    loaded = frequency_system(LoadedWing(wing, aj.StaticLoads()), modes)
     structure = wing.structural_system(modes)
     lag = slice(modes.linear, modes.total)
     omega_lag = np.sqrt(np.linalg.eigvals(np.linalg.solve(
         np.asarray(structure.mass)[lag, lag], np.asarray(structure.stiffness)[lag, lag])).real)
     for u in (60.0, 120.0):
         for w in omega_lag:
-            rate = float(crossing_rate(loaded, modes, Theodorsen(), jnp.array([u, w])))
+            rate = float(crossing_rate(loaded, Theodorsen(), jnp.array([u, w])))
             assert abs(rate * u / w) < 1e-3 * TRANSVERSAL
     flutter = aj.flutter(WING.replace(c_lag=0.0), MODES, aero="theodorsen")
     y = jnp.array([float(flutter.speed), float(flutter.frequency)])
-    assert float(crossing_rate(loaded, modes, Theodorsen(), y)) * y[0] / y[1] > 0.1
+    assert float(crossing_rate(loaded, Theodorsen(), y)) * y[0] / y[1] > 0.1
 
 
 @pytest.mark.slow

@@ -13,6 +13,7 @@ import pytest
 import aerojax as aj
 from aerojax.linear.pk import matched_point_residual
 from aerojax.model.typical_section import SECTION
+from aerojax.static.loaded import frequency_system
 
 LPW = aj.lee_price_wong_section()
 
@@ -123,9 +124,10 @@ def test_wagner_coefficients_reach_the_search():
     assert int(res.status) == 0
     assert abs(float(res.speed) / float(jones.speed) - 1) > 1e-3
     y = jnp.stack([res.speed, res.frequency])
-    scale = float(jnp.max(jnp.abs(matched_point_residual(LPW, SECTION, custom, y * 1.01))))
-    assert float(jnp.max(jnp.abs(matched_point_residual(LPW, SECTION, custom, y)))) < 1e-8 * scale
-    assert float(jnp.max(jnp.abs(matched_point_residual(LPW, SECTION, aj.Wagner(), y)))) > \
+    system = frequency_system(LPW, SECTION)
+    scale = float(jnp.max(jnp.abs(matched_point_residual(system, custom, y * 1.01))))
+    assert float(jnp.max(jnp.abs(matched_point_residual(system, custom, y)))) < 1e-8 * scale
+    assert float(jnp.max(jnp.abs(matched_point_residual(system, aj.Wagner(), y)))) > \
         1e-4 * scale
     tiny = aj.Wagner(psi=(1e-12, 1e-12), eps=(0.0455, 0.3))
     assert float(aj.flutter(LPW, aero=tiny).speed) == pytest.approx(

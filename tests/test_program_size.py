@@ -19,7 +19,7 @@ MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
 BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
-           "theodorsen": 15900, "theodorsen certificate": 3650, "theodorsen tangent": 940}
+           "theodorsen": 13200, "theodorsen certificate": 3330, "theodorsen tangent": 840}
 
 
 @pytest.fixture(scope="module")

@@ -22,9 +22,15 @@ maps the modal downwash coefficients to generalized loads, and ``D₁ = diag(1�
 not written twice: ``C₀ = C_qs − F D₁`` and ``K₀ = K_qs − F D₀``. A wing whose section
 varies along the span (docs/theory.md §11.1) has one such circulatory term per part of
 constant section, ``Σ_g F_g 𝒞(k_g)[D₁,g q̇ + D₀ q]`` with its own ``k_g = ωb_g/U``.
+
+Every term is a polynomial in U, so the split system is assembled once per (model, modes)
+(:class:`HarmonicSystem`, :func:`harmonic_assembly`) and evaluated at each speed a search
+visits (docs/architecture.md, "Program size").
 """
 
 from __future__ import annotations
+
+from typing import ClassVar
 
 import equinox as eqx
 import jax
@@ -94,31 +100,78 @@ class SplitSystem(eqx.Module):
                                             self.load @ self.displacement))
 
 
-def split_system(model: StructuralModel, speed, modes: Modes) -> SplitSystem:
-    """The :class:`SplitSystem` of a structural model at ``speed`` [m/s]."""
-    speed = jnp.asarray(speed, dtype=jnp.float64)
+class HarmonicSystem(eqx.Module):
+    """The straight wing's :class:`SplitSystem` as a polynomial in the speed U, assembled
+    once per (model, modes) and handed to the frequency-domain searches, which evaluate it
+    at every speed they visit (:meth:`at`) instead of assembling again: the quasi-steady
+    matrices are ``M_a``, ``U C_a``, ``U² K_a`` (docs/theory.md §5.1), the circulatory
+    load is ``U F₁`` and its downwash ``D₁ q̇ + U D₀₁ q``, so
+
+        M(U) = M,  C₀(U) = C_s + U C₁,  K₀(U) = K_s + U² K₂.
+
+    Attributes: the coefficients (``damping1 = C₁``, ``stiffness2 = K₂``, ``load1 = F₁``,
+    ``displacement1 = D₀₁``), ``stiffness0`` = K_s the structural (still-air) stiffness;
+    ``semichords``, ``semichord`` as in :class:`SplitSystem`.
+    """
+
+    mass: Float[Array, "n n"]
+    damping0: Float[Array, "n n"]
+    damping1: Float[Array, "n n"]
+    stiffness0: Float[Array, "n n"]
+    stiffness2: Float[Array, "n n"]
+    load1: Float[Array, "g n n"]
+    rate: Float[Array, "g n n"]
+    displacement1: Float[Array, "n n"]
+    semichords: Float[Array, " g"]
+    semichord: Float[Array, ""]
+    #: Oscillatory roots this close (relative) to the axis count as neutral: none here
+    #: (see :class:`~aerojax.static.loaded.LoadedHarmonicSystem`).
+    neutral_band: ClassVar[float] = 0.0
+
+    @property
+    def still_air_stiffness(self) -> Float[Array, "n n"]:
+        """The structural stiffness K_s (a scale for determinants)."""
+        return self.stiffness0
+
+    def at(self, speed) -> SplitSystem:
+        """The :class:`SplitSystem` at ``speed`` [m/s]."""
+        u = jnp.asarray(speed, dtype=jnp.float64)
+        return SplitSystem(
+            mass=self.mass, damping=self.damping0 + u * self.damping1,
+            stiffness=self.stiffness0 + u**2 * self.stiffness2, load=u * self.load1,
+            rate=self.rate, displacement=u * self.displacement1,
+            semichords=self.semichords, semichord=self.semichord, speed=u)
+
+
+def harmonic_assembly(model: StructuralModel, modes: Modes) -> HarmonicSystem:
+    """The :class:`HarmonicSystem` of a structural model (flap–torsion coordinates)."""
     modes = model.layout(modes)
     structure = model.structural_system(modes, include_lag=False)
-    qs = aerodynamic_system(model, speed, modes, include_lag=False)
+    qs = aerodynamic_system(model, 1.0, modes, include_lag=False)  # the coefficients at U = 1
     n_w, n_t = block_sizes(model, modes)
     ones_w, ones_t = jnp.ones(n_w), jnp.ones(n_t)
     strips = model.strips(modes)
     b, a = strips.semichord, strips.a_h  # (G,)
     arm = jnp.stack([jnp.ones_like(b), -b * (a + 0.5)], -1)  # flap +L, torsion −M = −b(a+½)L
-    load = (2 * jnp.pi * model.rho * speed * b)[:, None, None] * strips.project(
+    load = (2 * jnp.pi * model.rho * b)[:, None, None] * strips.project(
         arm[:, :, None] * jnp.ones(2))
     rate = jax.vmap(jnp.diag)(jnp.concatenate(
         [jnp.broadcast_to(ones_w, (b.shape[0], n_w)), (b * (0.5 - a))[:, None] * ones_t],
         axis=1))
-    displacement = jnp.diag(jnp.concatenate([0.0 * ones_w, speed * ones_t]))
-    return SplitSystem(
+    displacement = jnp.diag(jnp.concatenate([0.0 * ones_w, ones_t]))
+    return HarmonicSystem(
         mass=structure.mass + qs.mass,
-        damping=structure.damping + qs.damping - jnp.sum(load @ rate, axis=0),
-        stiffness=structure.stiffness + qs.stiffness - jnp.sum(load @ displacement, axis=0),
-        load=load, rate=rate, displacement=displacement,
+        damping0=structure.damping, damping1=qs.damping - jnp.sum(load @ rate, axis=0),
+        stiffness0=structure.stiffness,
+        stiffness2=qs.stiffness - jnp.sum(load @ displacement, axis=0),
+        load1=load, rate=rate, displacement1=displacement,
         semichords=jnp.asarray(b, dtype=jnp.float64),
-        semichord=jnp.asarray(model.semichord, dtype=jnp.float64), speed=speed,
-    )
+        semichord=jnp.asarray(model.semichord, dtype=jnp.float64))
+
+
+def split_system(model: StructuralModel, speed, modes: Modes) -> SplitSystem:
+    """The :class:`SplitSystem` of a structural model at ``speed`` [m/s]."""
+    return harmonic_assembly(model, modes).at(speed)
 
 
 def frequency_matrix(split: SplitSystem, omega, factor) -> Array:

@@ -53,7 +53,7 @@ from aerojax.linear.results import FlutterResult, Status
 from aerojax.linear.root_count import count_certificate, count_search
 from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.assembly import ModalSystem, Modes, state_matrix
-from aerojax.static.loaded import harmonic_system, still_air_stiffness
+from aerojax.static.loaded import frequency_system
 
 #: Fixed-point iterations of the p-k method per speed (converges in ~5–15).
 PK_ITERATIONS = 40
@@ -97,14 +97,18 @@ def pk_eigenvalues(model, speed, modes: Modes, aero, guess, iterations=PK_ITERAT
     Returns ``(p, residual)``: the converged eigenvalues and each branch's last relative
     change of k.
     """
-    split = harmonic_system(model, speed, modes)
+    return _pk_eigenvalues(frequency_system(model, modes), speed, aero, guess, iterations)
+
+
+def _pk_eigenvalues(system, speed, aero, guess, iterations=PK_ITERATIONS):
+    split = system.at(speed)
     return jax.vmap(lambda p: _pk_branch(split, aero, p, iterations))(guess)
 
 
-def _initial_branches(model, speed, modes):
+def _initial_branches(system, speed):
     """The n oscillatory quasi-steady eigenvalues at a low speed (Im λ > 0), one per
-    coordinate of :func:`~aerojax.static.loaded.harmonic_system`."""
-    split = harmonic_system(model, speed, modes)
+    coordinate of ``system`` (:func:`~aerojax.static.loaded.frequency_system`)."""
+    split = system.at(speed)
     lam = dense_eigvals(pk_state_matrix(split, QuasiSteady(), 0.0))
     return lam[jnp.argsort(-lam.imag)[: split.mass.shape[0]]]
 
@@ -113,29 +117,31 @@ def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
     """p-k roots (s × n, Im p > 0) continued along ``speeds`` from the quasi-steady roots
     at ``speeds[0]``: the V-g / V-ω data of the frequency-domain model."""
     aero = as_aero(aero)
-    guess = _initial_branches(model, speeds[0], modes)
+    system = frequency_system(model, modes)
+    guess = _initial_branches(system, speeds[0])
 
     def step(p, u):
-        p_new, _ = pk_eigenvalues(model, u, modes, aero, p)
+        p_new, _ = _pk_eigenvalues(system, u, aero, p)
         return p_new, p_new
 
     return jax.lax.scan(step, guess, speeds)[1]
 
 
-def _scaled_det(model, modes, z):
+def _scaled_det(system, z):
     """``det(K_s⁻¹ Z)``: the determinant scaled by the still-air stiffness."""
-    return dense_det(dense_solve_matrix(still_air_stiffness(model, modes) + 0j, z))
+    return dense_det(dense_solve_matrix(system.still_air_stiffness + 0j, z))
 
 
-def matched_point_residual(model, modes, aero, y):
+def matched_point_residual(system, aero, y):
     """``F(y) = (Re, Im) det(K_s⁻¹ Z(U, ω))`` at ``y = (U, ω)`` — zero at flutter.
 
-    ``K_s`` (the still-air stiffness, structural only) just scales the determinant.
+    ``K_s`` (the still-air stiffness, structural only) just scales the determinant;
+    ``system``: :func:`~aerojax.static.loaded.frequency_system`.
     """
     speed, omega = y[0], y[1]
-    split = harmonic_system(model, speed, modes)
+    split = system.at(speed)
     z = frequency_matrix(split, omega, aero.lift_deficiency(split.reduced_frequencies(omega)))
-    d = _scaled_det(model, modes, z)
+    d = _scaled_det(system, z)
     return jnp.stack([d.real, d.imag])
 
 
@@ -146,13 +152,13 @@ def _factor_path(aero, t):
     return lambda k: ((1 - t) * Wagner().lift_deficiency(k) + t * aero.lift_deficiency(k))
 
 
-def _path_residual(model, modes, aero, t, y):
+def _path_residual(system, aero, t, y):
     """:func:`matched_point_residual` with the factor 𝒞_t of :func:`_factor_path`
     (pure JAX: no LAPACK)."""
     speed, omega = y[0], y[1]
-    split = harmonic_system(model, speed, modes)
+    split = system.at(speed)
     z = frequency_matrix(split, omega, _factor_path(aero, t)(split.reduced_frequencies(omega)))
-    d = _scaled_det(model, modes, z)
+    d = _scaled_det(system, z)
     return jnp.stack([d.real, d.imag])
 
 
@@ -165,35 +171,35 @@ NEWTON_FINAL = 6
 MATCHED_TOL = 1e-10
 
 
-def _newton(model, modes, aero, t, y):
+def _newton(system, aero, t, y):
     """One Newton step on the matched-point equations at 𝒞_t → (y, relative step)."""
-    f = _path_residual(model, modes, aero, t, y)
-    jac = jax.jacfwd(lambda v: _path_residual(model, modes, aero, t, v))(y)
+    f = _path_residual(system, aero, t, y)
+    jac = jax.jacfwd(lambda v: _path_residual(system, aero, t, v))(y)
     step = dense_solve(jac, f)
     return y - step, jnp.max(jnp.abs(step) / jnp.abs(y))
 
 
-def homotopy_matched_point(model, modes, aero, y0):
+def homotopy_matched_point(system, aero, y0):
     """Theodorsen's matched point ``(U, ω)`` followed by continuation from ``y0``, the
     Wagner model's flutter point (a matched point of Jones' factor): Newton on the two
     real equations ``det Z = 0`` along 𝒞_t, t = 0 → 1 (:func:`_factor_path`). Returns
     ``(y, last relative step)``; pure JAX (no eigenvalues), so it batches under vmap."""
     ts = np.repeat(np.arange(1, HOMOTOPY_STEPS + 1) / HOMOTOPY_STEPS, NEWTON_PER_STEP)
-    return _newton_steps(model, modes, aero, y0, np.r_[ts, np.ones(NEWTON_FINAL)])
+    return _newton_steps(system, aero, y0, np.r_[ts, np.ones(NEWTON_FINAL)])
 
 
-def _newton_steps(model, modes, aero, y, ts):
+def _newton_steps(system, aero, y, ts):
     """Newton steps at the factors 𝒞_t, t in ``ts`` (a scan: one compiled step)."""
     def step(carry, t):
-        return _newton(model, modes, aero, t, carry[0]), None
+        return _newton(system, aero, t, carry[0]), None
 
     return jax.lax.scan(step, (y, jnp.asarray(jnp.inf)), jnp.asarray(ts))[0]
 
 
-def _null_shape(model, modes, aero, y):
+def _null_shape(system, aero, y):
     """The flutter shape on q: the null vector of Z(U_F, ω_F) by one inverse iteration
     (entry of largest modulus = 1)."""
-    split = harmonic_system(model, y[0], modes)
+    split = system.at(y[0])
     z = frequency_matrix(split, y[1], aero.lift_deficiency(split.reduced_frequencies(y[1])))
     n = z.shape[0]
     shift = 1e-12 * jnp.max(jnp.abs(z)) * jnp.eye(n)
@@ -226,31 +232,33 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
     (:func:`~aerojax.linear.root_count.count_certificate`, docs/theory.md §6.9); with
     ``certify=False`` that certificate is left to the caller (:func:`certified`).
     ``model`` may be a :class:`~aerojax.static.loaded.LoadedWing`: then every step runs on
-    the wing linearized about its equilibrium (:func:`~aerojax.static.loaded.harmonic_system`)."""
+    the wing linearized about its equilibrium. The frequency-domain system is assembled
+    once (:func:`~aerojax.static.loaded.frequency_system`) and handed to every step."""
 
     def search(params):  # traced values enter through params, never by closure
         m, um, rt = params
+        system = frequency_system(m, modes)
         grid = grid_speeds(m, um, n_grid)
         if march:
-            root, status, lam = count_search(m, modes, aero, grid)
-            y, change = _newton_steps(m, modes, aero, jnp.stack([root, jnp.abs(lam.imag)]),
+            root, status, lam = count_search(system, aero, grid)
+            y, change = _newton_steps(system, aero, jnp.stack([root, jnp.abs(lam.imag)]),
                                       np.ones(NEWTON_FINAL + COUNT_NEWTON_EXTRA))
         else:
             root, status, lam = start(m, modes, um, n_grid, rt)
-            y, change = homotopy_matched_point(m, modes, aero,
+            y, change = homotopy_matched_point(system, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))
         converged = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)
                      & (y[0] <= um) & (y[1] > 0)
-                     & (crossing_rate(m, modes, aero, y) * y[0] / y[1] > TRANSVERSAL))
+                     & (crossing_rate(system, aero, y) * y[0] / y[1] > TRANSVERSAL))
         y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
         if certify:
-            converged = converged & count_certificate(m, modes, aero, grid[0], y[0])
+            converged = converged & count_certificate(system, aero, grid[0], y[0])
         status = jnp.where((status == Status.FOUND) & ~converged, Status.NOT_CONVERGED,
                            status).astype(jnp.int32)
-        return y, status, _null_shape(m, modes, aero, y)
+        return y, status, _null_shape(system, aero, y)
 
     def residual(y, params, shape):
-        return matched_point_residual(params[0], modes, aero, y)
+        return matched_point_residual(frequency_system(params[0], modes), aero, y)
 
     return implicit_root(search, residual, (model, u_max, rtol))
 
@@ -266,7 +274,7 @@ COUNT_NEWTON_EXTRA = 6
 TRANSVERSAL = 1e-6
 
 
-def crossing_rate(model, modes, aero, y):
+def crossing_rate(system, aero, y):
     """``Re dp/dU`` [1/s per m/s] of the root through the matched point ``y = (U, ω)``:
     ``dp/dU = −H_U/H_p`` of ``H(U, p) = det K_s⁻¹(p²M + pC + K)`` with 𝒞 at ``k = ωb/U``
     (p-k's convention), at ``p = iω``. Positive where the root crosses into the right
@@ -274,9 +282,9 @@ def crossing_rate(model, modes, aero, y):
     omega = jax.lax.stop_gradient(y[1])
 
     def h(speed, p):  # Z(−ip) = p²M + pC + K: the frequency matrix at ω = p/i
-        split = harmonic_system(model, speed, modes)
+        split = system.at(speed)
         factor = aero.lift_deficiency(split.reduced_frequencies(omega))
-        return _scaled_det(model, modes, frequency_matrix(split, -1j * p, factor))
+        return _scaled_det(system, frequency_matrix(split, -1j * p, factor))
 
     u, p = jax.lax.stop_gradient(y[0]), 1j * omega
     h_u = jax.jvp(lambda v: h(v, p), (u,), (jnp.ones_like(u),))[1]
@@ -300,7 +308,7 @@ def _certificate(model, modes, aero, u_max, speed):
     model, u_max, _, _ = screen(model, u_max, 1e-12, modes)
     u_low = grid_speeds(model, u_max, 1)[0]  # the grids' first speed, whatever n_grid
     speed = jnp.where(jnp.isfinite(speed) & (speed > u_low), speed, u_max)
-    return count_certificate(model, modes, aero, u_low, speed)
+    return count_certificate(frequency_system(model, modes), aero, u_low, speed)
 
 
 # Its own program, compiled at LLVM level 1 (BALANCED): the count's loops run ~3x faster

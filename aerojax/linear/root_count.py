@@ -44,7 +44,7 @@ from jaxtyping import Array, Bool, Float, Int
 from aerojax.aero.models import as_aero
 from aerojax.core.dense import det as dense_det
 from aerojax.core.status import Status
-from aerojax.static.loaded import harmonic_system, neutral_band, still_air_stiffness
+from aerojax.static.loaded import frequency_system
 
 #: Base grid: points per decade of ω, and the span below the lowest and above the highest
 #: frequency scale (uncoupled frequencies a_j and U/b) in decades; BASE_POINTS in all
@@ -97,19 +97,19 @@ class RootCount(eqx.Module):
     frequency: Float[Array, ...]
 
 
-def _scales(model, split, modes):
+def _scales(system, split):
     """(a_j, lowest and highest frequency scale) [rad/s]."""
     mass = split.mass
-    a = jnp.sqrt(jnp.diagonal(still_air_stiffness(model, modes)) / jnp.diagonal(mass))
+    a = jnp.sqrt(jnp.diagonal(system.still_air_stiffness) / jnp.diagonal(mass))
     aero_rate = jnp.maximum(split.speed, 0.0) / jnp.min(split.semichords)
     return a, jnp.min(a), jnp.maximum(jnp.max(a), aero_rate)
 
 
-def _evaluator(model, split, aero, a):
+def _evaluator(system, split, aero, a):
     """``evaluate(x, real) -> (g, dg/dx)`` for vectors of abscissae x ≥ 0: on the contour
     (x = ω) where ``real`` is False, on the positive real axis (x = σ) where it is True;
     one determinant for both (``inf`` slots give g = 1, slope 0)."""
-    nu = neutral_band(model)
+    nu = system.neutral_band
     mass = split.mass
     norm = dense_det(mass / jnp.diagonal(mass)[:, None])
 
@@ -275,11 +275,16 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     prepared structural model or a :class:`~aerojax.static.loaded.LoadedWing`; ``aero``:
     any model with a lift-deficiency factor (𝒞 = 1 and R.T. Jones' 𝒞 give the eigenvalue
     counts of the quasi-steady and Wagner state spaces). Traceable and vmappable."""
-    aero = as_aero(aero)
-    split = harmonic_system(model, speed, modes)
-    a, lo, hi = _scales(model, split, modes)
-    passes = PASSES if neutral_band(model) == 0.0 else LOADED_PASSES
-    x, gs, resolved = _refined(_evaluator(model, split, aero, a), _base_grid(lo, hi), passes)
+    return root_count(frequency_system(model, modes), speed, as_aero(aero))
+
+
+def root_count(system, speed, aero) -> RootCount:
+    """:func:`unstable_root_count` of an assembled system
+    (:func:`~aerojax.static.loaded.frequency_system`) and an aerodynamic model object."""
+    split = system.at(speed)
+    a, lo, hi = _scales(system, split)
+    passes = PASSES if system.neutral_band == 0.0 else LOADED_PASSES
+    x, gs, resolved = _refined(_evaluator(system, split, aero, a), _base_grid(lo, hi), passes)
     (omega, sigma), (g, g_sigma) = x, gs
     # The real axis: sign changes of g(σ) (real), refined where a pair of roots may hide
     # between two samples (a sign change itself is no reason to split).
@@ -306,23 +311,23 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     return RootCount(rounded.astype(jnp.int32), real.astype(jnp.int32), certain, frequency)
 
 
-def _counts(model, speeds, modes, aero) -> RootCount:
-    """:func:`unstable_root_count` at each of ``speeds`` (vmapped)."""
-    return jax.vmap(lambda u: unstable_root_count(model, u, modes, aero))(speeds)
+def _counts(system, speeds, aero) -> RootCount:
+    """:func:`root_count` at each of ``speeds`` (vmapped)."""
+    return jax.vmap(lambda u: root_count(system, u, aero))(speeds)
 
 
 #: The certificate counts at U_F(1 ∓ CERTIFY_DELTA).
 CERTIFY_DELTA = 1e-4
 
 
-def count_certificate(model, modes, aero, u_low, u_f) -> Bool[Array, ""]:
+def count_certificate(system, aero, u_low, u_f) -> Bool[Array, ""]:
     """Whether the count certifies ``u_f`` as the first flutter speed above ``u_low``
     (docs/theory.md §6.9): certain counts of 0 unstable oscillatory roots (``count −
     real``: a divergence is not flutter) at ``u_low`` (the lowest searched speed) and at
     U_F(1 − δ), and at least 2 at U_F(1 + δ) (a complex pair crossed),
     δ = :data:`CERTIFY_DELTA`."""
     speeds = jnp.stack([u_low, u_f * (1 - CERTIFY_DELTA), u_f * (1 + CERTIFY_DELTA)])
-    counts = _counts(model, speeds, modes, aero)
+    counts = _counts(system, speeds, aero)
     n = counts.count - counts.real
     return (jnp.all(counts.certain) & (n[0] == 0) & (n[1] == 0) & (n[2] >= 2)
             & (u_low < u_f * (1 - CERTIFY_DELTA)))
@@ -334,7 +339,7 @@ CHUNK = 8
 LEVELS = 3
 
 
-def count_search(model, modes, aero, grid):
+def count_search(system, aero, grid):
     """``(U, status, λ)``: the first speed of ``grid`` where the count of unstable
     oscillatory roots (``count − real``) rises above 0, found :data:`CHUNK` speeds at a
     time up the grid (nothing above the rise is counted); then that grid interval divided
@@ -357,7 +362,7 @@ def count_search(model, modes, aero, grid):
         scanning = level == 0
         speeds = jnp.where(scanning, jax.lax.dynamic_slice(padded, (chunk * CHUNK,), (CHUNK,)),
                            lo + (hi - lo) * jnp.arange(1, CHUNK + 1) / CHUNK)
-        counts = _counts(model, speeds, modes, aero)
+        counts = _counts(system, speeds, aero)
         positive = counts.count > counts.real
         rises = positive | (~counts.certain & ~scanning)
         i = jnp.argmax(rises)

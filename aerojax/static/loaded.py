@@ -9,12 +9,14 @@ aerodynamics) plus the tangent of the Hodges–Dowell force, ``K₀ + ∂f_nl/�
 circulatory parts, and so any lift-deficiency factor C(k), are unchanged.
 """
 
+from typing import ClassVar
+
 import equinox as eqx
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from aerojax.aero.unsteady import SplitSystem, split_system
-from aerojax.model.assembly import with_lag
+from aerojax.aero.unsteady import HarmonicSystem, SplitSystem, harmonic_assembly
+from aerojax.model.assembly import ModalSystem, Modes, with_lag
 from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import StructuralModel
 from aerojax.static.equilibrium import solve, tangent_with
@@ -50,42 +52,49 @@ def _padded(flap_torsion, lag):
     return jnp.stack([with_lag(x, lag) for x in flap_torsion])
 
 
-def loaded_split(loaded: LoadedWing, speed, modes) -> SplitSystem:
-    """The :class:`SplitSystem` of the wing linearized about its equilibrium at
-    ``speed`` [m/s], on all coordinates (the model prepared for ``modes``)."""
-    model, modes = loaded.model, loaded.model.layout(modes)
-    split = split_system(model, speed, modes)
-    structure = model.structural_system(modes)
-    lag = slice(modes.linear, modes.total)
-    zero = jnp.zeros((modes.lag, modes.lag))
-    q = solve(model, speed, modes, loaded.loads, check_stability=False)[0]
-    stiffness = _padded(split.stiffness, structure.stiffness[lag, lag])
-    return SplitSystem(
-        mass=_padded(split.mass, structure.mass[lag, lag]),
-        damping=_padded(split.damping, structure.damping[lag, lag]),
-        stiffness=tangent_with(model, modes, stiffness, q),
-        load=_padded(split.load, zero), rate=_padded(split.rate, zero),
-        displacement=_padded(split.displacement, zero),
-        semichords=split.semichords, semichord=split.semichord, speed=split.speed)
+class LoadedHarmonicSystem(eqx.Module):
+    """The loaded wing's counterpart of :class:`~aerojax.aero.unsteady.HarmonicSystem`,
+    assembled once per (wing, loads, modes): the straight wing's polynomial in U and its
+    structure on all coordinates; :meth:`at` solves the equilibrium at the speed and
+    linearizes about it (the equilibrium is not polynomial in U)."""
+
+    loaded: LoadedWing
+    straight: HarmonicSystem
+    structure: ModalSystem
+    modes: Modes = eqx.field(static=True)
+    #: Undamped modes that no load couples sit on the axis (:data:`NEUTRAL`).
+    neutral_band: ClassVar[float] = NEUTRAL
+
+    @property
+    def still_air_stiffness(self) -> Float[Array, "n n"]:
+        """The structural stiffness on all coordinates (a scale for determinants)."""
+        return self.structure.stiffness
+
+    def at(self, speed) -> SplitSystem:
+        """The :class:`SplitSystem` of the wing linearized about its equilibrium at
+        ``speed`` [m/s], on all coordinates."""
+        model, modes, structure = self.loaded.model, self.modes, self.structure
+        split = self.straight.at(speed)
+        lag = slice(modes.linear, modes.total)
+        zero = jnp.zeros((modes.lag, modes.lag))
+        q = solve(model, speed, modes, self.loaded.loads, check_stability=False)[0]
+        stiffness = _padded(split.stiffness, structure.stiffness[lag, lag])
+        return SplitSystem(
+            mass=_padded(split.mass, structure.mass[lag, lag]),
+            damping=_padded(split.damping, structure.damping[lag, lag]),
+            stiffness=tangent_with(model, modes, stiffness, q),
+            load=_padded(split.load, zero), rate=_padded(split.rate, zero),
+            displacement=_padded(split.displacement, zero),
+            semichords=split.semichords, semichord=split.semichord, speed=split.speed)
 
 
-def harmonic_system(model, speed, modes) -> SplitSystem:
-    """The split system a frequency-domain search runs on: the straight wing's
-    (:func:`~aerojax.aero.unsteady.split_system`, flap–torsion) or, for a
-    :class:`LoadedWing`, :func:`loaded_split` (all coordinates)."""
+def frequency_system(model, modes) -> HarmonicSystem | LoadedHarmonicSystem:
+    """The system every frequency-domain search runs on, assembled once: the straight
+    wing's :class:`~aerojax.aero.unsteady.HarmonicSystem` (flap–torsion) or, for a
+    :class:`LoadedWing`, its :class:`LoadedHarmonicSystem` (all coordinates). Both give
+    ``at(U)`` (a :class:`SplitSystem`), ``still_air_stiffness`` and ``neutral_band``."""
     if isinstance(model, LoadedWing):
-        return loaded_split(model, speed, modes)
-    return split_system(model, speed, modes)
-
-
-def still_air_stiffness(model, modes) -> Float[Array, "n n"]:
-    """The structural stiffness on the coordinates of :func:`harmonic_system` (a scale
-    for its determinant)."""
-    if isinstance(model, LoadedWing):
-        return model.model.structural_system(model.model.layout(modes)).stiffness
-    return split_system(model, 0.0, modes).stiffness
-
-
-def neutral_band(model) -> float:
-    """:data:`NEUTRAL` for a loaded wing (undamped uncoupled modes on the axis), else 0."""
-    return NEUTRAL if isinstance(model, LoadedWing) else 0.0
+        layout = model.model.layout(modes)
+        return LoadedHarmonicSystem(model, harmonic_assembly(model.model, layout),
+                                    model.model.structural_system(layout), layout)
+    return harmonic_assembly(model, modes)

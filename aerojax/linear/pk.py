@@ -36,7 +36,6 @@ from aerojax.core.compile import BALANCED, jit
 from aerojax.core.dense import det as dense_det
 from aerojax.core.dense import eigvals as dense_eigvals
 from aerojax.core.dense import solve as dense_solve
-from aerojax.core.dense import solve_matrix as dense_solve_matrix
 from aerojax.core.errors import is_concrete
 from aerojax.core.implicit import implicit_root
 from aerojax.linear.boundary import (
@@ -128,8 +127,12 @@ def pk_branches(model, speeds, modes: Modes, aero="theodorsen"):
 
 
 def _scaled_det(system, z):
-    """``det(K_s⁻¹ Z)``: the determinant scaled by the still-air stiffness."""
-    return dense_det(dense_solve_matrix(system.still_air_stiffness + 0j, z))
+    """``det(K_s⁻¹ Z)``: the determinant scaled by the still-air stiffness, as
+    ``det(D⁻¹Z) / det(D⁻¹K_s)`` with D = diag(K_s) (rows scaled, so neither overflows):
+    one complex factorization, not a solve with n right-hand sides and then another."""
+    k = system.still_air_stiffness
+    rows = 1.0 / jnp.diagonal(k)[:, None]
+    return dense_det(rows * z) / dense_det(rows * k)
 
 
 def matched_point_residual(system, aero, y):

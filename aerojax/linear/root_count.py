@@ -70,6 +70,11 @@ PASSES = 54
 LOADED_PASSES = 80
 PER_PASS = 6
 SPLIT = 4
+#: New samples a row may take beyond its base (the Pazy wing's contour at its lowest
+#: searched speed takes 321): the arrays every pass scans and merges are this long, not
+#: as long as every pass could fill (measured, same process: the Goland certificate
+#: 13.2 → 9.8 ms with 540 instead of 972); a row that would overflow is left uncertain.
+REFINED_POINTS = 540
 #: Intervals narrower than this (relative) are not split: a turn left there is a root on
 #: the contour, and the count is uncertain.
 MIN_WIDTH = 1e-13
@@ -223,8 +228,9 @@ def _refined(evaluate, base, passes=PASSES):
     ``evaluate`` at ``base`` on both, then every interval with :func:`_urgency` above 1
     split into :data:`SPLIT` (:data:`PER_PASS` a pass over both rows, most urgent first,
     at most ``passes``); ``resolved`` where none is left (none below :data:`MIN_WIDTH`
-    either). One lax loop whose first passes evaluate the base: ``evaluate`` is traced
-    and compiled once, for PER_PASS·(SPLIT − 1) points."""
+    either, and no row past its :data:`REFINED_POINTS` new samples). One lax loop whose
+    first passes evaluate the base: ``evaluate`` is traced and compiled once, for
+    PER_PASS·(SPLIT − 1) points."""
     batch = PER_PASS * (SPLIT - 1)
     real_base = base[::REAL_BASE_STRIDE]
     n_base = base.shape[0] + real_base.shape[0]
@@ -233,17 +239,18 @@ def _refined(evaluate, base, passes=PASSES):
     base_x = jnp.concatenate([base, real_base, jnp.full(pad, jnp.inf)])
     base_row = jnp.concatenate([jnp.zeros(base.shape[0], jnp.int32),
                                 jnp.ones(real_base.shape[0] + pad, jnp.int32)])
-    capacity = batch * (base_passes + passes)
+    capacity = base.shape[0] + REFINED_POINTS
     limits = jnp.asarray(_TURN_LIMITS)
     urgency_of = jax.vmap(_urgency)
     rows = jnp.arange(2)[:, None]
 
     def cond(carry):
-        *_, urgency, it = carry
-        return (it < base_passes) | ((it < base_passes + passes) & jnp.any(urgency > 1))
+        *_, urgency, full, it = carry
+        return (it < base_passes) | ((it < base_passes + passes) & jnp.any(urgency > 1)
+                                     & ~full)
 
     def body(carry):
-        x, g, slope, urgency, it = carry
+        x, g, slope, urgency, full, it = carry
         top, idx = _most_urgent(urgency.reshape(-1))
         row, j = idx // (capacity - 1), idx % (capacity - 1)
         new = jax.vmap(_split_points)(x[row, j], x[row, j + 1])  # (PER_PASS, SPLIT−1)
@@ -254,19 +261,22 @@ def _refined(evaluate, base, passes=PASSES):
         new = jnp.where(in_base, jax.lax.dynamic_slice(base_x, (start,), (batch,)), new)
         row = jnp.where(in_base, jax.lax.dynamic_slice(base_row, (start,), (batch,)), row)
         g_new, s_new = evaluate(new, row == 1)
-        mine = row[None, :] == rows  # (2, batch): which row each new point belongs to
+        mine = (row[None, :] == rows) & jnp.isfinite(new)  # (2, batch): each point's row
+        full = full | jnp.any(jnp.sum(jnp.isfinite(x), axis=1) + jnp.sum(mine, axis=1)
+                              > capacity)  # the merge would drop samples: stop, unresolved
         x, g, slope = jax.vmap(_merged, in_axes=(0, 0, 0, 0, None, None))(
             x, g, slope, jnp.where(mine, new, jnp.inf), g_new, s_new)
-        return x, g, slope, urgency_of(x, g, slope, limits), it + 1
+        return x, g, slope, urgency_of(x, g, slope, limits), full, it + 1
 
     start = (jnp.full((2, capacity), jnp.inf), jnp.ones((2, capacity), complex),
-             jnp.zeros((2, capacity), complex), jnp.zeros((2, capacity - 1)), jnp.array(0))
-    x, g, slope, urgency, _ = jax.lax.while_loop(cond, body, start)
+             jnp.zeros((2, capacity), complex), jnp.zeros((2, capacity - 1)),
+             jnp.array(False), jnp.array(0))
+    x, g, slope, urgency, full, _ = jax.lax.while_loop(cond, body, start)
     width = x[:, 1:] - x[:, :-1]
     turns = jax.vmap(_turns)(x, g)
     left = (urgency > 1) | (jnp.isfinite(x[:, 1:]) & (width <= MIN_WIDTH * x[:, 1:])
                             & (jnp.abs(turns) > jnp.minimum(limits, jnp.pi / 2)[:, None]))
-    return x, g, ~jnp.any(left, axis=1)
+    return x, g, ~jnp.any(left, axis=1) & ~full
 
 
 def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:

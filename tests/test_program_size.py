@@ -19,7 +19,13 @@ MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
 BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
-           "theodorsen": 13200, "theodorsen certificate": 3330, "theodorsen tangent": 840}
+           "theodorsen": 13200, "theodorsen certificate": 3330}
+#: The Theodorsen flutter speed's tangent program (slow: linearizing runs the search).
+THEODORSEN_TANGENT_BUDGET = 840
+
+
+def _theodorsen_speed(w):
+    return aj.flutter(w, MODES, aero="theodorsen").speed
 
 
 @pytest.fixture(scope="module")
@@ -30,15 +36,11 @@ def programs():
     def speed(w):
         return aj.flutter(w, MODES).speed
 
-    def theodorsen(w):
-        return aj.flutter(w, MODES, aero="theodorsen").speed
-
     model, layout = model_and_layout(wing, MODES)
     return {
-        "theodorsen": jax.make_jaxpr(theodorsen)(wing),
+        "theodorsen": jax.make_jaxpr(_theodorsen_speed)(wing),
         "theodorsen certificate": jax.make_jaxpr(
             lambda w, s: pk._certificate(w, layout, as_aero("theodorsen"), None, s))(model, 100.0),
-        "theodorsen tangent": jax.make_jaxpr(jax.linearize(theodorsen, nd)[1])(nd),
         "flutter": jax.make_jaxpr(speed)(wing),
         "flutter+grad": jax.make_jaxpr(jax.value_and_grad(speed))(nd),
         "divergence": jax.make_jaxpr(lambda w: aj.divergence(w, MODES).speed)(wing),
@@ -64,10 +66,19 @@ def test_the_deformed_wing_flutter_program_within_its_budget():
     assert equation_count(program) <= 17200  # 16 357 measured
 
 
-@pytest.mark.parametrize("value, tangent", [("flutter", "tangent"),
-                                            ("theodorsen", "theodorsen tangent")])
-def test_gradient_does_not_differentiate_the_search(programs, value, tangent):
-    value, tangent = programs[value], programs[tangent]
-    assert while_count(value) >= 2  # the search's loops (Theodorsen: the count's too)
+def _no_search_in(tangent, value, loops):
+    assert while_count(value) >= loops  # the search's loops
     assert while_count(tangent) == 0
     assert equation_count(tangent) < 0.1 * equation_count(value)
+
+
+def test_gradient_does_not_differentiate_the_search(programs):
+    _no_search_in(programs["tangent"], programs["flutter"], 3)
+
+
+@pytest.mark.slow  # ~28 s: linearizing runs the Theodorsen search and its certificate
+def test_theodorsen_gradient_does_not_differentiate_the_search(programs):
+    nd = aj.paper_wing_parameters(1)
+    tangent = jax.make_jaxpr(jax.linearize(_theodorsen_speed, nd)[1])(nd)
+    assert equation_count(tangent) <= THEODORSEN_TANGENT_BUDGET
+    _no_search_in(tangent, programs["theodorsen"], 2)  # the Wagner start's and the count's

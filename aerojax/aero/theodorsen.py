@@ -156,19 +156,26 @@ def _far(w):
 _K_ZERO = 1e-14
 
 
+def _lift_deficiency(x, laplace: bool):
+    """C at real x ≥ 0: the interpolant up to :data:`_SWITCH`, the asymptotic series at
+    w = −i/x (x = k) or w = 1/x (x = s, ``laplace``) above, 1 below :data:`_K_ZERO`."""
+    x = jnp.asarray(x, dtype=jnp.float64)
+    zero = x < _K_ZERO
+    xs = jnp.where(zero, 1.0, x)
+    small = xs <= _SWITCH
+    near = _interpolated(jnp.where(small, xs, _SWITCH), laplace)
+    large = jnp.where(small, 2 * _SWITCH, xs)
+    far = _far(1.0 / large).real if laplace else _far(-1j / large)
+    return jnp.where(zero, 1.0, jnp.where(small, near, far))
+
+
 def theodorsen(k: Float[Array, "..."]) -> Complex[Array, "..."]:
     """Theodorsen's function ``C(k) = F + iG`` for real reduced frequency k ≥ 0.
 
     Sign convention: motion ``e^{+iωt}``, for which G ≤ 0 (e.g. C(0.1) ≈ 0.832 − 0.172i).
     ``k = ωb/U`` with b the semi-chord. Differentiable in k.
     """
-    k = jnp.asarray(k, dtype=jnp.float64)
-    zero = k < _K_ZERO
-    ks = jnp.where(zero, 1.0, k)
-    small = ks <= _SWITCH
-    near = _interpolated(jnp.where(small, ks, _SWITCH), laplace=False)
-    far = _far(-1j / jnp.where(small, 2 * _SWITCH, ks))
-    return jnp.where(zero, 1.0 + 0j, jnp.where(small, near, far))
+    return _lift_deficiency(k, laplace=False)
 
 
 def theodorsen_laplace(s: Float[Array, "..."]) -> Float[Array, "..."]:
@@ -178,13 +185,7 @@ def theodorsen_laplace(s: Float[Array, "..."]) -> Float[Array, "..."]:
     roots of the flutter determinant lie. Loop-free, as :func:`theodorsen`: a Chebyshev
     interpolant in ln s for s ≤ 25 (built from an integral representation), the
     asymptotic series above; ~1e-15."""
-    s = jnp.asarray(s, dtype=jnp.float64)
-    tiny = s < _K_ZERO
-    x = jnp.where(tiny, 1.0, s)
-    small = x <= _SWITCH
-    near = _interpolated(jnp.where(small, x, _SWITCH), laplace=True)
-    far = _far(1.0 / jnp.where(small, 2 * _SWITCH, x)).real
-    return jnp.where(tiny, 1.0, jnp.where(small, near, far))
+    return _lift_deficiency(s, laplace=True)
 
 
 #: R.T. Jones' coefficients (ψ₁, ψ₂) and exponents (ε₁, ε₂) of Wagner's function

@@ -23,8 +23,8 @@ dominates — the batched sweep chunks, time integration and LCO — keeps XLA's
 optimisation (the 1681-wing sweep of Fig. 33(a) would run 3× slower without it). Between
 them, a program that is compiled per wing but runs long loops — the root count that
 certifies every Theodorsen answer (docs/theory.md §6.9) — is compiled at level 1
-(:data:`BALANCED`; Goland wing, the certificate's three counts: compiled in 2.6 s instead
-of 1.3 s at level 0, run in 13 ms instead of 63 ms).
+(:data:`BALANCED`; Goland wing, the certificate's three counts: compiled in about 2.5 s
+instead of 1.3 s at level 0, run in about 10–13 ms instead of 63 ms).
 """
 
 import functools
@@ -36,9 +36,10 @@ import jax
 #: programs hold no batched LAPACK call, see :mod:`aerojax.core.dense`); aerojax's programs
 #: are small and batched, so they lose nothing measurable by it.
 _WANTED = {"xla_cpu_use_fusion_emitters": False, "xla_cpu_multi_thread_eigen": False}
-#: Profiles: LLVM's optimisation level for programs that run once (compile-bound) and for
-#: programs whose run dominates (3 is XLA's default; explicit, so that it also holds in a
-#: process whose ``XLA_FLAGS`` ask for less, as the test suite's do).
+#: Profiles: LLVM's optimisation level for programs that run once (compile-bound), for
+#: programs compiled per wing that run long loops, and for programs whose run dominates
+#: (3 is XLA's default; explicit, so that it also holds in a process whose ``XLA_FLAGS``
+#: ask for less, as the test suite's do).
 LATENCY, BALANCED, THROUGHPUT = "latency", "balanced", "throughput"
 _LEVELS = {LATENCY: 0, BALANCED: 1, THROUGHPUT: 3}
 #: jaxlib versions known to accept the same choice as an ``XLA_FLAGS`` entry (XLA aborts
@@ -94,10 +95,9 @@ def jit(fun, *, profile: str = LATENCY, **jit_kwargs):
     """``jax.jit(fun, **jit_kwargs)``, compiled with ``compiler_options(profile)`` when
     called at top level (``profile``: :data:`LATENCY` for programs that run once,
     :data:`BALANCED` for those that run long loops, :data:`THROUGHPUT` where the run
-    dominates). JAX accepts compiler options only on the
-    outermost ``jit``: called with traced arguments (under another transformation) or from
-    inside another ``jit``, the plain version runs, and the enclosing program's options
-    apply."""
+    dominates). JAX accepts compiler options only on the outermost ``jit``: called with
+    traced arguments (under another transformation) or from inside another ``jit``, the
+    plain version runs, and the enclosing program's options apply."""
     _profile_options(profile)  # an unknown profile fails here, where it is named
     plain = jax.jit(fun, **jit_kwargs)
     optioned = None

@@ -295,12 +295,12 @@ def crossing_rate(system, aero, y):
     return (-h_u / h_p).real
 
 
-def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False, certify=True):
+def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     """Theodorsen flutter of the straight wing (see :func:`aerojax.flutter`,
-    :func:`matched_point_search`)."""
+    :func:`matched_point_search`), its certificate left to :func:`certified`."""
     model, u_max, rtol, invalid = screen(model, u_max, rtol, modes)
     y, status, shape = matched_point_search(model, modes, aero, u_max, n_grid, rtol,
-                                            march=march, start=wagner_start, certify=certify)
+                                            march=march, start=wagner_start, certify=False)
     return matched_result(model, y, mark_invalid(status, invalid), shape, u_max)
 
 
@@ -314,8 +314,8 @@ def _certificate(model, modes, aero, u_max, speed):
     return count_certificate(frequency_system(model, modes), aero, u_low, speed)
 
 
-# Its own program, compiled at LLVM level 1 (BALANCED): the count's loops run ~3x faster
-# than at level 0 for +0.9 s of compilation, and the default search, the count search
+# Its own program, compiled at LLVM level 1 (BALANCED): the count's loops run ~4x faster
+# than at level 0 for ~1 s more compilation, and the default search, the count search
 # and every n_grid share it (docs/theory.md §6.9).
 _certificate_jit = partial(jit, profile=BALANCED, static_argnames=("modes", "aero"))(
     _certificate)
@@ -342,8 +342,7 @@ def matched_result(model, y, status, shape, u_max, **extra) -> FlutterResult:
                            **extra)
 
 
-_pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march", "certify"))(
-    _pk_result)
+_pk_jit = partial(jit, static_argnames=("modes", "aero", "n_grid", "march"))(_pk_result)
 
 
 def with_march_fallback(result, march):
@@ -365,8 +364,7 @@ def pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     aero = as_aero(aero)
 
     def solve(n, count_search_only):
-        result = _pk_jit(model, modes, aero, u_max, n, rtol, march=count_search_only,
-                         certify=False)
+        result = _pk_jit(model, modes, aero, u_max, n, rtol, march=count_search_only)
         return certified(model, modes, aero, u_max, result)
 
     result = solve(n_grid, march)

@@ -48,11 +48,15 @@ from aerojax.static.loaded import frequency_system
 
 #: Base grid: points per decade of ω, and the span below the lowest and above the highest
 #: frequency scale (uncoupled frequencies a_j and U/b) in decades; BASE_POINTS in all
-#: (11.9 decades at most), evaluated in BASE_POINTS / (PER_PASS·(SPLIT − 1)) loop passes.
+#: (11.9 decades at most), evaluated with the real axis's in the loop's first passes.
 PER_DECADE = 8
 LOW_DECADES = 3.0
 HIGH_DECADES = 3.0
 BASE_POINTS = 96
+#: The real axis starts from every REAL_BASE_STRIDE-th point of the base grid: g is real
+#: there, its sign changes are its roots, and a pair that may hide in a wide interval
+#: makes it split (the Newton reach), so it needs no fine start.
+REAL_BASE_STRIDE = 3
 #: An interval is split while its phase increment exceeds this [rad] (a root nearer the
 #: axis than the interval is wide turns it by ≈ π).
 MAX_TURN = 0.25 * jnp.pi
@@ -126,8 +130,9 @@ def _evaluator(system, split, aero, a):
 
     def g(x, real):
         p = jnp.where(real, x + 0j, (nu + 1j) * x)
-        k = split.reduced_frequencies(x)  # k, or s = σb/U on the real axis
-        factor = jnp.where(real, aero.laplace_deficiency(k) + 0j, contour_factor(k))
+        reduced = split.reduced_frequencies(x)  # k, or s = σb/U on the real axis
+        factor = jnp.where(real, aero.laplace_deficiency(reduced) + 0j,
+                           contour_factor(reduced))
         m, c, k = split.with_factor(factor)
         rows = 1.0 / (jnp.diagonal(mass) * (p + a) ** 2)
         return dense_det(rows[:, None] * (p**2 * m + p * c + k)) / norm
@@ -212,11 +217,6 @@ def _merged(x, g, slope, new_x, new_g, new_slope):
 
     return place(x, new_x, jnp.inf), place(g, new_g, 1.0 + 0j), place(slope, new_slope, 0j)
 
-
-#: The real axis starts from every REAL_BASE_STRIDE-th point of the base grid: g is real
-#: there, its sign changes are its roots, and a pair that may hide in a wide interval
-#: makes it split (the Newton reach), so it needs no fine start.
-REAL_BASE_STRIDE = 3
 
 #: Turn limits of the two sequences of :func:`_refined`: the contour's, and none on the
 #: real axis (there g is real: a sign change is a root, no reason to split).

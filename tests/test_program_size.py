@@ -19,7 +19,7 @@ MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
 BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
-           "theodorsen": 13200, "theodorsen certificate": 3330}
+           "theodorsen": 14000, "theodorsen certificate": 4070}
 #: The Theodorsen flutter speed's tangent program (slow: linearizing runs the search).
 THEODORSEN_TANGENT_BUDGET = 840
 
@@ -40,7 +40,8 @@ def programs():
     return {
         "theodorsen": jax.make_jaxpr(_theodorsen_speed)(wing),
         "theodorsen certificate": jax.make_jaxpr(
-            lambda w, s: pk._certificate(w, layout, as_aero("theodorsen"), None, s))(model, 100.0),
+            lambda w, s, f: pk._certificate(w, layout, as_aero("theodorsen"), None, s, f))(
+            model, 100.0, 60.0),
         "flutter": jax.make_jaxpr(speed)(wing),
         "flutter+grad": jax.make_jaxpr(jax.value_and_grad(speed))(nd),
         "divergence": jax.make_jaxpr(lambda w: aj.divergence(w, MODES).speed)(wing),

@@ -109,6 +109,34 @@ def test_count_is_the_eigenvalue_count(name, aero):
     assert oscillatory[:4].max() == 0 and oscillatory[4] >= 2  # flutter at u_f
 
 
+@pytest.mark.slow  # ~10 s: a quasi-steady search and a seeded count compiled
+def test_seeds_change_no_count():
+    """Seeding the contour's base grid (the certificate seeds the natural frequencies and
+    the flutter frequency; here also a frequency where no root lies and a non-finite one,
+    which adds nothing) changes what is sampled first, not the count: still the
+    quasi-steady eigenvalue count, below and above flutter."""
+    from aerojax.aero.models import as_aero
+    from aerojax.static.loaded import frequency_system
+
+    model, layout = _prepared(ISSUE_WINGS[1])
+    aero = as_aero("quasi_steady")
+    u_f = float(aj.flutter(model, MODES, aero=aero).speed)
+    speeds = np.array([1e-3, 0.9, 1.001, 1.5]) * u_f
+
+    @jax.jit
+    def counts(model, speeds):
+        system = frequency_system(model, layout)
+        centers = jnp.concatenate([rc.natural_frequencies(system),
+                                   jnp.array([0.37 * u_f, jnp.nan])])
+        return rc._counts(system, speeds, aero, centers)
+
+    got = counts(model, jnp.asarray(speeds))
+    assert bool(jnp.all(got.certain)), got
+    np.testing.assert_array_equal(
+        np.stack([np.asarray(got.count), np.asarray(got.real)], axis=1),
+        _eigen_counts(model, layout, aero, speeds))
+
+
 @pytest.mark.slow  # ~12 s: the deformed state matrix compiled
 def test_count_of_the_loaded_wing_is_the_deformed_eigenvalue_count():
     """The loaded wing (all coordinates, lag included) about its equilibrium, with 𝒞 = 1:

@@ -72,6 +72,19 @@ def test_continued_theodorsen_matches_scipy_on_the_real_axis():
     assert float(theodorsen_laplace(0.0)) == 1.0
 
 
+def test_both_axes_in_one_evaluation_match_scipy():
+    """``deficiency_on``: Theodorsen's C(k) and its continuation to real s in one call (the
+    root count's evaluator), against scipy on both axes, k and s across every piece and
+    beyond the switch to the asymptotic series."""
+    x = np.exp(np.random.default_rng(7).uniform(np.log(1e-14), np.log(1e3), 3000))
+    real = np.arange(x.size) % 2 == 0
+    h0, h1 = sp.hankel2(0, x), sp.hankel2(1, x)
+    k0, k1 = sp.kve(0, x), sp.kve(1, x)
+    want = np.where(real, k1 / (k0 + k1), h1 / (h1 + 1j * h0))
+    got = jax.jit(aerojax.Theodorsen().deficiency_on)(x, real)
+    assert np.max(np.abs(np.asarray(got) - want)) < 1e-14
+
+
 def test_theodorsen_limits_and_sign():
     assert complex(theodorsen(0.0)) == 1.0
     assert abs(complex(theodorsen(1e6)) - 0.5) < 1e-6

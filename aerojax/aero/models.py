@@ -26,6 +26,7 @@ from aerojax.aero.theodorsen import (
     JONES_PSI,
     jones_approximation,
     theodorsen,
+    theodorsen_either,
     theodorsen_laplace,
 )
 from aerojax.aero.unsteady import split_system
@@ -65,6 +66,11 @@ class AerodynamicModel(eqx.Module):
         raise AerojaxInputError(
             f"aero = {self.name!r} has no continuation of its lift deficiency to real "
             "Laplace variables (laplace_deficiency): the root count needs one")
+
+    def deficiency_on(self, x: Float[Array, ...], real) -> Complex[Array, ...]:
+        """:meth:`laplace_deficiency` of x where ``real`` (a boolean array), else
+        :meth:`lift_deficiency`: both axes of the root count in one call."""
+        return jnp.where(real, self.laplace_deficiency(x) + 0j, self.lift_deficiency(x))
 
     def state_matrix(self, model, speed, modes) -> Float[Array, "k k"]:
         """First-order matrix of the linear flap–torsion system at ``speed`` [m/s]."""
@@ -123,6 +129,9 @@ class Theodorsen(AerodynamicModel):
 
     def laplace_deficiency(self, s):
         return theodorsen_laplace(s)
+
+    def deficiency_on(self, x, real):
+        return theodorsen_either(x, real)
 
 
 def _coefficients(name: str, value) -> tuple[float, float]:

@@ -118,13 +118,18 @@ def _chebyshev_table(laplace: bool) -> np.ndarray:
     return np.linalg.solve(vander, values.T).T
 
 
-def _interpolated(x, laplace: bool):
+def _interpolated(x, laplace):
     """The table of :func:`_chebyshev_table` at 0 < x ≤ 25 (Clenshaw's recurrence,
-    unrolled: no loop)."""
+    unrolled: no loop); ``laplace`` a bool, or an array that picks the table per x."""
     t = jnp.log(x)
     piece = jnp.clip(jnp.floor(t - _T_BOTTOM), 0, _PIECES - 1).astype(jnp.int32)
     u = 2.0 * (t - _T_BOTTOM - piece) - 1.0
-    coefficients = jnp.asarray(_chebyshev_table(laplace))[piece]  # (..., _DEGREE + 1)
+    if isinstance(laplace, bool):
+        coefficients = jnp.asarray(_chebyshev_table(laplace))[piece]  # (..., _DEGREE + 1)
+    else:
+        tables = jnp.stack([jnp.asarray(_chebyshev_table(False)),
+                            jnp.asarray(_chebyshev_table(True)) + 0j])
+        coefficients = tables[laplace.astype(jnp.int32), piece]
     b1 = b2 = jnp.zeros_like(coefficients[..., 0])
     for j in range(_DEGREE, 0, -1):
         b1, b2 = coefficients[..., j] + 2.0 * u * b1 - b2, b1
@@ -156,16 +161,20 @@ def _far(w):
 _K_ZERO = 1e-14
 
 
-def _lift_deficiency(x, laplace: bool):
+def _lift_deficiency(x, laplace):
     """C at real x ≥ 0: the interpolant up to :data:`_SWITCH`, the asymptotic series at
-    w = −i/x (x = k) or w = 1/x (x = s, ``laplace``) above, 1 below :data:`_K_ZERO`."""
+    w = −i/x (x = k) or w = 1/x (x = s, ``laplace``) above, 1 below :data:`_K_ZERO`.
+    ``laplace``: a bool, or a boolean array (one evaluation for both kinds, complex)."""
     x = jnp.asarray(x, dtype=jnp.float64)
     zero = x < _K_ZERO
     xs = jnp.where(zero, 1.0, x)
     small = xs <= _SWITCH
     near = _interpolated(jnp.where(small, xs, _SWITCH), laplace)
     large = jnp.where(small, 2 * _SWITCH, xs)
-    far = _far(1.0 / large).real if laplace else _far(-1j / large)
+    if isinstance(laplace, bool):
+        far = _far(1.0 / large).real if laplace else _far(-1j / large)
+    else:  # w real on the real axis: the series is real there
+        far = _far(jnp.where(laplace, 1.0, -1j) / large)
     return jnp.where(zero, 1.0, jnp.where(small, near, far))
 
 
@@ -186,6 +195,12 @@ def theodorsen_laplace(s: Float[Array, "..."]) -> Float[Array, "..."]:
     interpolant in ln s for s ≤ 25 (built from an integral representation), the
     asymptotic series above; ~1e-15."""
     return _lift_deficiency(s, laplace=True)
+
+
+def theodorsen_either(x: Float[Array, "..."], real) -> Complex[Array, "..."]:
+    """:func:`theodorsen_laplace` of x where ``real`` (a boolean array), :func:`theodorsen`
+    of x elsewhere, in one evaluation (the root count samples both axes at once)."""
+    return _lift_deficiency(x, jnp.asarray(real, dtype=bool))
 
 
 #: R.T. Jones' coefficients (ψ₁, ψ₂) and exponents (ε₁, ε₂) of Wagner's function

@@ -255,7 +255,7 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
                      & (crossing_rate(system, aero, y) * y[0] / y[1] > TRANSVERSAL))
         y = jnp.where(jnp.isfinite(y), y, jnp.stack([um, 1.0]))
         if certify:
-            converged = converged & count_certificate(system, aero, grid[0], y[0])
+            converged = converged & count_certificate(system, aero, grid[0], y[0], y[1])
         status = jnp.where((status == Status.FOUND) & ~converged, Status.NOT_CONVERGED,
                            status).astype(jnp.int32)
         return y, status, _null_shape(system, aero, y)
@@ -304,14 +304,15 @@ def _pk_result(model, modes, aero, u_max, n_grid, rtol, march=False):
     return matched_result(model, y, mark_invalid(status, invalid), shape, u_max)
 
 
-def _certificate(model, modes, aero, u_max, speed):
-    """:func:`~aerojax.linear.root_count.count_certificate` of ``speed`` as the first
-    flutter speed of the wing above its lowest searched speed (a stand-in speed where
-    ``speed`` is not finite, the answer then unused)."""
+def _certificate(model, modes, aero, u_max, speed, frequency):
+    """:func:`~aerojax.linear.root_count.count_certificate` of ``speed`` (flutter
+    frequency ``frequency``) as the first flutter speed of the wing above its lowest
+    searched speed (a stand-in speed where ``speed`` is not finite, the answer then
+    unused)."""
     model, u_max, _, _ = screen(model, u_max, 1e-12, modes)
     u_low = grid_speeds(model, u_max, 1)[0]  # the grids' first speed, whatever n_grid
     speed = jnp.where(jnp.isfinite(speed) & (speed > u_low), speed, u_max)
-    return count_certificate(frequency_system(model, modes), aero, u_low, speed)
+    return count_certificate(frequency_system(model, modes), aero, u_low, speed, frequency)
 
 
 # Its own program, compiled at LLVM level 1 (BALANCED): the count's loops run ~4x faster
@@ -324,12 +325,22 @@ _certificate_jit = partial(jit, profile=BALANCED, static_argnames=("modes", "aer
 def certified(model, modes, aero, u_max, result: FlutterResult) -> FlutterResult:
     """``result`` with every ``FOUND`` that the count does not certify
     (:func:`_certificate`) turned ``NOT_CONVERGED``; nothing is counted where nothing was
-    found (concrete calls). The count is not differentiated (its inputs stopped)."""
+    found (concrete calls). The count is not differentiated (its inputs stopped). A
+    concrete call does its bookkeeping in numpy (eager JAX operations cost ~0.1 ms each:
+    measured, a tenth of the Goland wing's steady state)."""
+    inputs = (model, u_max, result.speed, result.frequency)
+    if is_concrete(result.status):
+        found = np.asarray(result.status) == Status.FOUND
+        if not found.any():
+            return result
+        if any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(inputs)):
+            inputs = jax.lax.stop_gradient(inputs)  # under grad: the count is not differentiated
+        ok = np.asarray(_certificate_jit(inputs[0], modes, aero, *inputs[1:]))
+        status = np.where(found & ~ok, Status.NOT_CONVERGED, np.asarray(result.status))
+        return eqx.tree_at(lambda r: r.status, result, jnp.asarray(status, jnp.int32))
+    wing, u_max, speed, frequency = jax.lax.stop_gradient(inputs)
+    ok = _certificate_jit(wing, modes, aero, u_max, speed, frequency)
     found = result.status == Status.FOUND
-    if is_concrete(found) and not bool(jnp.any(found)):
-        return result
-    wing, u_max, speed = jax.lax.stop_gradient((model, u_max, result.speed))
-    ok = _certificate_jit(wing, modes, aero, u_max, speed)
     status = jnp.where(found & ~ok, Status.NOT_CONVERGED, result.status).astype(jnp.int32)
     return eqx.tree_at(lambda r: r.status, result, status)
 
@@ -350,7 +361,7 @@ def with_march_fallback(result, march):
     (the search driven by the root count), where the call is concrete (outside
     ``jit``/``vmap``)."""
     status = result.status
-    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
+    if not is_concrete(status) or not (np.asarray(status) == Status.NOT_CONVERGED).any():
         return result
     return replace_not_converged(result, march())
 

@@ -15,7 +15,8 @@ apparent mass, so p²M dominates), hence
     N = −(arg g(i∞) − arg g(0)) / π
 
 counted on ω ≥ 0 only (g(−iω) is the conjugate of g(iω): 𝒞(−k) = conj 𝒞(k)). The phase is
-sampled on a logarithmic grid and every interval whose phase increment exceeds
+sampled on a logarithmic grid (seeded, where the caller knows them, around the frequencies
+near which roots are expected) and every interval whose phase increment exceeds
 :data:`MAX_TURN`, or that may hide a pair of roots (:data:`NEWTON_REACH`), is split
 (:data:`SPLIT` parts, :data:`PER_PASS` intervals a pass, most urgent first, at most
 :data:`PASSES` passes), so a root near the axis, which turns the phase by ≈ ±π within a
@@ -36,6 +37,8 @@ search driven by the count (:func:`count_search`) are built on it (docs/theory.m
 
 from __future__ import annotations
 
+from functools import partial
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -53,6 +56,11 @@ PER_DECADE = 8
 LOW_DECADES = 3.0
 HIGH_DECADES = 3.0
 BASE_POINTS = 96
+#: Relative offsets of the points added to the base grid on both sides of each expected
+#: root frequency (:func:`root_count`'s ``centers``: the natural frequencies, the flutter
+#: frequency): a root ~1e-4|p| from the axis otherwise takes ~8 passes of splits to
+#: resolve (measured, Goland certificate: 10 passes after the base → 1).
+SEED_OFFSETS = 10.0 ** -jnp.arange(2.0, 8.0)
 #: The real axis starts from every REAL_BASE_STRIDE-th point of the base grid: g is real
 #: there, its sign changes are its roots, and a pair that may hide in a wide interval
 #: makes it split (the Newton reach), so it needs no fine start.
@@ -122,18 +130,17 @@ def _evaluator(system, split, aero, a):
     mass = split.mass
     norm = dense_det(mass / jnp.diagonal(mass)[:, None])
 
-    def contour_factor(k):
+    def factor(x, real):  # 𝒞 at k = x (contour) or s = x (real axis)
         if nu == 0.0:
-            return aero.lift_deficiency(k)
-        c, dc = jax.jvp(aero.lift_deficiency, (k,), (jnp.ones_like(k),))
-        return c - 1j * nu * k * dc  # 𝒞(k(1 − iν)) to first order in ν
+            return aero.deficiency_on(x, real)
+        c, dc = jax.jvp(aero.lift_deficiency, (x,), (jnp.ones_like(x),))
+        # 𝒞(k(1 − iν)) to first order in ν on the ray
+        return jnp.where(real, aero.laplace_deficiency(x) + 0j, c - 1j * nu * x * dc)
 
     def g(x, real):
         p = jnp.where(real, x + 0j, (nu + 1j) * x)
         reduced = split.reduced_frequencies(x)  # k, or s = σb/U on the real axis
-        factor = jnp.where(real, aero.laplace_deficiency(reduced) + 0j,
-                           contour_factor(reduced))
-        m, c, k = split.with_factor(factor)
+        m, c, k = split.with_factor(factor(reduced, real))
         rows = 1.0 / (jnp.diagonal(mass) * (p + a) ** 2)
         return dense_det(rows[:, None] * (p**2 * m + p * c + k)) / norm
 
@@ -162,6 +169,13 @@ def _base_grid(lo, hi):
                        (n - 1) / PER_DECADE * jnp.log(10.0))
     t = jnp.linspace(0.0, 1.0, n)
     return jnp.concatenate([jnp.zeros(1), start * jnp.exp(span * t)])
+
+
+def _seeds(centers):
+    """Points around each of ``centers`` at the relative offsets :data:`SEED_OFFSETS`
+    (non-finite or non-positive centers give ``inf``: none)."""
+    c = jnp.where(jnp.isfinite(centers) & (centers > 0), centers, jnp.inf)[:, None]
+    return jnp.concatenate([c * (1 - SEED_OFFSETS), c * (1 + SEED_OFFSETS)], axis=1).ravel()
 
 
 def _split_points(lo, hi):
@@ -223,31 +237,31 @@ def _merged(x, g, slope, new_x, new_g, new_slope):
 _TURN_LIMITS = (MAX_TURN, jnp.inf)
 
 
-def _refined(evaluate, base, passes=PASSES):
+def _refined(evaluate, base, real_base, passes=PASSES):
     """``(x, g, resolved)``, each with a row for the contour and one for the real axis:
-    ``evaluate`` at ``base`` on both, then every interval with :func:`_urgency` above 1
-    split into :data:`SPLIT` (:data:`PER_PASS` a pass over both rows, most urgent first,
-    at most ``passes``); ``resolved`` where none is left (none below :data:`MIN_WIDTH`
-    either, and no row past its :data:`REFINED_POINTS` new samples). One lax loop whose
-    first passes evaluate the base: ``evaluate`` is traced and compiled once, for
-    PER_PASS·(SPLIT − 1) points."""
-    batch = PER_PASS * (SPLIT - 1)
-    real_base = base[::REAL_BASE_STRIDE]
-    n_base = base.shape[0] + real_base.shape[0]
-    base_passes = -(-n_base // batch)
-    pad = base_passes * batch - n_base
-    base_x = jnp.concatenate([base, real_base, jnp.full(pad, jnp.inf)])
-    base_row = jnp.concatenate([jnp.zeros(base.shape[0], jnp.int32),
-                                jnp.ones(real_base.shape[0] + pad, jnp.int32)])
-    capacity = base.shape[0] + REFINED_POINTS
+    ``evaluate`` at ``base`` (the contour's, sorted; ``inf`` entries are none) and at
+    ``real_base``, then every interval with :func:`_urgency` above 1 split into
+    :data:`SPLIT` (:data:`PER_PASS` a pass over both rows, most urgent first, at most
+    ``passes``); ``resolved`` where none is left (none below :data:`MIN_WIDTH` either, and
+    no row past its :data:`REFINED_POINTS` new samples). The bases are evaluated at once
+    before the loop (measured, Goland certificate: 8.7 → 4.6 ms against evaluating them
+    PER_PASS·(SPLIT − 1) points a pass in the loop, for a second trace of ``evaluate``)."""
+    n_contour, n_real = base.shape[0], real_base.shape[0]
+    capacity = n_contour + REFINED_POINTS
     limits = jnp.asarray(_TURN_LIMITS)
     urgency_of = jax.vmap(_urgency)
     rows = jnp.arange(2)[:, None]
+    g0, slope0 = evaluate(jnp.concatenate([base, real_base]),
+                          jnp.arange(n_contour + n_real) >= n_contour)
+
+    def padded(values, empty):  # the contour's then the real axis's samples, as rows
+        return jnp.stack([
+            jnp.concatenate([values[:n_contour], jnp.full(capacity - n_contour, empty)]),
+            jnp.concatenate([values[n_contour:], jnp.full(capacity - n_real, empty)])])
 
     def cond(carry):
         *_, urgency, full, it = carry
-        return (it < base_passes) | ((it < base_passes + passes) & jnp.any(urgency > 1)
-                                     & ~full)
+        return (it < passes) & jnp.any(urgency > 1) & ~full
 
     def body(carry):
         x, g, slope, urgency, full, it = carry
@@ -256,10 +270,6 @@ def _refined(evaluate, base, passes=PASSES):
         new = jax.vmap(_split_points)(x[row, j], x[row, j + 1])  # (PER_PASS, SPLIT−1)
         new = jnp.where((top > 1)[:, None], new, jnp.inf).reshape(-1)
         row = jnp.repeat(row, SPLIT - 1)
-        start = jnp.minimum(it, base_passes - 1) * batch
-        in_base = it < base_passes
-        new = jnp.where(in_base, jax.lax.dynamic_slice(base_x, (start,), (batch,)), new)
-        row = jnp.where(in_base, jax.lax.dynamic_slice(base_row, (start,), (batch,)), row)
         g_new, s_new = evaluate(new, row == 1)
         mine = (row[None, :] == rows) & jnp.isfinite(new)  # (2, batch): each point's row
         full = full | jnp.any(jnp.sum(jnp.isfinite(x), axis=1) + jnp.sum(mine, axis=1)
@@ -268,9 +278,10 @@ def _refined(evaluate, base, passes=PASSES):
             x, g, slope, jnp.where(mine, new, jnp.inf), g_new, s_new)
         return x, g, slope, urgency_of(x, g, slope, limits), full, it + 1
 
-    start = (jnp.full((2, capacity), jnp.inf), jnp.ones((2, capacity), complex),
-             jnp.zeros((2, capacity), complex), jnp.zeros((2, capacity - 1)),
-             jnp.array(False), jnp.array(0))
+    x0 = padded(jnp.concatenate([base, real_base]), jnp.inf)
+    g0, slope0 = padded(g0, 1.0 + 0j), padded(slope0, 0j)
+    start = (x0, g0, slope0, urgency_of(x0, g0, slope0, limits), jnp.array(False),
+             jnp.array(0))
     x, g, slope, urgency, full, _ = jax.lax.while_loop(cond, body, start)
     width = x[:, 1:] - x[:, :-1]
     turns = jax.vmap(_turns)(x, g)
@@ -288,13 +299,20 @@ def unstable_root_count(model, speed, modes, aero="theodorsen") -> RootCount:
     return root_count(frequency_system(model, modes), speed, as_aero(aero))
 
 
-def root_count(system, speed, aero) -> RootCount:
+def root_count(system, speed, aero, centers=None) -> RootCount:
     """:func:`unstable_root_count` of an assembled system
-    (:func:`~aerojax.static.loaded.frequency_system`) and an aerodynamic model object."""
+    (:func:`~aerojax.static.loaded.frequency_system`) and an aerodynamic model object.
+    ``centers``: frequencies [rad/s] near which roots are expected; the base grid gets
+    points around each (:data:`SEED_OFFSETS`), which saves the passes that would split
+    down to a root near the axis. They change what is sampled first, never the rule that
+    decides when the phase is resolved."""
     split = system.at(speed)
     a, lo, hi = _scales(system, split)
     passes = PASSES if system.neutral_band == 0.0 else LOADED_PASSES
-    x, gs, resolved = _refined(_evaluator(system, split, aero, a), _base_grid(lo, hi), passes)
+    base = _base_grid(lo, hi)
+    contour = base if centers is None else jnp.sort(jnp.concatenate([base, _seeds(centers)]))
+    x, gs, resolved = _refined(_evaluator(system, split, aero, a), contour,
+                               base[::REAL_BASE_STRIDE], passes)
     (omega, sigma), (g, g_sigma) = x, gs
     # The real axis: sign changes of g(σ) (real), refined where a pair of roots may hide
     # between two samples (a sign change itself is no reason to split).
@@ -321,23 +339,36 @@ def root_count(system, speed, aero) -> RootCount:
     return RootCount(rounded.astype(jnp.int32), real.astype(jnp.int32), certain, frequency)
 
 
-def _counts(system, speeds, aero) -> RootCount:
+def _counts(system, speeds, aero, centers=None) -> RootCount:
     """:func:`root_count` at each of ``speeds`` (vmapped)."""
-    return jax.vmap(lambda u: root_count(system, u, aero))(speeds)
+    return jax.vmap(lambda u: root_count(system, u, aero, centers))(speeds)
+
+
+def natural_frequencies(system) -> Float[Array, " n"]:
+    """The undamped natural frequencies [rad/s] of ``system``'s mass (apparent mass
+    included) on its still-air stiffness: where the roots lie at low speed."""
+    chol = jnp.linalg.cholesky(0.5 * (system.mass + system.mass.T))
+    solve = partial(jax.scipy.linalg.solve_triangular, chol, lower=True)
+    k = solve(solve(system.still_air_stiffness).T)
+    return jnp.sqrt(jnp.abs(jnp.linalg.eigvalsh(0.5 * (k + k.T))))
 
 
 #: The certificate counts at U_F(1 ∓ CERTIFY_DELTA).
 CERTIFY_DELTA = 1e-4
 
 
-def count_certificate(system, aero, u_low, u_f) -> Bool[Array, ""]:
+def count_certificate(system, aero, u_low, u_f, omega_f=None) -> Bool[Array, ""]:
     """Whether the count certifies ``u_f`` as the first flutter speed above ``u_low``
     (docs/theory.md §6.9): certain counts of 0 unstable oscillatory roots (``count −
     real``: a divergence is not flutter) at ``u_low`` (the lowest searched speed) and at
     U_F(1 − δ), and at least 2 at U_F(1 + δ) (a complex pair crossed),
-    δ = :data:`CERTIFY_DELTA`."""
+    δ = :data:`CERTIFY_DELTA`. Each count's contour is seeded (:func:`root_count`) at the
+    natural frequencies and, where given, the flutter frequency ``omega_f`` [rad/s]."""
     speeds = jnp.stack([u_low, u_f * (1 - CERTIFY_DELTA), u_f * (1 + CERTIFY_DELTA)])
-    counts = _counts(system, speeds, aero)
+    centers = natural_frequencies(system)
+    if omega_f is not None:
+        centers = jnp.append(centers, omega_f)
+    counts = _counts(system, speeds, aero, centers)
     n = counts.count - counts.real
     return (jnp.all(counts.certain) & (n[0] == 0) & (n[1] == 0) & (n[2] >= 2)
             & (u_low < u_f * (1 - CERTIFY_DELTA)))

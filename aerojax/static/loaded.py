@@ -70,6 +70,12 @@ class LoadedHarmonicSystem(eqx.Module):
         """The structural stiffness on all coordinates (a scale for determinants)."""
         return self.structure.stiffness
 
+    @property
+    def mass(self) -> Float[Array, "n n"]:
+        """The mass on all coordinates (structure and apparent mass; speed-independent)."""
+        lag = slice(self.modes.linear, self.modes.total)
+        return _padded(self.straight.mass, self.structure.mass[lag, lag])
+
     def at(self, speed) -> SplitSystem:
         """The :class:`SplitSystem` of the wing linearized about its equilibrium at
         ``speed`` [m/s], on all coordinates."""

@@ -523,8 +523,11 @@ def _refine_pk(pk, a, b, p_lo, u_max, start):
     def margin(u):
         return _finite(_pk_margin(pk.solve(u, p_lo)[0])[0])
 
-    root = scipy.optimize.brentq(margin, a, b, xtol=1e-14 * b,
-                                 rtol=4 * np.finfo(float).eps, maxiter=500)
+    try:
+        root = scipy.optimize.brentq(margin, a, b, xtol=1e-14 * b,
+                                     rtol=4 * np.finfo(float).eps, maxiter=500)
+    except ValueError:  # re-solved from p_lo, the branches at a and b need not be the march's
+        return b, math.nan, "the march's bracket has no sign change when re-solved", math.inf
     p, conv = pk.solve(root, p_lo)
     g_root, crit = _pk_margin(p)
     scale = np.abs(p).max()
@@ -629,7 +632,9 @@ class Verdict:
 
     ``outcome``: 'agree' (no disagreement), 'ambiguous' (the fine reference is not
     clear-cut), 'aerojax_wrong', 'reference_wrong' (the coarse reference erred, aerojax
-    holds up on the fine grid) or 'unresolved' (the direct check of aerojax's claim and
+    holds up on the fine grid; or, for Theodorsen, aerojax's matched point is a first
+    crossing by the independent count while both marches followed other branches) or
+    'unresolved' (the direct check of aerojax's claim and
     the fine reference contradict each other). ``kind`` is the comparison against the
     truth; ``claim_holds`` whether aerojax's own answer survives the direct check.
     """
@@ -672,6 +677,15 @@ def _claim_holds_state(ss, result, truth, u_max, start, n_fine):
     return True, ""
 
 
+def _count_confirms(pk, speed, u_max, start):
+    """Whether the independent count (:func:`reference_count`) sees a first crossing at
+    ``speed``: certain counts of 0 at the start and just below it, ≥ 2 just above."""
+    counts = [reference_count(pk, u) for u in (start * u_max, speed * (1 - 1e-4),
+                                                speed * (1 + 1e-4))]
+    return (all(ok for _, ok in counts) and counts[0][0] == 0 and counts[1][0] == 0
+            and counts[2][0] >= 2)
+
+
 def _claim_holds_pk(pk, wing, modes, result, truth, u_max, start):
     status = int(result.status)
     if status == FOUND:
@@ -706,15 +720,23 @@ def adjudicate(wing, modes, aero, result, *, start=None, n=3000, n_fine=50000,
         pk = _PK(model, mm)
         truth = _pk_reference(pk, u_max, start, max(n_fine // 10, 400))[0]
         holds, detail = _claim_holds_pk(pk, wing, modes, result, truth, u_max, start)
+        # a matched point where the independent count rises from 0 below to a pair above
+        # is a first crossing, whatever the march (coarse and fine) followed
+        counted = (holds and int(result.status) == FOUND
+                   and _count_confirms(pk, float(result.speed), u_max, start))
+        detail += "; the independent count rises there" if counted else ""
     else:
         ss = _StateSpace(model, mm, aero)
         truth = _state_space_reference(ss, u_max, start, n_fine)
         holds, detail = _claim_holds_state(ss, result, truth, u_max, start, n_fine)
+        counted = False
     kind = compare(result, truth).kind
     if truth.ambiguous:
         outcome = "ambiguous"
     elif kind == "agree":
         outcome = "reference_wrong" if holds else "unresolved"
+    elif counted:
+        outcome = "reference_wrong"
     else:
         outcome = "unresolved" if holds else "aerojax_wrong"
     return Verdict(outcome, kind, truth, coarse, bool(holds), detail)

@@ -116,6 +116,11 @@ def _call(params, modes, aero):
 def check_against_reference(params, modes, aero, n_ref=N_REF):
     """Fail unless aerojax's default search agrees with the (adjudicated) reference."""
     note(_call(params, modes, aero))
+    agrees_with_reference(params, modes, aero, n_ref)
+
+
+def agrees_with_reference(params, modes, aero, n_ref=N_REF):
+    """:func:`check_against_reference` outside a hypothesis test."""
     wing = build(params)
     result = aerojax.flutter(wing, modes, aero=aero)
     coarse = reference_flutter(wing, modes, aero, float(result.u_max), n=n_ref)
@@ -234,6 +239,34 @@ def flat_margin(wing, modes, aero, a, b, n=32):
     scale = np.max(np.abs(lam), axis=1)
     margin = np.max(np.where(oscillatory, lam.real, -np.inf), axis=1)
     return bool(np.all(np.abs(margin) <= FLAT * scale))
+
+
+#: Wings the random campaign found: a flutter hump (0 -> 2 oscillatory unstable roots at
+#: 2914 m/s, 0 again by 5000 m/s) that both p-k marches of the reference miss (they answer
+#: 8660 m/s); and one (shrunk by hypothesis) where the reference's refinement lost its
+#: bracket's sign change when re-solving the p-k branches.
+CAMPAIGN_FINDS = [
+    (dict(mu=128.39889354082658, r_alpha=0.5422287956640246, a_h=-0.40832572208127005,
+          x_alpha=0.44111564588455704, omega_flap=23.667241366226627,
+          omega_lag=89.77885174870929, omega_torsion=711.7210073996556,
+          zeta_flap=0.04383105139970104, zeta_lag=0.04175771756552408, zeta_torsion=0.0,
+          span=11.015733748276832, chord=1.3498588075760032, rho=0.2627136130808733,
+          pitch_rate_moment=True), (5, 3, 3)),
+    (dict(mu=28.688687367684956, r_alpha=0.25, a_h=5.6862467400536574e-251,
+          x_alpha=-4.2418909556089185e-173, omega_flap=30.414646851140116,
+          omega_lag=517.111278082585, omega_torsion=916.2324391373348, zeta_flap=0.0,
+          zeta_lag=0.002571840786516234, zeta_torsion=0.040810878526329974, span=1.0,
+          chord=0.5267389956873209, rho=1.1, pitch_rate_moment=False), (4, 2, 2)),
+]
+
+
+@pytest.mark.slow  # ~1 min: fine p-k references
+@pytest.mark.parametrize("index", range(len(CAMPAIGN_FINDS)))
+def test_theodorsen_campaign_finds(index):
+    """The random Theodorsen campaign's finds: aerojax's answer stands (adjudicated by the
+    independent count where the marches miss a hump)."""
+    params, modes = CAMPAIGN_FINDS[index]
+    agrees_with_reference(dict(params, kind="wing"), modes, "theodorsen")
 
 
 def test_flat_margin_tells_a_plateau_from_a_crossing():

@@ -19,7 +19,7 @@ MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
 BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
-           "theodorsen": 14000, "theodorsen certificate": 4070}
+           "theodorsen": 12900, "theodorsen certificate": 4070}
 #: The Theodorsen flutter speed's tangent program (slow: linearizing runs the search).
 THEODORSEN_TANGENT_BUDGET = 840
 

@@ -157,9 +157,11 @@ def _eigenvalue_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
 _WAGNER_STATE = partial(deformed_state_matrix, aero=Wagner())
 
 
-def wagner_crossing(loaded, modes, u_max, n_grid, rtol):
+def wagner_crossing(_system, loaded, modes, u_max, n_grid, rtol):
     """``(U, status, λ)``: the deformed wing's first crossing with Wagner aerodynamics
-    (:func:`crossing_search`), where the continuation to Theodorsen's matched point starts."""
+    (:func:`crossing_search`), where the continuation to Theodorsen's matched point starts
+    (the deformed state matrix solves the equilibrium itself: the frequency-domain system
+    is not used)."""
     return crossing_search(_WAGNER_STATE, loaded, modes, u_max, n_grid, rtol)
 
 

@@ -32,6 +32,7 @@ import numpy as np
 
 from aerojax.aero.models import QuasiSteady, Wagner, as_aero
 from aerojax.aero.unsteady import frequency_matrix
+from aerojax.aero.wagner import wagner_state_matrix
 from aerojax.core.compile import BALANCED, jit
 from aerojax.core.dense import det as dense_det
 from aerojax.core.dense import eigvals as dense_eigvals
@@ -50,7 +51,6 @@ from aerojax.linear.boundary import (
 )
 from aerojax.linear.results import FlutterResult, Status
 from aerojax.linear.root_count import count_certificate, count_search
-from aerojax.linear.state_space import linear_state_matrix
 from aerojax.model.assembly import ModalSystem, Modes, state_matrix
 from aerojax.static.loaded import frequency_system
 
@@ -211,21 +211,24 @@ def _null_shape(system, aero, y):
     return x / x[jnp.argmax(jnp.abs(x))]
 
 
-def wagner_start(model, modes, u_max, n_grid, rtol):
+def wagner_start(system, model, modes, u_max, n_grid, rtol):
     """``(U, status, λ)``: the Wagner model's first flutter crossing on the eigenvalue
-    grid, where the continuation to Theodorsen's matched point starts."""
-    root, status = flutter_grid_search(_WAGNER_STATE, model, modes, u_max, n_grid, rtol)
-    lam, _ = critical_eigenpair(model, root, modes, state=_WAGNER_STATE)
+    grid, where the continuation to Theodorsen's matched point starts; its state matrices
+    from the assembled ``system`` (:class:`~aerojax.aero.unsteady.HarmonicSystem`)."""
+    aero = Wagner()
+
+    def state(_wing, speed, _modes):
+        return wagner_state_matrix(system.at(speed), aero.psi, aero.eps)
+
+    root, status = flutter_grid_search(state, model, modes, u_max, n_grid, rtol)
+    lam, _ = critical_eigenpair(model, root, modes, state=state)
     return root, status, lam
-
-
-_WAGNER_STATE = partial(linear_state_matrix, aero=Wagner())
 
 
 def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, start,
                          certify=True):
     """``(y, status, shape)``, ``y = (U_F, ω_F)`` with the tangent of the matched-point
-    equations (traceable; the model screened). ``start(model, modes, u_max, n_grid,
+    equations (traceable; the model screened). ``start(system, model, modes, u_max, n_grid,
     rtol) -> (U, status, λ)`` gives the Wagner crossing continued to Theodorsen's matched
     point (:func:`homotopy_matched_point`); with ``march`` the search driven by the count
     of unstable roots instead (:func:`~aerojax.linear.root_count.count_search` on
@@ -247,7 +250,7 @@ def matched_point_search(model, modes, aero, u_max, n_grid, rtol, *, march, star
             y, change = _newton_steps(system, aero, jnp.stack([root, jnp.abs(lam.imag)]),
                                       np.ones(NEWTON_FINAL + COUNT_NEWTON_EXTRA))
         else:
-            root, status, lam = start(m, modes, um, n_grid, rt)
+            root, status, lam = start(system, m, modes, um, n_grid, rt)
             y, change = homotopy_matched_point(system, aero,
                                                jnp.stack([root, jnp.abs(lam.imag)]))
         converged = (jnp.all(jnp.isfinite(y)) & (change <= MATCHED_TOL) & (y[0] > 0)

@@ -19,7 +19,7 @@ MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
 BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
-           "theodorsen": 12900, "theodorsen certificate": 4070}
+           "theodorsen": 12900, "theodorsen certificate": 4070, "wagner": 3490}
 #: The Theodorsen flutter speed's tangent program (slow: linearizing runs the search).
 THEODORSEN_TANGENT_BUDGET = 840
 
@@ -43,6 +43,7 @@ def programs():
             lambda w, s, f: pk._certificate(w, layout, as_aero("theodorsen"), None, s, f))(
             model, 100.0, 60.0),
         "flutter": jax.make_jaxpr(speed)(wing),
+        "wagner": jax.make_jaxpr(lambda w: aj.flutter(w, MODES, aero="wagner").speed)(wing),
         "flutter+grad": jax.make_jaxpr(jax.value_and_grad(speed))(nd),
         "divergence": jax.make_jaxpr(lambda w: aj.divergence(w, MODES).speed)(wing),
         "tangent": jax.make_jaxpr(jax.linearize(speed, nd)[1])(nd),

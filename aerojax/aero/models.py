@@ -29,7 +29,7 @@ from aerojax.aero.theodorsen import (
     theodorsen_either,
     theodorsen_laplace,
 )
-from aerojax.aero.unsteady import split_system
+from aerojax.aero.unsteady import harmonic_assembly
 from aerojax.core.errors import AerojaxInputError
 from aerojax.model.assembly import state_matrix
 
@@ -71,6 +71,11 @@ class AerodynamicModel(eqx.Module):
         """:meth:`laplace_deficiency` of x where ``real`` (a boolean array), else
         :meth:`lift_deficiency`: both axes of the root count in one call."""
         return jnp.where(real, self.laplace_deficiency(x) + 0j, self.lift_deficiency(x))
+
+    def assembled_state(self, model, modes):
+        """``state(U)``: :meth:`state_matrix` of ``model`` at any speed, from what is
+        assembled once here (the searches call it at every speed they visit)."""
+        return lambda speed: self.state_matrix(model, speed, modes)
 
     def state_matrix(self, model, speed, modes) -> Float[Array, "k k"]:
         """First-order matrix of the linear flap–torsion system at ``speed`` [m/s]."""
@@ -176,9 +181,12 @@ class Wagner(AerodynamicModel):
     def laplace_deficiency(self, s):
         return 1.0 - sum(p * s / (s + e) for p, e in zip(self.psi, self.eps))
 
+    def assembled_state(self, model, modes):
+        system = harmonic_assembly(model, modes)
+        return lambda speed: wagner.wagner_state_matrix(system.at(speed), self.psi, self.eps)
+
     def state_matrix(self, model, speed, modes):
-        return wagner.wagner_state_matrix(split_system(model, speed, modes), self.psi,
-                                          self.eps)
+        return self.assembled_state(model, modes)(speed)
 
     def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True, force=None):
         return wagner.first_order_rhs(model, speed, modes, nonlinear=nonlinear,

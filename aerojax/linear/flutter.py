@@ -54,7 +54,7 @@ from aerojax.linear.routh import (
     divergence_polynomial,
     routh_search,
 )
-from aerojax.linear.state_space import linear_state_matrix, linear_system
+from aerojax.linear.state_space import linear_system
 from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import model_and_layout
 from aerojax.model.wing import AnyWing
@@ -100,12 +100,18 @@ _ROUTH_CHECK = 1e-7
 @partial(jit, static_argnames=("modes", "n_grid", "aero", "method"))
 def _flutter(wing, modes, u_max, n_grid, rtol, aero=QuasiSteady(), method="grid"):
     wing, u_max, rtol, invalid = screen(wing, u_max, rtol, modes)
-    state = partial(linear_state_matrix, aero=aero)
     if method == "routh":  # pure JAX from the search to the eigenpair
         search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
-    else:
-        search = partial(flutter_grid_search, state)
-        pair = partial(critical_eigenpair, state=state)
+    else:  # the state matrices from the wing assembled once (per search, per eigenpair)
+        def state_of(w, m):
+            at = aero.assembled_state(w, m)
+            return lambda _w, u, _m: at(u)
+
+        def search(w, m, um, n, rt):
+            return flutter_grid_search(state_of(w, m), w, m, um, n, rt)
+
+        def pair(w, u, m):
+            return critical_eigenpair(w, u, m, state=state_of(w, m))
     # the Routh search knows the crossing frequency ω: the eigenpair's shift iω
     def critical(w, u, m, *omega):
         return pair(w, u, m, *(1j * jax.lax.stop_gradient(o) for o in omega))

@@ -42,6 +42,7 @@ from functools import partial
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jaxtyping import Array, Bool, Float, Int
 
 from aerojax.aero.models import as_aero
@@ -60,7 +61,7 @@ BASE_POINTS = 96
 #: root frequency (:func:`root_count`'s ``centers``: the natural frequencies, the flutter
 #: frequency): a root ~1e-4|p| from the axis otherwise takes ~8 passes of splits to
 #: resolve (measured, Goland certificate: 10 passes after the base → 1).
-SEED_OFFSETS = 10.0 ** -jnp.arange(2.0, 8.0)
+SEED_OFFSETS = 10.0 ** -np.arange(2.0, 8.0)  # numpy: importing starts no JAX backend
 #: The real axis starts from every REAL_BASE_STRIDE-th point of the base grid: g is real
 #: there, its sign changes are its roots, and a pair that may hide in a wide interval
 #: makes it split (the Newton reach), so it needs no fine start.

@@ -111,8 +111,12 @@ class QuasiSteady(AerodynamicModel):
     def laplace_deficiency(self, s):
         return jnp.ones_like(s)
 
+    def assembled_state(self, model, modes):
+        system = quasi_steady.quasi_steady_assembly(model, modes, include_lag=False)
+        return lambda speed: state_matrix(system.at(speed))
+
     def state_matrix(self, model, speed, modes):
-        return state_matrix(quasi_steady.assemble(model, speed, modes, include_lag=False))
+        return self.assembled_state(model, modes)(speed)
 
     def first_order_rhs(self, model, speed, modes, *, nonlinear: bool = True, force=None):
         return quasi_steady.first_order_rhs(model, speed, modes, nonlinear=nonlinear,

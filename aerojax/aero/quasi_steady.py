@@ -68,17 +68,43 @@ def aerodynamic_system(model: StructuralModel, speed, modes, *,
     return ModalSystem(*mats)
 
 
-def assemble(wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> ModalSystem:
-    """Aeroelastic ``M, C(U), K(U)`` at ``speed`` [m/s], quasi-steady aerodynamics, of any
-    structural model (a typical section: on q = (h, α), ``modes`` ignored).
+class QuasiSteadySystem(eqx.Module):
+    """The quasi-steady ``M, C(U), K(U)`` as polynomials in U, assembled once per (model,
+    modes) for the searches that visit many speeds (docs/theory.md §5.1: the aerodynamic
+    damping is ∝ U, the stiffness ∝ U²): ``M``, ``C = C_s + U C_a``,
+    ``K = K_s + U² K_a``."""
 
-    With ``include_lag=False`` only the flap–torsion block (lag decouples linearly).
-    """
+    mass: Float[Array, "n n"]
+    damping0: Float[Array, "n n"]
+    damping1: Float[Array, "n n"]
+    stiffness0: Float[Array, "n n"]
+    stiffness2: Float[Array, "n n"]
+
+    def at(self, speed) -> ModalSystem:
+        """The :class:`~aerojax.model.assembly.ModalSystem` at ``speed`` [m/s]."""
+        return ModalSystem(self.mass, self.damping0 + speed * self.damping1,
+                           self.stiffness0 + speed**2 * self.stiffness2)
+
+
+def quasi_steady_assembly(wing, modes=(4, 2, 2), *,
+                          include_lag: bool = True) -> QuasiSteadySystem:
+    """The :class:`QuasiSteadySystem` of any structural model (a typical section: on
+    q = (h, α), ``modes`` ignored); with ``include_lag=False`` the flap–torsion block only
+    (lag decouples linearly)."""
     model = as_model(wing)
     modes = model.layout(modes)
     s = model.structural_system(modes, include_lag=include_lag)
-    a = aerodynamic_system(model, speed, modes, include_lag=include_lag)
-    return ModalSystem(s.mass + a.mass, s.damping + a.damping, s.stiffness + a.stiffness)
+    a = aerodynamic_system(model, 1.0, modes, include_lag=include_lag)  # at U = 1
+    return QuasiSteadySystem(s.mass + a.mass, s.damping, a.damping, s.stiffness, a.stiffness)
+
+
+def assemble(wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> ModalSystem:
+    """Aeroelastic ``M, C(U), K(U)`` at ``speed`` [m/s], quasi-steady aerodynamics, of any
+    structural model (:func:`quasi_steady_assembly` at the speed).
+
+    With ``include_lag=False`` only the flap–torsion block (lag decouples linearly).
+    """
+    return quasi_steady_assembly(wing, modes, include_lag=include_lag).at(speed)
 
 
 def first_order_rhs(model: StructuralModel, speed, modes, *, nonlinear: bool = True,

@@ -26,6 +26,7 @@ import jax
 import jax.numpy as jnp
 
 from aerojax.aero.models import QuasiSteady, as_aero
+from aerojax.aero.quasi_steady import quasi_steady_assembly
 from aerojax.aero.unsteady import block_sizes, speed_degree
 from aerojax.core.compile import jit
 from aerojax.core.errors import AerojaxInputError, check_scalar, is_concrete
@@ -54,7 +55,6 @@ from aerojax.linear.routh import (
     divergence_polynomial,
     routh_search,
 )
-from aerojax.linear.state_space import linear_system
 from aerojax.model.loads import StaticLoads
 from aerojax.model.structure import model_and_layout
 from aerojax.model.wing import AnyWing
@@ -68,11 +68,23 @@ DEFAULT_N_GRID = 48
 _DIVERGENCE_SEGMENTS = 24
 
 
+def _assembled_system(wing, modes):
+    """``system(wing, U, modes)`` for the Routh search and its eigenpair: the quasi-steady
+    system assembled once (:func:`~aerojax.aero.quasi_steady.quasi_steady_assembly`),
+    evaluated at each speed."""
+    qs = quasi_steady_assembly(wing, modes, include_lag=False)
+    return lambda _wing, speed, _modes: qs.at(speed)
+
+
 def _routh_flutter_search(wing, modes, u_max, n_grid, rtol):
     """Quasi-steady flutter by the Routh–Hurwitz search of :mod:`aerojax.linear.routh`:
     ``(root, status, ω)``."""
-    return routh_search(linear_system, wing, modes, wing.reference_speed(), u_max, n_grid,
-                        rtol, degree=speed_degree(wing, modes))
+    return routh_search(_assembled_system(wing, modes), wing, modes, wing.reference_speed(),
+                        u_max, n_grid, rtol, degree=speed_degree(wing, modes))
+
+
+def _routh_eigenpair(wing, speed, modes, *shift):
+    return crossing_eigenpair(_assembled_system(wing, modes), wing, speed, modes, *shift)
 
 
 def _polynomial_divergence_search(wing, modes, u_max, n_grid, rtol):
@@ -101,7 +113,7 @@ _ROUTH_CHECK = 1e-7
 def _flutter(wing, modes, u_max, n_grid, rtol, aero=QuasiSteady(), method="grid"):
     wing, u_max, rtol, invalid = screen(wing, u_max, rtol, modes)
     if method == "routh":  # pure JAX from the search to the eigenpair
-        search, pair = _routh_flutter_search, partial(crossing_eigenpair, linear_system)
+        search, pair = _routh_flutter_search, _routh_eigenpair
     else:  # the state matrices from the wing assembled once (per search, per eigenpair)
         def state_of(w, m):
             at = aero.assembled_state(w, m)

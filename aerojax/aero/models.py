@@ -185,9 +185,13 @@ class Wagner(AerodynamicModel):
     def laplace_deficiency(self, s):
         return 1.0 - sum(p * s / (s + e) for p, e in zip(self.psi, self.eps))
 
+    def split_state_matrix(self, split) -> Float[Array, "k k"]:
+        """The state matrix of a :class:`~aerojax.aero.unsteady.SplitSystem`."""
+        return wagner.wagner_state_matrix(split, self.psi, self.eps)
+
     def assembled_state(self, model, modes):
         system = harmonic_assembly(model, modes)
-        return lambda speed: wagner.wagner_state_matrix(system.at(speed), self.psi, self.eps)
+        return lambda speed: self.split_state_matrix(system.at(speed))
 
     def state_matrix(self, model, speed, modes):
         return self.assembled_state(model, modes)(speed)

@@ -37,7 +37,7 @@ import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float
 
-from aerojax.aero.quasi_steady import aerodynamic_system
+from aerojax.aero.quasi_steady import quasi_steady_assembly
 from aerojax.model.assembly import Modes
 from aerojax.model.structure import StructuralModel
 
@@ -146,8 +146,7 @@ class HarmonicSystem(eqx.Module):
 def harmonic_assembly(model: StructuralModel, modes: Modes) -> HarmonicSystem:
     """The :class:`HarmonicSystem` of a structural model (flap–torsion coordinates)."""
     modes = model.layout(modes)
-    structure = model.structural_system(modes, include_lag=False)
-    qs = aerodynamic_system(model, 1.0, modes, include_lag=False)  # the coefficients at U = 1
+    qs = quasi_steady_assembly(model, modes, include_lag=False)
     n_w, n_t = block_sizes(model, modes)
     ones_w, ones_t = jnp.ones(n_w), jnp.ones(n_t)
     strips = model.strips(modes)
@@ -160,10 +159,9 @@ def harmonic_assembly(model: StructuralModel, modes: Modes) -> HarmonicSystem:
         axis=1))
     displacement = jnp.diag(jnp.concatenate([0.0 * ones_w, ones_t]))
     return HarmonicSystem(
-        mass=structure.mass + qs.mass,
-        damping0=structure.damping, damping1=qs.damping - jnp.sum(load @ rate, axis=0),
-        stiffness0=structure.stiffness,
-        stiffness2=qs.stiffness - jnp.sum(load @ displacement, axis=0),
+        mass=qs.mass, damping0=qs.damping0,
+        damping1=qs.damping1 - jnp.sum(load @ rate, axis=0), stiffness0=qs.stiffness0,
+        stiffness2=qs.stiffness2 - jnp.sum(load @ displacement, axis=0),
         load1=load, rate=rate, displacement1=displacement,
         semichords=jnp.asarray(b, dtype=jnp.float64),
         semichord=jnp.asarray(model.semichord, dtype=jnp.float64))

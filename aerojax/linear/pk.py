@@ -32,7 +32,6 @@ import numpy as np
 
 from aerojax.aero.models import QuasiSteady, Wagner, as_aero
 from aerojax.aero.unsteady import frequency_matrix
-from aerojax.aero.wagner import wagner_state_matrix
 from aerojax.core.compile import BALANCED, jit
 from aerojax.core.dense import det as dense_det
 from aerojax.core.dense import eigvals as dense_eigvals
@@ -215,10 +214,8 @@ def wagner_start(system, model, modes, u_max, n_grid, rtol):
     """``(U, status, λ)``: the Wagner model's first flutter crossing on the eigenvalue
     grid, where the continuation to Theodorsen's matched point starts; its state matrices
     from the assembled ``system`` (:class:`~aerojax.aero.unsteady.HarmonicSystem`)."""
-    aero = Wagner()
-
     def state(_wing, speed, _modes):
-        return wagner_state_matrix(system.at(speed), aero.psi, aero.eps)
+        return Wagner().split_state_matrix(system.at(speed))
 
     root, status = flutter_grid_search(state, model, modes, u_max, n_grid, rtol)
     lam, _ = critical_eigenpair(model, root, modes, state=state)
@@ -328,22 +325,13 @@ _certificate_jit = partial(jit, profile=BALANCED, static_argnames=("modes", "aer
 def certified(model, modes, aero, u_max, result: FlutterResult) -> FlutterResult:
     """``result`` with every ``FOUND`` that the count does not certify
     (:func:`_certificate`) turned ``NOT_CONVERGED``; nothing is counted where nothing was
-    found (concrete calls). The count is not differentiated (its inputs stopped). A
-    concrete call does its bookkeeping in numpy (eager JAX operations cost ~0.1 ms each:
-    measured, a tenth of the Goland wing's steady state)."""
-    inputs = (model, u_max, result.speed, result.frequency)
-    if is_concrete(result.status):
-        found = np.asarray(result.status) == Status.FOUND
-        if not found.any():
-            return result
-        if any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(inputs)):
-            inputs = jax.lax.stop_gradient(inputs)  # under grad: the count is not differentiated
-        ok = np.asarray(_certificate_jit(inputs[0], modes, aero, *inputs[1:]))
-        status = np.where(found & ~ok, Status.NOT_CONVERGED, np.asarray(result.status))
-        return eqx.tree_at(lambda r: r.status, result, jnp.asarray(status, jnp.int32))
-    wing, u_max, speed, frequency = jax.lax.stop_gradient(inputs)
-    ok = _certificate_jit(wing, modes, aero, u_max, speed, frequency)
+    found (concrete calls). The count is not differentiated (its inputs stopped)."""
     found = result.status == Status.FOUND
+    if is_concrete(found) and not bool(jnp.any(found)):
+        return result
+    wing, u_max, speed, frequency = jax.lax.stop_gradient(
+        (model, u_max, result.speed, result.frequency))
+    ok = _certificate_jit(wing, modes, aero, u_max, speed, frequency)
     status = jnp.where(found & ~ok, Status.NOT_CONVERGED, result.status).astype(jnp.int32)
     return eqx.tree_at(lambda r: r.status, result, status)
 
@@ -364,7 +352,7 @@ def with_march_fallback(result, march):
     (the search driven by the root count), where the call is concrete (outside
     ``jit``/``vmap``)."""
     status = result.status
-    if not is_concrete(status) or not (np.asarray(status) == Status.NOT_CONVERGED).any():
+    if not is_concrete(status) or not bool(jnp.any(status == Status.NOT_CONVERGED)):
         return result
     return replace_not_converged(result, march())
 

@@ -37,8 +37,6 @@ search driven by the count (:func:`count_search`) are built on it (docs/theory.m
 
 from __future__ import annotations
 
-from functools import partial
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -47,6 +45,8 @@ from jaxtyping import Array, Bool, Float, Int
 
 from aerojax.aero.models import as_aero
 from aerojax.core.dense import det as dense_det
+from aerojax.core.dense import eigvals as dense_eigvals
+from aerojax.core.dense import spd_inverse
 from aerojax.core.status import Status
 from aerojax.static.loaded import frequency_system
 
@@ -347,11 +347,11 @@ def _counts(system, speeds, aero, centers=None) -> RootCount:
 
 def natural_frequencies(system) -> Float[Array, " n"]:
     """The undamped natural frequencies [rad/s] of ``system``'s mass (apparent mass
-    included) on its still-air stiffness: where the roots lie at low speed."""
-    chol = jnp.linalg.cholesky(0.5 * (system.mass + system.mass.T))
-    solve = partial(jax.scipy.linalg.solve_triangular, chol, lower=True)
-    k = solve(solve(system.still_air_stiffness).T)
-    return jnp.sqrt(jnp.abs(jnp.linalg.eigvalsh(0.5 * (k + k.T))))
+    included) on its still-air stiffness: where the roots lie at low speed. One LAPACK
+    call per matrix under ``vmap`` (:func:`aerojax.core.dense.eigvals`: the certificate
+    runs inside users' vmapped sweeps)."""
+    omega2 = dense_eigvals(spd_inverse(system.mass) @ system.still_air_stiffness).real
+    return jnp.sqrt(jnp.abs(omega2))
 
 
 #: The certificate counts at U_F(1 ∓ CERTIFY_DELTA).

@@ -86,7 +86,7 @@ class LoadedHarmonicSystem(eqx.Module):
         q = solve(model, speed, modes, self.loaded.loads, check_stability=False)[0]
         stiffness = _padded(split.stiffness, structure.stiffness[lag, lag])
         return SplitSystem(
-            mass=_padded(split.mass, structure.mass[lag, lag]),
+            mass=self.mass,
             damping=_padded(split.damping, structure.damping[lag, lag]),
             stiffness=tangent_with(model, modes, stiffness, q),
             load=_padded(split.load, zero), rate=_padded(split.rate, zero),

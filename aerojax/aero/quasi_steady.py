@@ -100,11 +100,18 @@ def quasi_steady_assembly(wing, modes=(4, 2, 2), *,
 
 def assemble(wing, speed, modes=(4, 2, 2), *, include_lag: bool = True) -> ModalSystem:
     """Aeroelastic ``M, C(U), K(U)`` at ``speed`` [m/s], quasi-steady aerodynamics, of any
-    structural model (:func:`quasi_steady_assembly` at the speed).
+    structural model (a typical section: on q = (h, α), ``modes`` ignored).
 
-    With ``include_lag=False`` only the flap–torsion block (lag decouples linearly).
+    With ``include_lag=False`` only the flap–torsion block (lag decouples linearly). The
+    aerodynamic terms are formed at the speed (not as :func:`quasi_steady_assembly`'s
+    ``U·C_a``, ``U²·K_a``, which differ in the last bits): the static equilibrium of a loaded
+    wing near a fold is sensitive to them, and its answers stay as they were.
     """
-    return quasi_steady_assembly(wing, modes, include_lag=include_lag).at(speed)
+    model = as_model(wing)
+    modes = model.layout(modes)
+    s = model.structural_system(modes, include_lag=include_lag)
+    a = aerodynamic_system(model, speed, modes, include_lag=include_lag)
+    return ModalSystem(s.mass + a.mass, s.damping + a.damping, s.stiffness + a.stiffness)
 
 
 def first_order_rhs(model: StructuralModel, speed, modes, *, nonlinear: bool = True,

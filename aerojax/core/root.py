@@ -108,10 +108,13 @@ def _hump_bracket(f, grid, bracket, peaks, humps: int) -> Bracket:
         picks.append(j)
         candidates.append(jnp.isfinite(score[j]))
         score = score.at[j].set(-jnp.inf)
-    # every resampling in one evaluation of f: one copy of f in the program, not one per hump
+    # every resampling in one evaluation of f: one copy of f in the program, not one per
+    # hump; none at all where no peak lies below the first crossing (under vmap, a select)
     subs = jax.vmap(lambda j: jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1))(
         jnp.stack(picks))
-    values = jax.vmap(f)(subs.reshape(-1)).reshape(subs.shape)
+    values = jax.lax.cond(jnp.any(jnp.stack(candidates)),
+                          lambda s: jax.vmap(f)(s.reshape(-1)).reshape(s.shape),
+                          lambda s: jnp.full(s.shape, -jnp.inf), subs)
     for sub, at_sub, candidate in zip(subs, values, candidates):
         inner = first_crossing(sub, at_sub)
         use = (candidate & inner.found & ~inner.starts_positive & ~bracket.starts_positive
@@ -119,6 +122,35 @@ def _hump_bracket(f, grid, bracket, peaks, humps: int) -> Bracket:
         bracket = Bracket(*(jnp.where(use, a, b) for a, b in zip(inner[:4], bracket[:4])),
                           bracket.found | use, bracket.starts_positive)
     return bracket
+
+
+#: Speeds evaluated at a time by :func:`until_positive`.
+GRID_CHUNK = 8
+
+
+def until_positive(evaluate, grid, chunk: int = GRID_CHUNK):
+    """``evaluate(speeds) -> (values, *rest)`` (leading axis: the speeds) on ``grid``,
+    :data:`GRID_CHUNK` speeds at a time, stopping after the first chunk where a value is
+    positive: the first crossing and every peak before it (:func:`first_root`) need
+    nothing beyond, so the searches pay only for the grid they use (docs/theory.md §6.2).
+    Entries past the stop are −inf. Under ``vmap`` the loop runs until every member has
+    stopped; each member's entries are its own."""
+    n = grid.shape[0]
+    n_chunks = -(-n // chunk)
+    padded = jnp.concatenate([grid, jnp.broadcast_to(grid[-1:], (n_chunks * chunk - n,))])
+    shapes = jax.eval_shape(evaluate, padded[:chunk])
+    out = jax.tree_util.tree_map(
+        lambda s: jnp.full((n_chunks, *s.shape), -jnp.inf, s.dtype), shapes)
+
+    def body(state):
+        i, _, out = state
+        new = evaluate(jax.lax.dynamic_slice_in_dim(padded, i * chunk, chunk))
+        out = jax.tree_util.tree_map(lambda o, v: o.at[i].set(v), out, new)
+        return i + 1, jnp.any(new[0] > 0), out
+
+    _, _, out = jax.lax.while_loop(lambda state: (state[0] < n_chunks) & ~state[1], body,
+                                   (jnp.array(0), jnp.array(False), out))
+    return jax.tree_util.tree_map(lambda o: o.reshape(-1, *o.shape[2:])[:n], out)
 
 
 def first_root(f, grid, *, rtol, humps: int = 0, values=None, peaks=None):

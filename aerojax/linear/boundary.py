@@ -17,7 +17,7 @@ from jaxtyping import Array, Complex, Float, Int
 from aerojax.aero.quasi_steady import assemble
 from aerojax.core import dense
 from aerojax.core.implicit import eigenpair, implicit_root
-from aerojax.core.root import first_root, local_peaks
+from aerojax.core.root import first_root, local_peaks, until_positive
 from aerojax.linear.results import FlutterResult, Status
 from aerojax.linear.routh import segment_speeds
 from aerojax.linear.state_space import linear_state_matrix
@@ -92,19 +92,35 @@ def grid_search(margin, wing, modes, u_max, n_grid, rtol):
 
 
 def flutter_grid_search(state, wing, modes, u_max, n_grid, rtol):
-    """The eigenvalue grid's first flutter crossing (:func:`grid_search` on
-    :func:`flutter_margin`), also between grid speeds: the oscillatory eigenvalues
-    ordered by frequency at each speed (a cheap branch tracking), the speeds where a
-    branch's real part peaks below zero are resampled (:data:`GRID_HUMPS` of them)."""
-    grid = grid_speeds(wing, u_max, n_grid)
-    lam = jax.vmap(lambda u: dense.eigvals(state(wing, u, modes)))(grid)
-    oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
-    values = jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf), axis=1)
-    order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)
-    branches = jnp.take_along_axis(jnp.where(oscillatory, lam.real, -jnp.inf), order, 1)
-    return first_root(lambda u: flutter_margin(wing, u, modes, state=state), grid,
-                      rtol=rtol, humps=GRID_HUMPS, values=values,
-                      peaks=local_peaks(branches))
+    """The eigenvalue grid's first flutter crossing (:func:`eigenvalue_crossing` of
+    :func:`oscillatory_real_parts`) → ``(root, status)``."""
+    return eigenvalue_crossing(lambda u: dense.eigvals(state(wing, u, modes)),
+                               oscillatory_real_parts, grid_speeds(wing, u_max, n_grid), rtol)
+
+
+def oscillatory_real_parts(lam):
+    """``Re λ`` of the oscillatory eigenvalues (last axis), −inf for the others: the score
+    whose maximum is :func:`flutter_margin`."""
+    return jnp.where(lam.imag > OSCILLATORY * jnp.abs(lam), lam.real, -jnp.inf)
+
+
+def eigenvalue_crossing(eigenvalues, score, grid, rtol):
+    """``(root, status)``: the first zero of the margin ``max score(λ(U))`` (``score`` −inf
+    for the eigenvalues that cannot flutter), on ``grid`` up to its first crossing
+    (:func:`~aerojax.core.root.until_positive`) and between grid speeds: the scores ordered
+    by frequency at each speed (a cheap branch tracking), the speeds where a branch peaks
+    below zero are resampled (:data:`GRID_HUMPS` of them); refined by Illinois. The one
+    eigenvalue-grid kernel of the quasi-steady, Wagner and deformed-wing searches and of
+    the Theodorsen search's Wagner start."""
+    def sampled(speeds):
+        lam = jax.vmap(eigenvalues)(speeds)
+        scores = score(lam)
+        order = jnp.argsort(jnp.where(jnp.isfinite(scores), lam.imag, jnp.inf), axis=1)
+        return jnp.max(scores, axis=1), jnp.take_along_axis(scores, order, 1)
+
+    values, branches = until_positive(sampled, grid)
+    return first_root(lambda u: jnp.max(score(eigenvalues(u))), grid, rtol=rtol,
+                      humps=GRID_HUMPS, values=values, peaks=local_peaks(branches))
 
 
 #: Local maxima of the margin below the first grid crossing that the grid search

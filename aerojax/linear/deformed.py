@@ -24,11 +24,10 @@ from aerojax.aero.models import Wagner
 from aerojax.core import dense
 from aerojax.core.compile import jit
 from aerojax.core.implicit import eigenpair_near
-from aerojax.core.root import first_root, local_peaks
 from aerojax.linear.boundary import (
-    GRID_HUMPS,
     OSCILLATORY,
     crossing_result,
+    eigenvalue_crossing,
     fallback_n_grid,
     grid_speeds,
     implicit_boundary,
@@ -68,32 +67,23 @@ def deformed_eigenvalues(model, loads, speeds, modes, aero):
 POLISH_STEPS = 4
 
 
-def neutral_margin(values):
-    """``max(Re λ − NEUTRAL·|λ|)`` over the oscillatory eigenvalues (last axis)."""
+def neutral_scores(values):
+    """``Re λ − NEUTRAL·|λ|`` of the oscillatory eigenvalues (last axis), −inf for the
+    others: the margin of the loaded wing's crossing is their maximum."""
     oscillatory = values.imag > OSCILLATORY * jnp.abs(values)
-    return jnp.max(jnp.where(oscillatory, values.real - NEUTRAL * jnp.abs(values), -jnp.inf),
-                   axis=-1)
+    return jnp.where(oscillatory, values.real - NEUTRAL * jnp.abs(values), -jnp.inf)
 
 
 def crossing_search(state, loaded, modes, u_max, n_grid, rtol):
-    """``(root, status, λ_c)``: the first crossing of :func:`neutral_margin` on the
-    eigenvalue grid (humps between grid speeds resampled as in
-    :func:`aerojax.linear.boundary.flutter_grid_search`), then Newton on the real part of
-    that eigenvalue, tracked by inverse iteration, to Re λ_c = 0 exactly."""
-    grid = grid_speeds(loaded, u_max, n_grid)
-    lam = jax.vmap(lambda u: dense.eigvals(state(loaded, u, modes)))(grid)
-    oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
-    order = jnp.argsort(jnp.where(oscillatory, lam.imag, jnp.inf), axis=1)
-    branches = jnp.take_along_axis(
-        jnp.where(oscillatory, lam.real - NEUTRAL * jnp.abs(lam), -jnp.inf), order, 1)
-    margin = lambda u: neutral_margin(dense.eigvals(state(loaded, u, modes)))  # noqa: E731
-    root, status = first_root(margin, grid, rtol=rtol, humps=GRID_HUMPS,
-                              values=neutral_margin(lam), peaks=local_peaks(branches))
+    """``(root, status, λ_c)``: the first crossing of ``max`` :func:`neutral_scores` on the
+    eigenvalue grid (:func:`aerojax.linear.boundary.eigenvalue_crossing`), then Newton on
+    the real part of that eigenvalue, tracked by inverse iteration, to Re λ_c = 0 exactly."""
+    root, status = eigenvalue_crossing(
+        lambda u: dense.eigvals(state(loaded, u, modes)), neutral_scores,
+        grid_speeds(loaded, u_max, n_grid), rtol)
 
     def most_critical(values):
-        score = jnp.where(values.imag > OSCILLATORY * jnp.abs(values),
-                          values.real - NEUTRAL * jnp.abs(values), -jnp.inf)
-        return values[jnp.argmax(score)]
+        return values[jnp.argmax(neutral_scores(values))]
 
     # One state matrix per step, the equilibrium solved at one place in the program: the
     # first step takes the shift from the spectrum at the root, the last only evaluates

@@ -9,6 +9,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from aerojax.core.status import Status
 
@@ -83,6 +84,13 @@ def search_status(starts_positive, found, converged=True):
 
 #: Speeds of the resampling around a local maximum of the margin.
 HUMP_SAMPLES = 16
+#: Speeds evaluated at a time by :func:`chunked_first_root`.
+GRID_CHUNK = 8
+#: Where :func:`chunked_first_root` places its refinement samples, in multiples of the
+#: estimate's expected error on either side of it (beside the estimate and the midpoint).
+REFINE_OFFSETS = np.array([1.0, 1e-2, 1e-4])
+#: Refinement rounds of :func:`chunked_first_root` at most (each at least halves the bracket).
+MAX_REFINE = 60
 
 
 def local_peaks(values):
@@ -95,74 +103,194 @@ def local_peaks(values):
     return score.reshape(score.shape[0], -1).max(axis=1)
 
 
-def _hump_bracket(f, grid, bracket, peaks, humps: int) -> Bracket:
-    """An earlier bracket than ``bracket`` from resampling, on :data:`HUMP_SAMPLES`
-    speeds, around the ``humps`` highest of ``peaks`` (:func:`local_peaks`, before the
-    first crossing): a hump that rises above zero between grid speeds peaks there."""
-    n = grid.shape[0]
-    first = jnp.where(bracket.found, jnp.searchsorted(grid, bracket.hi), n)
-    score = jnp.where(jnp.arange(1, n - 1) < first, peaks, -jnp.inf)
-    picks, candidates = [], []
-    for _ in range(humps):  # the highest peaks, in order
-        j = jnp.argmax(score)
-        picks.append(j)
-        candidates.append(jnp.isfinite(score[j]))
-        score = score.at[j].set(-jnp.inf)
-    # every resampling in one evaluation of f: one copy of f in the program, not one per
-    # hump; none at all where no peak lies below the first crossing (under vmap, a select)
-    subs = jax.vmap(lambda j: jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1))(
-        jnp.stack(picks))
-    values = jax.lax.cond(jnp.any(jnp.stack(candidates)),
-                          lambda s: jax.vmap(f)(s.reshape(-1)).reshape(s.shape),
-                          lambda s: jnp.full(s.shape, -jnp.inf), subs)
-    for sub, at_sub, candidate in zip(subs, values, candidates):
-        inner = first_crossing(sub, at_sub)
-        use = (candidate & inner.found & ~inner.starts_positive & ~bracket.starts_positive
-               & (~bracket.found | (inner.lo < bracket.lo)))
-        bracket = Bracket(*(jnp.where(use, a, b) for a, b in zip(inner[:4], bracket[:4])),
-                          bracket.found | use, bracket.starts_positive)
-    return bracket
+class _Chunked(NamedTuple):
+    phase: jax.Array  # _GRID, _HUMPS, _REFINE or _DONE
+    i: jax.Array  # chunks evaluated in this phase
+    values: jax.Array  # (grid chunks, chunk): the margin on the grid (−inf: not evaluated)
+    branches: jax.Array  # (grid chunks, chunk, branches)
+    subs: jax.Array  # (humps·(HUMP_SAMPLES + 1) padded to chunks,): the resampled speeds
+    sub_values: jax.Array
+    hump_chunks: jax.Array  # chunks of subs to evaluate (the candidate humps come first)
+    candidates: jax.Array  # (humps,)
+    bracket: Bracket
+    guess: jax.Array  # the refinement's next estimate of the root
+    spread: jax.Array  # and its expected error
 
 
-#: Speeds evaluated at a time by :func:`until_positive`.
-GRID_CHUNK = 8
+_GRID, _HUMPS, _REFINE, _DONE = range(4)
 
 
-def until_positive(evaluate, grid, chunk: int = GRID_CHUNK):
-    """``evaluate(speeds) -> (values, *rest)`` (leading axis: the speeds) on ``grid``,
-    :data:`GRID_CHUNK` speeds at a time, stopping after the first chunk where a value is
-    positive: the first crossing and every peak before it (:func:`first_root`) need
-    nothing beyond, so the searches pay only for the grid they use (docs/theory.md §6.2).
-    Entries past the stop are −inf. Under ``vmap`` the loop runs until every member has
-    stopped; each member's entries are its own."""
+def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CHUNK):
+    """:func:`first_root` of an expensive margin with one evaluation site in the program
+    (docs/theory.md §6.5): ``evaluate(speeds) -> (values, branches)`` on ``chunk`` speeds at
+    a time (``branches``: one column per branch, −inf where none, whose peaks below zero are
+    resampled) inside one ``lax.while_loop`` that runs the grid up to its first chunk with a
+    positive value, the resampling of the ``humps`` highest peaks before the first crossing
+    (:data:`HUMP_SAMPLES` sub-intervals each; none where no peak exists), and the
+    refinement: each round samples the bracket at the secant point, ± :data:`REFINE_OFFSETS`
+    bracket widths from it and the midpoint, and keeps the first sign change, until the
+    bracket is narrower than ``rtol·U`` or ``f`` vanishes at its low end. Returns
+    ``(root, status)`` as :func:`first_root` (the root the unstable end of the bracket)."""
+    evaluate = jax.jit(evaluate)  # traced once: for its output shapes and in the loop
     n = grid.shape[0]
     n_chunks = -(-n // chunk)
     padded = jnp.concatenate([grid, jnp.broadcast_to(grid[-1:], (n_chunks * chunk - n,))])
-    shapes = jax.eval_shape(evaluate, padded[:chunk])
-    out = jax.tree_util.tree_map(
-        lambda s: jnp.full((n_chunks, *s.shape), -jnp.inf, s.dtype), shapes)
+    values0, branches0 = jax.eval_shape(evaluate, padded[:chunk])
+    per_hump = HUMP_SAMPLES + 1
+    n_subs = max(-(-humps * per_hump // chunk), 1) * chunk
+    nothing = -jnp.inf * jnp.ones((), values0.dtype)
+    init = _Chunked(
+        jnp.array(_GRID), jnp.array(0),
+        jnp.full((n_chunks, chunk), nothing),
+        jnp.full((n_chunks, *branches0.shape), -jnp.inf, branches0.dtype),
+        jnp.zeros(n_subs, grid.dtype), jnp.full(n_subs, nothing), jnp.array(0),
+        jnp.zeros(humps, bool),
+        Bracket(grid[0], grid[0], nothing, nothing, jnp.array(False), jnp.array(False)),
+        grid[0], grid[0])
+
+    def refine_or_done(bracket):
+        done = (~bracket.found | bracket.starts_positive | _narrow(bracket, rtol))
+        return jnp.where(done, _DONE, _REFINE)
+
+    def start_refining(state, bracket):  # the secant point, its error up to a tenth
+        guess, spread = _estimate(bracket, jnp.nan, jnp.nan, rtol)
+        return state._replace(phase=refine_or_done(bracket), i=jnp.array(0), bracket=bracket,
+                              guess=guess, spread=spread)
+
+    def after_grid(state, values, branches):
+        bracket = first_crossing(grid, values[:n])
+        first = jnp.where(bracket.found, jnp.searchsorted(grid, bracket.hi), n)
+        score = jnp.where(jnp.arange(1, n - 1) < first, local_peaks(branches[:n]), -jnp.inf)
+        picks = jnp.argsort(-score)[:humps]  # the highest peaks first
+        candidates = jnp.isfinite(score[picks]) & ~bracket.starts_positive
+        subs = jax.vmap(lambda j: jnp.linspace(grid[j], grid[j + 2], per_hump))(picks)
+        subs = jnp.concatenate([subs.reshape(-1),
+                                jnp.broadcast_to(grid[-1:], (n_subs - humps * per_hump,))])
+        hump_chunks = -(-jnp.sum(candidates) * per_hump // chunk)
+        state = start_refining(state, bracket)._replace(
+            subs=subs, hump_chunks=hump_chunks, candidates=candidates)
+        return state._replace(phase=jnp.where(hump_chunks > 0, _HUMPS, state.phase))
+
+    def after_humps(state):
+        bracket = state.bracket
+        subs = state.subs[:humps * per_hump].reshape(humps, per_hump)
+        at_subs = state.sub_values[:humps * per_hump].reshape(humps, per_hump)
+        for h in range(humps):
+            inner = first_crossing(subs[h], at_subs[h])
+            use = (state.candidates[h] & inner.found & ~inner.starts_positive
+                   & (~bracket.found | (inner.lo < bracket.lo)))
+            bracket = Bracket(*(jnp.where(use, a, b) for a, b in zip(inner[:4], bracket[:4])),
+                              bracket.found | use, bracket.starts_positive)
+        return start_refining(state, bracket)
 
     def body(state):
-        i, _, out = state
-        new = evaluate(jax.lax.dynamic_slice_in_dim(padded, i * chunk, chunk))
-        out = jax.tree_util.tree_map(lambda o, v: o.at[i].set(v), out, new)
-        return i + 1, jnp.any(new[0] > 0), out
+        b = state.bracket
+        at_grid = jax.lax.dynamic_slice_in_dim(padded, state.i * chunk, chunk)
+        at_humps = jax.lax.dynamic_slice_in_dim(state.subs, state.i * chunk, chunk)
+        at_bracket = _refine_points(b, state.guess, state.spread, chunk)
+        speeds = jnp.where(state.phase == _GRID, at_grid,
+                           jnp.where(state.phase == _HUMPS, at_humps, at_bracket))
+        values, branches = evaluate(speeds)
 
-    _, _, out = jax.lax.while_loop(lambda state: (state[0] < n_chunks) & ~state[1], body,
-                                   (jnp.array(0), jnp.array(False), out))
-    return jax.tree_util.tree_map(lambda o: o.reshape(-1, *o.shape[2:])[:n], out)
+        # the grid: store; after the first chunk with a positive value (or the last), the
+        # first crossing and the peaks before it
+        grid_values = state.values.at[state.i].set(values)
+        grid_branches = state.branches.at[state.i].set(branches)
+        stored = state._replace(i=state.i + 1, values=grid_values, branches=grid_branches)
+        grid_done = jnp.any(values > 0) | (state.i + 1 == n_chunks)
+        on_grid = jax.lax.cond(grid_done, lambda s: after_grid(
+            s, grid_values.reshape(-1), grid_branches.reshape(-1, *branches.shape[1:])),
+            lambda s: s, stored)
+
+        # the humps: store; after their last chunk, an earlier bracket if one rose
+        sub_values = jax.lax.dynamic_update_slice_in_dim(state.sub_values, values,
+                                                         state.i * chunk, 0)
+        stored = state._replace(i=state.i + 1, sub_values=sub_values)
+        on_humps = jax.lax.cond(state.i + 1 == state.hump_chunks, after_humps, lambda s: s,
+                                stored)
+
+        # the refinement: the first sign change among the bracket's ends and the samples;
+        # the next estimate by inverse quadratic interpolation on it and its nearer neighbour
+        order = jnp.argsort(at_bracket)
+        points = jnp.concatenate([b.lo[None], at_bracket[order], b.hi[None]])
+        at_points = jnp.concatenate([b.f_lo[None], values[order], b.f_hi[None]])
+        inner = first_crossing(points, at_points)
+        refined = Bracket(*inner[:4], b.found, b.starts_positive)
+        k = jnp.argmax(at_points > 0)
+        left, right = points[jnp.maximum(k - 2, 0)], points[jnp.minimum(k + 1, chunk + 1)]
+        third = jnp.where(jnp.abs(refined.lo - left) < jnp.abs(right - refined.hi), k - 2, k + 1)
+        third = jnp.clip(third, 0, chunk + 1)
+        guess, spread = _estimate(refined, points[third], at_points[third], rtol)
+        on_bracket = state._replace(i=state.i + 1, bracket=refined, guess=guess, spread=spread,
+                                    phase=jnp.where(state.i + 1 >= MAX_REFINE, _DONE,
+                                                    refine_or_done(refined)))
+        return jax.tree_util.tree_map(
+            lambda g, h, r: jnp.where(state.phase == _GRID, g,
+                                      jnp.where(state.phase == _HUMPS, h, r)),
+            on_grid, on_humps, on_bracket)
+
+    final = jax.lax.while_loop(lambda s: s.phase != _DONE, body, init)
+    b = final.bracket
+    root = jnp.where(b.f_lo == 0, b.lo, b.hi)
+    return root, search_status(b.starts_positive, b.found, _narrow(b, rtol))
 
 
-def first_root(f, grid, *, rtol, humps: int = 0, values=None, peaks=None):
-    """First sign change (≤ 0 → > 0) of the scalar ``f`` on ``grid`` (with ``humps``,
-    also between grid speeds around the highest ``peaks``, default the local maxima of
-    ``f``: :func:`_hump_bracket`), refined by :func:`illinois` → ``(root, status)``
-    (:func:`search_status`). ``values``: ``f`` on ``grid``, if known."""
-    values = jax.vmap(f)(grid) if values is None else values
-    bracket = first_crossing(grid, values)
-    if humps:
-        peaks = local_peaks(values) if peaks is None else peaks
-        bracket = _hump_bracket(f, grid, bracket, peaks, humps)
+def _narrow(bracket, rtol):
+    """A refined bracket: narrower than ``rtol·|hi|``, or the margin vanishes at its low
+    end (its high end is positive)."""
+    return (jnp.abs(bracket.hi - bracket.lo) <= rtol * jnp.abs(bracket.hi)) | (bracket.f_lo == 0)
+
+
+def _secant(bracket):
+    """The secant (regula falsi) point of ``bracket``, its midpoint where that is not
+    finite (e.g. an end value of −inf: no oscillatory eigenvalue)."""
+    lo, hi, f_lo, f_hi = bracket[:4]
+    c = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+    return jnp.where(jnp.isfinite(c), c, 0.5 * (lo + hi))
+
+
+def _estimate(bracket, x, f, rtol):
+    """``(guess, spread)``: the root by inverse quadratic interpolation through the
+    bracket's ends and ``(x, f)`` (the secant point where that falls outside the bracket),
+    and its expected error: twice its distance from the secant point, at most a tenth of
+    the bracket, at least a quarter of the tolerance."""
+    secant = _secant(bracket)
+    guess = _inverse_quadratic(x, f, bracket)
+    inside = jnp.isfinite(guess) & (guess > bracket.lo) & (guess < bracket.hi)
+    guess = jnp.where(inside, guess, secant)
+    spread = jnp.clip(jnp.where(inside, 2 * jnp.abs(guess - secant), jnp.inf),
+                      0.25 * rtol * jnp.abs(bracket.hi), 0.1 * (bracket.hi - bracket.lo))
+    return guess, spread
+
+
+def _inverse_quadratic(x, f, bracket):
+    """The root of the quadratic in ``f`` through the bracket's ends and ``(x, f)``."""
+    xs, fs = (bracket.lo, bracket.hi, x), (bracket.f_lo, bracket.f_hi, f)
+    total = 0.0
+    for i in range(3):
+        term = xs[i]
+        for j in range(3):
+            if j != i:
+                term = term * fs[j] / (fs[i] - fs[j])
+        total = total + term
+    return total
+
+
+def _refine_points(bracket, guess, spread, chunk):
+    """``chunk`` speeds inside the bracket: the estimate ``guess``, ± ``spread`` ×
+    :data:`REFINE_OFFSETS` from it, the midpoint, and the estimate again to fill the
+    chunk."""
+    lo, hi = bracket.lo, bracket.hi
+    steps = jnp.concatenate([-REFINE_OFFSETS, REFINE_OFFSETS]) * spread
+    points = jnp.concatenate([guess[None], guess + steps, (0.5 * (lo + hi))[None]])
+    fill = jnp.broadcast_to(guess, (max(chunk - points.shape[0], 0),))
+    return jnp.clip(jnp.concatenate([points, fill])[:chunk], lo, hi)
+
+
+def first_root(f, grid, *, rtol):
+    """First sign change (≤ 0 → > 0) of the scalar ``f`` on ``grid``, refined by
+    :func:`illinois` → ``(root, status)`` (:func:`search_status`)."""
+    bracket = first_crossing(grid, jax.vmap(f)(grid))
     refined = illinois(f, bracket, rtol=rtol)
     return refined.root, search_status(bracket.starts_positive, bracket.found,
                                        refined.converged)

@@ -17,7 +17,7 @@ from jaxtyping import Array, Complex, Float, Int
 from aerojax.aero.quasi_steady import assemble
 from aerojax.core import dense
 from aerojax.core.implicit import eigenpair, implicit_root
-from aerojax.core.root import first_root, local_peaks, until_positive
+from aerojax.core.root import chunked_first_root, first_root
 from aerojax.linear.results import FlutterResult, Status
 from aerojax.linear.routh import segment_speeds
 from aerojax.linear.state_space import linear_state_matrix
@@ -106,21 +106,19 @@ def oscillatory_real_parts(lam):
 
 def eigenvalue_crossing(eigenvalues, score, grid, rtol):
     """``(root, status)``: the first zero of the margin ``max score(λ(U))`` (``score`` −inf
-    for the eigenvalues that cannot flutter), on ``grid`` up to its first crossing
-    (:func:`~aerojax.core.root.until_positive`) and between grid speeds: the scores ordered
-    by frequency at each speed (a cheap branch tracking), the speeds where a branch peaks
-    below zero are resampled (:data:`GRID_HUMPS` of them); refined by Illinois. The one
-    eigenvalue-grid kernel of the quasi-steady, Wagner and deformed-wing searches and of
-    the Theodorsen search's Wagner start."""
+    for the eigenvalues that cannot flutter) by :func:`~aerojax.core.root.chunked_first_root`:
+    the grid up to its first crossing, the scores ordered by frequency at each speed (a cheap
+    branch tracking) so that the speeds where a branch peaks below zero are resampled
+    (:data:`GRID_HUMPS` of them), then the refinement — every eigenvalue problem at one place
+    in the program. The one eigenvalue-grid kernel of the quasi-steady, Wagner and
+    deformed-wing searches and of the Theodorsen search's Wagner start."""
     def sampled(speeds):
         lam = jax.vmap(eigenvalues)(speeds)
         scores = score(lam)
         order = jnp.argsort(jnp.where(jnp.isfinite(scores), lam.imag, jnp.inf), axis=1)
         return jnp.max(scores, axis=1), jnp.take_along_axis(scores, order, 1)
 
-    values, branches = until_positive(sampled, grid)
-    return first_root(lambda u: jnp.max(score(eigenvalues(u))), grid, rtol=rtol,
-                      humps=GRID_HUMPS, values=values, peaks=local_peaks(branches))
+    return chunked_first_root(sampled, grid, rtol=rtol, humps=GRID_HUMPS)
 
 
 #: Local maxima of the margin below the first grid crossing that the grid search

@@ -65,7 +65,7 @@ def test_the_deformed_wing_flutter_program_within_its_budget():
         return aj.flutter(wing, MODES, loads=aj.StaticLoads(root_angle=angle)).speed
 
     program = jax.make_jaxpr(speed)(jax.numpy.asarray(math.radians(0.2)))
-    assert equation_count(program) <= 12600  # 11 991 measured
+    assert equation_count(program) <= 10700  # 10 191 measured
 
 
 def _no_search_in(tangent, value, loops):

@@ -110,12 +110,12 @@ POLISH_CHECK = 1e-11
 
 
 def _at_equilibrium(model, loads, modes, root, status, invalid):
-    """``(status, static tip)``: ``NOT_CONVERGED`` where the crossing's equilibrium is not
-    converged or does not exist, ``INVALID_INPUT`` where ``invalid``."""
+    """``(status, static tip, q*)`` at the crossing: ``NOT_CONVERGED`` where its equilibrium
+    is not converged or does not exist, ``INVALID_INPUT`` where ``invalid``."""
     q, static_status, _, _ = solve(model, root, modes, loads)
     status = jnp.where((status == Status.FOUND) & (static_status != EquilibriumStatus.CONVERGED),
                        Status.NOT_CONVERGED, status)
-    return mark_invalid(status, invalid), model.tip_shapes(modes) @ q
+    return mark_invalid(status, invalid), model.tip_shapes(modes) @ q, q
 
 
 def _screened(model, loads, u_max, rtol, modes):
@@ -138,8 +138,9 @@ def _eigenvalue_flutter(model, loads, modes, u_max, n_grid, rtol, aero):
     root, status, _, shift = implicit_boundary(
         partial(crossing_search, state), lambda w, u, m, c: pair(w, u, m, c)[0].real,
         loaded, modes, u_max, n_grid, rtol)
-    lam, vec = pair(loaded, root, modes, shift)
-    status, tip = _at_equilibrium(loaded.model, loaded.loads, modes, root, status, invalid)
+    # the crossing's eigenpair about the equilibrium solved once for it and its status
+    status, tip, q = _at_equilibrium(loaded.model, loaded.loads, modes, root, status, invalid)
+    lam, vec = eigenpair_near(linearized_state_matrix(loaded.model, root, modes, aero, q), shift)
     return crossing_result(loaded.model, root, status, lam, vec, u_max, modes.total,
                            static_tip=tip)
 
@@ -162,7 +163,7 @@ def _matched_point_flutter(model, loads, modes, u_max, n_grid, rtol, aero, march
     loaded, u_max, rtol, invalid = _screened(model, loads, u_max, rtol, modes)
     y, status, shape = matched_point_search(loaded, modes, aero, u_max, n_grid, rtol,
                                             march=march, start=wagner_crossing)
-    status, tip = _at_equilibrium(loaded.model, loaded.loads, modes, y[0], status, invalid)
+    status, tip, _ = _at_equilibrium(loaded.model, loaded.loads, modes, y[0], status, invalid)
     return matched_result(loaded.model, y, status, shape, u_max, static_tip=tip)
 
 

@@ -108,7 +108,9 @@ class _Chunked(NamedTuple):
     i: jax.Array  # chunks evaluated in this phase
     values: jax.Array  # (grid chunks, chunk): the margin on the grid (−inf: not evaluated)
     branches: jax.Array  # (grid chunks, chunk, branches)
-    subs: jax.Array  # (humps·(HUMP_SAMPLES + 1) padded to chunks,): the resampled speeds
+    hump_speeds: jax.Array  # (humps, HUMP_SAMPLES + 1): the resampling, ends included
+    hump_ends: jax.Array  # (humps, 2): the margin at its ends (grid speeds, known)
+    subs: jax.Array  # (humps·(HUMP_SAMPLES − 1) padded to chunks,): the speeds evaluated
     sub_values: jax.Array
     hump_chunks: jax.Array  # chunks of subs to evaluate (the candidate humps come first)
     candidates: jax.Array  # (humps,)
@@ -136,13 +138,14 @@ def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CH
     n_chunks = -(-n // chunk)
     padded = jnp.concatenate([grid, jnp.broadcast_to(grid[-1:], (n_chunks * chunk - n,))])
     values0, branches0 = jax.eval_shape(evaluate, padded[:chunk])
-    per_hump = HUMP_SAMPLES + 1
+    per_hump = HUMP_SAMPLES - 1  # the inner speeds of a resampling: its ends are grid speeds
     n_subs = max(-(-humps * per_hump // chunk), 1) * chunk
     nothing = -jnp.inf * jnp.ones((), values0.dtype)
     init = _Chunked(
         jnp.array(_GRID), jnp.array(0),
         jnp.full((n_chunks, chunk), nothing),
         jnp.full((n_chunks, *branches0.shape), -jnp.inf, branches0.dtype),
+        jnp.zeros((humps, HUMP_SAMPLES + 1), grid.dtype), jnp.zeros((humps, 2), values0.dtype),
         jnp.zeros(n_subs, grid.dtype), jnp.full(n_subs, nothing), jnp.array(0),
         jnp.zeros(humps, bool),
         Bracket(grid[0], grid[0], nothing, nothing, jnp.array(False), jnp.array(False)),
@@ -163,18 +166,23 @@ def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CH
         score = jnp.where(jnp.arange(1, n - 1) < first, local_peaks(branches[:n]), -jnp.inf)
         picks = jnp.argsort(-score)[:humps]  # the highest peaks first
         candidates = jnp.isfinite(score[picks]) & ~bracket.starts_positive
-        subs = jax.vmap(lambda j: jnp.linspace(grid[j], grid[j + 2], per_hump))(picks)
-        subs = jnp.concatenate([subs.reshape(-1),
+        hump_speeds = jax.vmap(
+            lambda j: jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1))(picks)
+        hump_ends = jnp.stack([values[picks], values[picks + 2]], axis=-1)
+        subs = jnp.concatenate([hump_speeds[:, 1:-1].reshape(-1),
                                 jnp.broadcast_to(grid[-1:], (n_subs - humps * per_hump,))])
         hump_chunks = -(-jnp.sum(candidates) * per_hump // chunk)
         state = start_refining(state, bracket)._replace(
-            subs=subs, hump_chunks=hump_chunks, candidates=candidates)
+            hump_speeds=hump_speeds, hump_ends=hump_ends, subs=subs, hump_chunks=hump_chunks,
+            candidates=candidates)
         return state._replace(phase=jnp.where(hump_chunks > 0, _HUMPS, state.phase))
 
     def after_humps(state):
         bracket = state.bracket
-        subs = state.subs[:humps * per_hump].reshape(humps, per_hump)
-        at_subs = state.sub_values[:humps * per_hump].reshape(humps, per_hump)
+        subs = state.hump_speeds
+        at_subs = jnp.concatenate([state.hump_ends[:, :1],
+                                   state.sub_values[:humps * per_hump].reshape(humps, per_hump),
+                                   state.hump_ends[:, 1:]], axis=1)
         for h in range(humps):
             inner = first_crossing(subs[h], at_subs[h])
             use = (state.candidates[h] & inner.found & ~inner.starts_positive

@@ -110,9 +110,8 @@ class _Chunked(NamedTuple):
     branches: jax.Array  # (grid chunks, chunk, branches)
     hump_speeds: jax.Array  # (humps, HUMP_SAMPLES + 1): the resampling, ends included
     hump_ends: jax.Array  # (humps, 2): the margin at its ends (grid speeds, known)
-    subs: jax.Array  # (humps·(HUMP_SAMPLES − 1) padded to chunks,): the speeds evaluated
-    sub_values: jax.Array
-    hump_chunks: jax.Array  # chunks of subs to evaluate (the candidate humps come first)
+    sub_values: jax.Array  # the margin at the resamplings' inner speeds, chunk-padded
+    hump_chunks: jax.Array  # chunks of inner speeds to evaluate (candidate humps first)
     candidates: jax.Array  # (humps,)
     bracket: Bracket
     guess: jax.Array  # the refinement's next estimate of the root
@@ -126,13 +125,14 @@ def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CH
     """:func:`first_root` of an expensive margin with one evaluation site in the program
     (docs/theory.md §6.5): ``evaluate(speeds) -> (values, branches)`` on ``chunk`` speeds at
     a time (``branches``: one column per branch, −inf where none, whose peaks below zero are
-    resampled) inside one ``lax.while_loop`` that runs the grid up to its first chunk with a
-    positive value, the resampling of the ``humps`` highest peaks before the first crossing
-    (:data:`HUMP_SAMPLES` sub-intervals each; none where no peak exists), and the
-    refinement: each round samples the bracket at the secant point, ± :data:`REFINE_OFFSETS`
-    bracket widths from it and the midpoint, and keeps the first sign change, until the
-    bracket is narrower than ``rtol·U`` or ``f`` vanishes at its low end. Returns
-    ``(root, status)`` as :func:`first_root` (the root the unstable end of the bracket)."""
+    resampled) inside one ``lax.while_loop`` that runs, phase after phase, the grid up to
+    its first chunk with a positive value; the resampling of the ``humps`` highest peaks
+    before the first crossing (:data:`HUMP_SAMPLES` sub-intervals each; none where no peak
+    exists); and the refinement, each round sampling the bracket at an estimate of the root,
+    ± :data:`REFINE_OFFSETS` times its expected error from it and the midpoint
+    (:func:`_refine_points`), keeping the first sign change, until the bracket is narrower
+    than ``rtol·U`` or ``f`` vanishes at its low end. Returns ``(root, status)`` as
+    :func:`first_root` (the root the estimate inside the last bracket)."""
     evaluate = jax.jit(evaluate)  # traced once: for its output shapes and in the loop
     n = grid.shape[0]
     n_chunks = -(-n // chunk)
@@ -146,8 +146,7 @@ def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CH
         jnp.full((n_chunks, chunk), nothing),
         jnp.full((n_chunks, *branches0.shape), -jnp.inf, branches0.dtype),
         jnp.zeros((humps, HUMP_SAMPLES + 1), grid.dtype), jnp.zeros((humps, 2), values0.dtype),
-        jnp.zeros(n_subs, grid.dtype), jnp.full(n_subs, nothing), jnp.array(0),
-        jnp.zeros(humps, bool),
+        jnp.full(n_subs, nothing), jnp.array(0), jnp.zeros(humps, bool),
         Bracket(grid[0], grid[0], nothing, nothing, jnp.array(False), jnp.array(False)),
         grid[0], grid[0])
 
@@ -156,71 +155,68 @@ def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CH
         return jnp.where(done, _DONE, _REFINE)
 
     def start_refining(state, bracket):  # the secant point, its error up to a tenth
-        guess, spread = _estimate(bracket, jnp.nan, jnp.nan, rtol)
         return state._replace(phase=refine_or_done(bracket), i=jnp.array(0), bracket=bracket,
-                              guess=guess, spread=spread)
+                              guess=_secant(bracket), spread=0.1 * (bracket.hi - bracket.lo))
 
-    def after_grid(state, values, branches):
-        bracket = first_crossing(grid, values[:n])
+    def after_grid(state):
+        values = state.values.reshape(-1)[:n]
+        bracket = first_crossing(grid, values)
         first = jnp.where(bracket.found, jnp.searchsorted(grid, bracket.hi), n)
-        score = jnp.where(jnp.arange(1, n - 1) < first, local_peaks(branches[:n]), -jnp.inf)
+        peaks = local_peaks(state.branches.reshape(-1, *branches0.shape[1:])[:n])
+        score = jnp.where(jnp.arange(1, n - 1) < first, peaks, -jnp.inf)
         picks = jnp.argsort(-score)[:humps]  # the highest peaks first
         candidates = jnp.isfinite(score[picks]) & ~bracket.starts_positive
         hump_speeds = jax.vmap(
             lambda j: jnp.linspace(grid[j], grid[j + 2], HUMP_SAMPLES + 1))(picks)
-        hump_ends = jnp.stack([values[picks], values[picks + 2]], axis=-1)
-        subs = jnp.concatenate([hump_speeds[:, 1:-1].reshape(-1),
-                                jnp.broadcast_to(grid[-1:], (n_subs - humps * per_hump,))])
         hump_chunks = -(-jnp.sum(candidates) * per_hump // chunk)
         state = start_refining(state, bracket)._replace(
-            hump_speeds=hump_speeds, hump_ends=hump_ends, subs=subs, hump_chunks=hump_chunks,
-            candidates=candidates)
+            hump_speeds=hump_speeds, hump_ends=jnp.stack([values[picks], values[picks + 2]], -1),
+            hump_chunks=hump_chunks, candidates=candidates)
         return state._replace(phase=jnp.where(hump_chunks > 0, _HUMPS, state.phase))
 
     def after_humps(state):
         bracket = state.bracket
-        subs = state.hump_speeds
         at_subs = jnp.concatenate([state.hump_ends[:, :1],
                                    state.sub_values[:humps * per_hump].reshape(humps, per_hump),
                                    state.hump_ends[:, 1:]], axis=1)
         for h in range(humps):
-            inner = first_crossing(subs[h], at_subs[h])
+            inner = first_crossing(state.hump_speeds[h], at_subs[h])
             use = (state.candidates[h] & inner.found & ~inner.starts_positive
                    & (~bracket.found | (inner.lo < bracket.lo)))
             bracket = Bracket(*(jnp.where(use, a, b) for a, b in zip(inner[:4], bracket[:4])),
                               bracket.found | use, bracket.starts_positive)
         return start_refining(state, bracket)
 
-    def body(state):
-        b = state.bracket
-        at_grid = jax.lax.dynamic_slice_in_dim(padded, state.i * chunk, chunk)
-        at_humps = jax.lax.dynamic_slice_in_dim(state.subs, state.i * chunk, chunk)
-        at_bracket = _refine_points(b, state.guess, state.spread, chunk)
-        speeds = jnp.where(state.phase == _GRID, at_grid,
-                           jnp.where(state.phase == _HUMPS, at_humps, at_bracket))
-        values, branches = evaluate(speeds)
+    # each phase: the speeds it asks for, and what it does with the margin there
+    def grid_speeds_of(state):
+        return jax.lax.dynamic_slice_in_dim(padded, state.i * chunk, chunk)
 
-        # the grid: store; after the first chunk with a positive value (or the last), the
-        # first crossing and the peaks before it
-        grid_values = state.values.at[state.i].set(values)
-        grid_branches = state.branches.at[state.i].set(branches)
-        stored = state._replace(i=state.i + 1, values=grid_values, branches=grid_branches)
-        grid_done = jnp.any(values > 0) | (state.i + 1 == n_chunks)
-        on_grid = jax.lax.cond(grid_done, lambda s: after_grid(
-            s, grid_values.reshape(-1), grid_branches.reshape(-1, *branches.shape[1:])),
-            lambda s: s, stored)
+    def hump_speeds_of(state):
+        inner = jnp.concatenate([state.hump_speeds[:, 1:-1].reshape(-1),
+                                 jnp.broadcast_to(grid[-1:], (n_subs - humps * per_hump,))])
+        return jax.lax.dynamic_slice_in_dim(inner, state.i * chunk, chunk)
 
-        # the humps: store; after their last chunk, an earlier bracket if one rose
+    def refine_speeds_of(state):
+        return _refine_points(state.bracket, state.guess, state.spread, chunk)
+
+    def on_grid(state, speeds, values, branches):
+        state = state._replace(i=state.i + 1, values=state.values.at[state.i].set(values),
+                               branches=state.branches.at[state.i].set(branches))
+        return jax.lax.cond(jnp.any(values > 0) | (state.i == n_chunks), after_grid,
+                            lambda s: s, state)
+
+    def on_humps(state, speeds, values, branches):
         sub_values = jax.lax.dynamic_update_slice_in_dim(state.sub_values, values,
                                                          state.i * chunk, 0)
-        stored = state._replace(i=state.i + 1, sub_values=sub_values)
-        on_humps = jax.lax.cond(state.i + 1 == state.hump_chunks, after_humps, lambda s: s,
-                                stored)
+        state = state._replace(i=state.i + 1, sub_values=sub_values)
+        return jax.lax.cond(state.i == state.hump_chunks, after_humps, lambda s: s, state)
 
-        # the refinement: the first sign change among the bracket's ends and the samples;
-        # the next estimate by inverse quadratic interpolation on it and its nearer neighbour
-        order = jnp.argsort(at_bracket)
-        points = jnp.concatenate([b.lo[None], at_bracket[order], b.hi[None]])
+    def on_bracket(state, speeds, values, branches):
+        # the first sign change among the bracket's ends and the samples; the next estimate
+        # by inverse quadratic interpolation on it and its nearer neighbour
+        b = state.bracket
+        order = jnp.argsort(speeds)
+        points = jnp.concatenate([b.lo[None], speeds[order], b.hi[None]])
         at_points = jnp.concatenate([b.f_lo[None], values[order], b.f_hi[None]])
         inner = first_crossing(points, at_points)
         refined = Bracket(*inner[:4], b.found, b.starts_positive)
@@ -229,17 +225,24 @@ def chunked_first_root(evaluate, grid, *, rtol, humps: int, chunk: int = GRID_CH
         third = jnp.where(jnp.abs(refined.lo - left) < jnp.abs(right - refined.hi), k - 2, k + 1)
         third = jnp.clip(third, 0, chunk + 1)
         guess, spread = _estimate(refined, points[third], at_points[third], rtol)
-        on_bracket = state._replace(i=state.i + 1, bracket=refined, guess=guess, spread=spread,
-                                    phase=jnp.where(state.i + 1 >= MAX_REFINE, _DONE,
-                                                    refine_or_done(refined)))
-        return jax.tree_util.tree_map(
-            lambda g, h, r: jnp.where(state.phase == _GRID, g,
-                                      jnp.where(state.phase == _HUMPS, h, r)),
-            on_grid, on_humps, on_bracket)
+        phase = jnp.where(state.i + 1 >= MAX_REFINE, _DONE, refine_or_done(refined))
+        return state._replace(i=state.i + 1, bracket=refined, guess=guess, spread=spread,
+                              phase=phase)
+
+    def body(state):  # one evaluation per pass; under vmap every branch runs, selected
+        speeds = jax.lax.switch(state.phase, [grid_speeds_of, hump_speeds_of,
+                                              refine_speeds_of], state)
+        values, branches = evaluate(speeds)
+        return jax.lax.switch(state.phase, [on_grid, on_humps, on_bracket],
+                              state, speeds, values, branches)
 
     final = jax.lax.while_loop(lambda s: s.phase != _DONE, body, init)
     b = final.bracket
-    root = jnp.where(b.f_lo == 0, b.lo, b.hi)
+    # inside a refined bracket, the interpolated estimate of its last round (the unstable
+    # end could be a whole bracket width, up to rtol·U, from the root)
+    refined = b.found & ~b.starts_positive & (final.i > 0) & jnp.isfinite(final.guess)
+    root = jnp.where(b.f_lo == 0, b.lo,
+                     jnp.where(refined, jnp.clip(final.guess, b.lo, b.hi), b.hi))
     return root, search_status(b.starts_positive, b.found, _narrow(b, rtol))
 
 
@@ -259,16 +262,14 @@ def _secant(bracket):
 
 def _estimate(bracket, x, f, rtol):
     """``(guess, spread)``: the root by inverse quadratic interpolation through the
-    bracket's ends and ``(x, f)`` (the secant point where that falls outside the bracket),
-    and its expected error: twice its distance from the secant point, at most a tenth of
-    the bracket, at least a quarter of the tolerance."""
-    secant = _secant(bracket)
+    bracket's ends and ``(x, f)``, and its expected error: twice its distance from the
+    secant point, at least a quarter of the tolerance, at most a tenth of the bracket;
+    where the interpolation falls outside the bracket, the secant point and a tenth."""
+    secant, tenth = _secant(bracket), 0.1 * (bracket.hi - bracket.lo)
     guess = _inverse_quadratic(x, f, bracket)
     inside = jnp.isfinite(guess) & (guess > bracket.lo) & (guess < bracket.hi)
-    guess = jnp.where(inside, guess, secant)
-    spread = jnp.clip(jnp.where(inside, 2 * jnp.abs(guess - secant), jnp.inf),
-                      0.25 * rtol * jnp.abs(bracket.hi), 0.1 * (bracket.hi - bracket.lo))
-    return guess, spread
+    spread = jnp.clip(2 * jnp.abs(guess - secant), 0.25 * rtol * jnp.abs(bracket.hi), tenth)
+    return jnp.where(inside, guess, secant), jnp.where(inside, spread, tenth)
 
 
 def _inverse_quadratic(x, f, bracket):

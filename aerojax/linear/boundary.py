@@ -6,8 +6,9 @@ screening of traced inputs, and the boundary as a differentiable function of the
 
 The layers are kept apart so that another state matrix can be plugged in: ``state``
 (wing, speed, modes → first-order matrix A), the margins built on it
-(:func:`flutter_margin`, :func:`divergence_margin`), and the generic search
-(:func:`grid_search`, or :mod:`aerojax.linear.routh` for quasi-steady flutter).
+(the flutter score per eigenvalue, :func:`oscillatory_real_parts`, and
+:func:`divergence_margin`), and the generic searches (:func:`eigenvalue_crossing`,
+:func:`grid_search`, or :mod:`aerojax.linear.routh` for quasi-steady flutter).
 """
 
 import jax
@@ -42,15 +43,7 @@ def fallback_n_grid(aero, n_grid: int) -> int:
 
 def critical_index(values: Complex[Array, " k"]) -> Int[Array, ""]:
     """Index of the oscillatory (Im λ > 0) eigenvalue of largest real part."""
-    oscillatory = values.imag > OSCILLATORY * jnp.abs(values)
-    return jnp.argmax(jnp.where(oscillatory, values.real, -jnp.inf))
-
-
-def flutter_margin(wing: StructuralModel, speed, modes: Modes, *, state=linear_state_matrix):
-    """``g(U) = max Re λ`` over the oscillatory eigenvalues (Im λ > 0) [1/s]."""
-    lam = dense.eigvals(state(wing, speed, modes))
-    oscillatory = lam.imag > OSCILLATORY * jnp.abs(lam)
-    return jnp.max(jnp.where(oscillatory, lam.real, -jnp.inf))
+    return jnp.argmax(oscillatory_real_parts(values))
 
 
 def critical_eigenpair(wing: StructuralModel, speed, modes: Modes, *, state=linear_state_matrix):
@@ -100,7 +93,7 @@ def flutter_grid_search(state, wing, modes, u_max, n_grid, rtol):
 
 def oscillatory_real_parts(lam):
     """``Re λ`` of the oscillatory eigenvalues (last axis), −inf for the others: the score
-    whose maximum is :func:`flutter_margin`."""
+    whose maximum, ``g(U) = max Re λ`` [1/s], is the flutter margin (docs/theory.md §6.2)."""
     return jnp.where(lam.imag > OSCILLATORY * jnp.abs(lam), lam.real, -jnp.inf)
 
 

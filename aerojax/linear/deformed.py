@@ -25,13 +25,13 @@ from aerojax.core import dense
 from aerojax.core.compile import jit
 from aerojax.core.implicit import eigenpair_near
 from aerojax.linear.boundary import (
-    OSCILLATORY,
     crossing_result,
     eigenvalue_crossing,
     fallback_n_grid,
     grid_speeds,
     implicit_boundary,
     mark_invalid,
+    oscillatory_real_parts,
     screen,
 )
 from aerojax.linear.pk import (
@@ -70,8 +70,8 @@ POLISH_STEPS = 4
 def neutral_scores(values):
     """``Re λ − NEUTRAL·|λ|`` of the oscillatory eigenvalues (last axis), −inf for the
     others: the margin of the loaded wing's crossing is their maximum."""
-    oscillatory = values.imag > OSCILLATORY * jnp.abs(values)
-    return jnp.where(oscillatory, values.real - NEUTRAL * jnp.abs(values), -jnp.inf)
+    scores = oscillatory_real_parts(values)
+    return jnp.where(jnp.isneginf(scores), scores, scores - NEUTRAL * jnp.abs(values))
 
 
 def crossing_search(state, loaded, modes, u_max, n_grid, rtol):

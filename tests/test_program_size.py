@@ -19,7 +19,7 @@ MODES = (4, 2, 2)
 
 #: Budgets (equations), about 5 % above the sizes measured (docs/architecture.md).
 BUDGETS = {"flutter": 4550, "flutter+grad": 7050, "divergence": 990, "tangent": 400,
-           "theodorsen": 12250, "theodorsen certificate": 4070, "wagner": 2800}
+           "theodorsen": 12080, "theodorsen certificate": 4070, "wagner": 2640}
 #: The Theodorsen flutter speed's tangent program (slow: linearizing runs the search).
 THEODORSEN_TANGENT_BUDGET = 840
 
@@ -65,7 +65,7 @@ def test_the_deformed_wing_flutter_program_within_its_budget():
         return aj.flutter(wing, MODES, loads=aj.StaticLoads(root_angle=angle)).speed
 
     program = jax.make_jaxpr(speed)(jax.numpy.asarray(math.radians(0.2)))
-    assert equation_count(program) <= 10700  # 10 191 measured
+    assert equation_count(program) <= 10550  # 10 047 measured
 
 
 def _no_search_in(tangent, value, loops):

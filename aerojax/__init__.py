@@ -39,11 +39,14 @@ _LAZY = {
                    "paper_wing_parameters", "tip_flap_state"),
     "model.wing_file": ("load_wing", "wing_from_dict"),
     "model.loads": ("StaticLoads",),
+    "model.exact_beam": ("BeamLoads", "ExactBeam", "exact_beam"),
     "aero.models": ("AerodynamicModel", "QuasiSteady", "Theodorsen", "Wagner", "as_aero"),
     "aero.quasi_steady": ("assemble",),
     "aero.theodorsen": ("jones_approximation", "theodorsen"),
     "static.equilibrium": ("Equilibrium", "EquilibriumStatus", "equilibrium"),
     "static.limit": ("StaticLimit", "static_limit"),
+    "static.exact_equilibrium": ("BeamEquilibrium", "BeamEquilibriumStatus",
+                                 "beam_equilibrium", "beam_vibration"),
     "linear.flutter": ("divergence", "flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
@@ -82,6 +85,8 @@ __all__ = [
     "FoldSensitivity", "LCOSensitivity", "fold_speed", "lco_sensitivity",
     "StaticLoads", "Equilibrium", "EquilibriumStatus", "equilibrium", "load_sweep",
     "StaticLimit", "static_limit",
+    "BeamLoads", "ExactBeam", "exact_beam", "BeamEquilibrium", "BeamEquilibriumStatus",
+    "beam_equilibrium", "beam_vibration",
 ]
 
 

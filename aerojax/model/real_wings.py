@@ -79,6 +79,16 @@ def pazy_wing(*, skin: bool = True, trailing_edge_mass: bool = False,
         + ("" if skin else " (no skin)"))
 
 
+def pazy_strip_coefficients() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """UM/NAST's spanwise strip coefficients of the Pazy wing (Riso & Cesnik, IFASD 2022;
+    ``aerojax/model/data/pazy_aero_coefficients_spanwise.csv``): ``(span position [m],
+    normal-force curve slope, quarter-chord moment curve slope [1/rad])``, the tip loss
+    included (the slope falls from 5.6 at the root to 1.8 at the tip)."""
+    table = read_table("pazy_aero_coefficients_spanwise.csv")
+    return (table["span_m"].copy(), table["normal_force_slope_per_rad"].copy(),
+            table["quarter_chord_moment_slope_per_rad"].copy())
+
+
 #: The in-vacuo mode each branch of ``pazy_vg_beam_2D.csv`` starts from (its README):
 #: branch 1 is the real root that becomes divergence.
 PAZY_VG_BRANCHES = {1: "real", 2: "OOP1", 3: "OOP2", 4: "T1", 5: "OOP3", 6: "IP1"}

@@ -20,7 +20,7 @@ import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
 from aerojax.aero.beam_strips import aerodynamic_forces
-from aerojax.core import dense
+from aerojax.core import block_tridiagonal, dense
 from aerojax.core.compile import jit
 from aerojax.core.errors import AerojaxInputError, check_static_number
 from aerojax.core.precision import require_x64
@@ -59,9 +59,9 @@ class BeamEquilibrium(eqx.Module):
         status: :class:`BeamEquilibriumStatus` code.
         residual: the scaled residual ‖R‖∞.
         stiffness_margin: the smallest real part of the eigenvalues of the tangent
-            stiffness K_T at the equilibrium (aerodynamic stiffness included), over that
-            of the unloaded beam's K₀ (the scaled coordinates): 1 unloaded, ≤ 0 where the
-            equilibrium has buckled or diverged (a status: no derivatives).
+            stiffness K_T at the equilibrium (aerodynamic stiffness included), on the
+            scaled coordinates and equations (bending stiffness / span ≈ 1): ≤ 0 where
+            the equilibrium has buckled or diverged (a status: no derivatives).
         newton_steps: Newton iterations over all load steps.
     """
 
@@ -136,14 +136,12 @@ def rounding_floor(beam: eb.ExactBeam):
 
 
 def _newton(beam, loads, speed, start, rtol, max_steps):
-    """One optimistix Newton solve from ``start`` (scaled coordinates): (x, ok, steps).
-    The residual's tolerance (optimistix's atol) is its rounding floor, or rtol/100."""
-    import optimistix as optx
-
-    solver = optx.Newton(rtol=rtol, atol=jnp.maximum(rtol * 1e-2, rounding_floor(beam)))
-    sol = optx.root_find(lambda x, args: scaled_residual(*args, x), solver, start,
-                         args=(beam, loads, speed), max_steps=max_steps, throw=False)
-    return sol.value, sol.result == optx.RESULTS.successful, sol.stats["num_steps"]
+    """Newton from ``start`` (scaled coordinates) with the block-tridiagonal tangent
+    (:func:`aerojax.core.block_tridiagonal.newton`). The residual's tolerance is its
+    rounding floor, or rtol/100."""
+    return block_tridiagonal.newton(
+        lambda x: scaled_residual(beam, loads, speed, x), start, rtol=rtol,
+        atol=jnp.maximum(rtol * 1e-2, rounding_floor(beam)), max_steps=max_steps)
 
 
 @functools.partial(jit, static_argnames=("steps", "max_steps"))
@@ -153,37 +151,30 @@ def _solve(beam, loads, speed, rtol, steps, max_steps):
     fixed_beam, fixed_loads, fixed_speed = jax.lax.stop_gradient((beam, loads, speed))
 
     def step(carry, factor):
-        x, ok, count = carry
-        x, converged, used = _newton(fixed_beam, fixed_loads.scaled(factor), fixed_speed,
-                                     x, rtol, max_steps)
-        return (x, ok & converged, count + used), None
+        x, ok, count, _ = carry
+        result = _newton(fixed_beam, fixed_loads.scaled(factor), fixed_speed, x, rtol,
+                         max_steps)
+        return (result.value, ok & result.converged, count + result.steps,
+                result.jacobian), None
 
     factors = jnp.arange(1, steps + 1) / steps
-    (root, ok, count), _ = jax.lax.scan(step, (jnp.zeros((n, 6)), jnp.array(True),
-                                               jnp.array(0)), factors)
+    empty = block_tridiagonal.Blocks(*(jnp.zeros((n, 6, 6)) for _ in range(3)))
+    (root, ok, count, tangent), _ = jax.lax.scan(
+        step, (jnp.zeros((n, 6)), jnp.array(True), jnp.array(0), empty), factors)
 
     def equations(beam_, loads_, speed_, v):
-        return scaled_residual(beam_, loads_, speed_, v.reshape(n, 6)).reshape(-1)
+        return scaled_residual(beam_, loads_, speed_, v)
 
-    # the tangent at the answer and the unloaded beam's at rest (one traced Jacobian)
-    unloaded = jax.tree_util.tree_map(jnp.zeros_like, fixed_loads)
-    both = jax.tree_util.tree_map(lambda a, b: jnp.stack([a, b]), fixed_loads, unloaded)
-    tangent, rest = jax.vmap(jax.jacfwd(equations, argnums=3), in_axes=(None, 0, 0, 0))(
-        fixed_beam, both, jnp.stack([fixed_speed, jnp.zeros_like(fixed_speed)]),
-        jnp.stack([root.reshape(-1), jnp.zeros(6 * n)]))
-    # (pure-JAX solves and one-at-a-time eigenvalues: under vmap, concurrent batched
-    # LAPACK calls wedge jaxlib's CPU thread pool, see aerojax.core.dense)
     # The derivatives: x = x* − J⁻¹ R(x*; beam, loads) with x* and J held fixed has the
     # value of x* (one more Newton correction) and the implicit function theorem's
-    # derivative −J⁻¹ ∂R/∂p, from one linear solve with the tangent the status needs
-    # anyway. (Measured: differentiating optimistix's implicit adjoint through the
-    # continuation instead compiles the gradient of a 16-element beam in ~30 s.)
-    x = root.reshape(-1) - dense.solve(tangent, equations(beam, loads, speed, root.reshape(-1)))
-    q = x.reshape(n, 6) * coordinate
+    # derivative −J⁻¹ ∂R/∂p, J the tangent at the root that Newton returns. (Measured:
+    # differentiating optimistix's implicit adjoint through the continuation instead
+    # compiles the gradient of a 16-element beam in ~30 s.)
+    x = root - block_tridiagonal.solve(tangent, equations(beam, loads, speed, root))
+    q = x * coordinate
     res = jnp.max(jnp.abs(equations(fixed_beam, fixed_loads, fixed_speed,
                                     jax.lax.stop_gradient(x))))
-    margin = (jnp.min(dense.eigvals(tangent).real)
-              / jnp.min(dense.eigvals(rest).real))
+    margin = jnp.min(dense.eigvals(tangent.dense()).real)
     ok = ok & (res <= jnp.maximum(RESIDUAL_TOL, 10 * rounding_floor(beam)))
     status = jnp.where(ok, jnp.where(margin > 0, BeamEquilibriumStatus.CONVERGED,
                                      BeamEquilibriumStatus.UNSTABLE),

@@ -180,3 +180,15 @@ def test_static_loads_map_to_the_wing_frame():
     np.testing.assert_allclose(np.asarray(loads.force), [0.0, 0.0, -2.0])
     np.testing.assert_allclose(np.asarray(loads.moment), [0.5, 0.0, 0.0])
     assert loads.node == 2
+
+
+def test_at_small_deflection_the_exact_beam_equals_the_second_order_model():
+    # the Pazy wing at 1° and 10 m/s: tip deflection 1.65 mm (0.3 % of the span)
+    wing = aerojax.pazy_wing()
+    angle = math.radians(1.0)
+    exact = beam_equilibrium(exact_beam(wing, elements=30), BeamLoads(root_angle=angle), 10.0)
+    galerkin = aerojax.equilibrium(wing, 10.0, (4, 2, 2), aerojax.StaticLoads(root_angle=angle))
+    assert exact.status_label == "converged" and galerkin.status_label == "converged"
+    assert float(exact.tip_deflection) == pytest.approx(float(galerkin.tip_deflection),
+                                                        rel=1e-4)
+    assert float(exact.tip_rotation[0]) == pytest.approx(float(galerkin.tip_twist), rel=5e-3)

@@ -46,7 +46,7 @@ _LAZY = {
     "static.equilibrium": ("Equilibrium", "EquilibriumStatus", "equilibrium"),
     "static.limit": ("StaticLimit", "static_limit"),
     "static.exact_equilibrium": ("BeamEquilibrium", "BeamEquilibriumStatus",
-                                 "beam_equilibrium", "beam_vibration"),
+                                 "beam_equilibria", "beam_equilibrium", "beam_vibration"),
     "linear.flutter": ("divergence", "flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
@@ -86,7 +86,7 @@ __all__ = [
     "StaticLoads", "Equilibrium", "EquilibriumStatus", "equilibrium", "load_sweep",
     "StaticLimit", "static_limit",
     "BeamLoads", "ExactBeam", "exact_beam", "BeamEquilibrium", "BeamEquilibriumStatus",
-    "beam_equilibrium", "beam_vibration",
+    "beam_equilibria", "beam_equilibrium", "beam_vibration",
 ]
 
 

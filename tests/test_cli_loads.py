@@ -80,6 +80,24 @@ def test_equilibrium_json_tang_dowell_gravity(capsys):
     assert code == 0 and "converged" in out and "tip deflection" in out
 
 
+def test_equilibrium_of_the_exact_beam(capsys):
+    code, out, err = run_main(capsys, "equilibrium", "--wing", "pazy", "--speeds", "0:40:2",
+                              "--root-angle", "5", "--beam", "exact", "--elements", "15",
+                              "--json")
+    assert code == 0 and err == ""
+    report = json.loads(out)
+    assert report["beam"] == "exact" and report["elements"] == 15
+    rows = report["rows"]
+    assert [r["status"] for r in rows] == ["converged", "converged"]
+    assert rows[0]["tip_deflection_m"] == 0.0
+    # 40 m/s at 5°, lift slope 2π: 28 % of the semispan up (with UM/NAST's tip loss 18.6 %)
+    assert 0.1 < rows[1]["tip_deflection_m"] < 0.2 and rows[1]["tip_twist_deg"] > 0
+    code, out, err = run_main(capsys, "equilibrium", "--wing", "pazy", "--speeds", "0:40:2",
+                              "--root-angle", "5", "--beam", "exact", "--elements", "15")
+    assert code == 0 and "geometrically exact beam, 15 elements" in out
+    assert f"{rows[1]['tip_deflection_m']:+.6e}" in out
+
+
 @pytest.mark.parametrize("argv, option", [
     (["flutter", "--case", "1", "--root-angle", "nan", "--json"], "--root-angle"),
     (["flutter", "--case", "1", "--root-angle", "100", "--json"], "--root-angle"),
@@ -89,6 +107,9 @@ def test_equilibrium_json_tang_dowell_gravity(capsys):
     (["equilibrium", "--case", "1", "--speed", "-1", "--gravity"], "--speed"),
     (["equilibrium", "--case", "1", "--speeds", "-10:10:3", "--gravity"], "--speeds"),
     (["equilibrium", "--case", "1", "--root-angle", "1"], "--speed"),
+    (["equilibrium", "--case", "1", "--speed", "10", "--beam", "nonlinear"], "--beam"),
+    (["equilibrium", "--case", "1", "--speed", "10", "--beam", "exact", "--elements", "1"],
+     "--elements"),
     (["sweep", "--case", "1", "--param", "root_angle=0:100:3", "--out", "{out}"], "--param"),
     (["sweep", "--case", "1", "--param", "gravity=-1:1:3", "--out", "{out}"], "--param"),
     (["sweep", "--case", "1", "--param", "root_angle=0:1:3", "--param", "mu=20:30:2",

@@ -3,6 +3,7 @@
     aerojax equilibrium --case 1 --speed 60 --root-angle 2 --gravity
     aerojax equilibrium --wing tang-dowell --speed 0 --gravity --json
     aerojax equilibrium --case 1 --speeds 0:200:21 --root-angle 1 --json
+    aerojax equilibrium --wing pazy --speeds 0:60:7 --root-angle 7 --beam exact
 
 The equilibrium under the static loads (``--root-angle``, ``--gravity``, ``--tip-force``,
 ``--tip-moment``; docs/theory.md §13.1) at ``--speed U``, or at each speed of ``--speeds
@@ -12,6 +13,12 @@ docs/theory.md §13.2). It reports the status (``converged``, ``not_converged``,
 deflection [m, up], tip twist [deg, nose up], tip lag [m, aft] and the relative residual;
 the deflections are null unless the status is ``converged``. With ``--json``: ONE JSON
 object (:func:`equilibrium_report`), its per-speed values under ``rows`` with ``--speeds``.
+
+``--beam exact`` solves the geometrically exact beam instead (docs/theory.md §14, with
+``--elements`` finite elements; steady strip loads on the deformed sections, lift slope
+2π as the second-order model's): each speed from rest by continuation in load (statuses
+``converged``, ``not_converged``, ``unstable``), the same keys, plus ``beam`` and
+``elements``; the twist is the tip section's rotation about the span axis.
 """
 
 from __future__ import annotations
@@ -37,9 +44,33 @@ def register(subparsers) -> None:
                        "in speed)", **checked)
     _common.add_modes_argument(parser)
     _common.add_load_arguments(parser)
+    parser.add_argument("--beam", default="second-order", metavar="{second-order,exact}",
+                        check=_common.one_of(BEAMS),
+                        help="the structural model: the paper's second-order (Hodges–Dowell) "
+                        "Galerkin beam (default) or the geometrically exact beam "
+                        "(docs/theory.md §14)", **checked)
+    parser.add_argument("--elements", default=32, metavar="N",
+                        check=_element_count,
+                        help="finite elements of the exact beam (2..400, default 32)",
+                        **checked)
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of the text summary")
     parser.set_defaults(func=run)
+
+
+#: ``--beam`` choices.
+BEAMS = ("second-order", "exact")
+
+
+def _element_count(option: str, text: str) -> int:
+    """``--elements N``: an integer in 2..400."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 2 <= value <= 400:
+        raise _common.refuse(option, text, "it must be an integer from 2 to 400")
+    return value
 
 
 def _speed_range(option: str, text: str):
@@ -107,6 +138,34 @@ def equilibrium_report(wing, speeds, modes, loads, *, label: str, single: bool,
     return {**report, "rows": rows}
 
 
+def exact_report(wing, speeds, loads, *, elements: int, label: str, single: bool) -> dict:
+    """:func:`equilibrium_report`'s keys for the geometrically exact beam of ``wing``
+    (``modes`` null; ``beam``: "exact", ``elements``), every speed solved from rest in
+    one vmapped call."""
+    import numpy as np
+
+    from aerojax.model.exact_beam import exact_beam
+    from aerojax.static.exact_equilibrium import BeamEquilibriumStatus, beam_equilibria
+
+    beam = exact_beam(wing, elements=elements)
+    eq = beam_equilibria(beam, loads, np.asarray(speeds, dtype=np.float64))
+    status, tip_q = np.asarray(eq.status), np.asarray(eq.coordinates[:, -1, :3])
+    twist, residual = np.asarray(eq.tip_rotation[:, 0]), np.asarray(eq.residual)
+    rows = []
+    for i, speed in enumerate(speeds):
+        ok = int(status[i]) == BeamEquilibriumStatus.CONVERGED
+        rows.append({
+            "speed": float(speed), "status": BeamEquilibriumStatus.label_of(int(status[i])),
+            "tip_deflection_m": _common.finite_or_none(-tip_q[i, 2]) if ok else None,
+            "tip_twist_deg": _common.finite_or_none(math.degrees(twist[i])) if ok else None,
+            "tip_lag_m": _common.finite_or_none(tip_q[i, 1]) if ok else None,
+            "residual": _common.finite_or_none(residual[i]),
+            "newton_steps": int(np.asarray(eq.newton_steps)[i])})
+    report = {"wing": label, "modes": None, "beam": "exact", "elements": beam.n_elements,
+              "loads": _common.loads_report(loads)}
+    return {**report, **rows[0]} if single else {**report, "rows": rows}
+
+
 def build_report(args) -> dict:
     """The report of ``aerojax equilibrium`` for parsed ``args``."""
     import numpy as np
@@ -114,16 +173,21 @@ def build_report(args) -> dict:
     import aerojax
 
     wing = _common.wing_from_args(args)
-    modes = _common.modes_from_args(args)
     loads = _common.loads_from_args(args) or aerojax.StaticLoads()
     single = args.speeds is None
     speeds = [args.speed] if single else list(np.linspace(*args.speeds))
-    return equilibrium_report(wing, speeds, modes, loads, label=_common.wing_label(args, wing),
-                              single=single, cache=getattr(args, "cache_folder", None))
+    label = _common.wing_label(args, wing)
+    if args.beam == "exact":
+        return exact_report(wing, speeds, loads, elements=args.elements, label=label,
+                            single=single)
+    modes = _common.modes_from_args(args)
+    return equilibrium_report(wing, speeds, modes, loads, label=label, single=single,
+                              cache=getattr(args, "cache_folder", None))
 
 
 #: What the text summary says where the status is not ``converged``.
 _NO_DEFLECTION = {"not_converged": "Newton did not converge",
+                  "unstable": "the equilibrium found is unstable (buckled or diverged)",
                   "no_equilibrium": "no stable equilibrium: past divergence or a static fold",
                   "invalid_input": "invalid input"}
 
@@ -140,8 +204,10 @@ def _text_row(row: dict) -> str:
 def format_text(report: dict) -> str:
     """The readable summary of an :func:`equilibrium_report` dict."""
     ld = report["loads"]
-    modes = "-".join(str(n) for n in report["modes"])
-    lines = [f"aerojax equilibrium: {report['wing']}, modes {modes} (flap-torsion-lag)",
+    model = (f"geometrically exact beam, {report['elements']} elements"
+             if report.get("beam") == "exact" else
+             "modes " + "-".join(str(n) for n in report["modes"]) + " (flap-torsion-lag)")
+    lines = [f"aerojax equilibrium: {report['wing']}, {model}",
              f"  loads: root angle {ld['root_angle_deg']:g} deg, gravity "
              f"{ld['gravity_m_s2']:g} m/s^2, tip force {ld['tip_force_n']:g} N, tip moment "
              f"{ld['tip_moment_nm']:g} N m"]

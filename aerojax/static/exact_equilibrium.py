@@ -201,6 +201,19 @@ def beam_equilibrium(beam: eb.ExactBeam, loads=None, speed=0.0, *,
                   jnp.asarray(rtol, float), steps, max_steps)
 
 
+@functools.partial(jax.jit, static_argnames=("steps",))
+def _equilibria(beam, loads, speeds, steps):
+    return jax.vmap(lambda u: beam_equilibrium(beam, loads, u, steps=steps))(speeds)
+
+
+def beam_equilibria(beam: eb.ExactBeam, loads, speeds, *,
+                    steps: int = DEFAULT_LOAD_STEPS) -> BeamEquilibrium:
+    """:func:`beam_equilibrium` at each of the 1-D array ``speeds`` [m/s], each from rest,
+    in one vmapped program (compiled once per mesh and batch size)."""
+    return _equilibria(beam, eb.beam_loads(beam, loads),
+                       jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64)), steps)
+
+
 def beam_vibration(beam: eb.ExactBeam, loads, q, count: int = 6, *, speed=0.0):
     """The lowest ``count`` natural frequencies [rad/s] of the beam linearized about the
     configuration q (an equilibrium under ``loads``): K_T φ = ω² M(q) φ with K_T = ∂R/∂q,

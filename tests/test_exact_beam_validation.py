@@ -75,3 +75,18 @@ def test_the_vmapped_solver_holds_no_batched_lapack_call():
 
     assert batched_lapack_calls(jax.vmap(tip), jnp.array([1.0, 2.0])) == []
     assert batched_lapack_calls(jax.vmap(jax.grad(tip)), jnp.array([1.0, 2.0])) == []
+
+
+def test_tang_dowell_wing_at_2_2_degrees_follows_their_theory_past_the_second_order_limit():
+    # gravity and flow (1.225 kg/m³, lift slope 2π); the second-order model has no
+    # equilibrium from 34 m/s at 2.2° (docs/theory.md §13.5), the exact beam does
+    reference = read_table("tang_dowell_static_vs_airspeed.csv")
+    pick = ((reference["root_angle_deg"] == 2.2) & (reference["source"] == "Tang & Dowell "
+            "(2001) theory") & (reference["quantity"] == "tip_flapwise_displacement_m"))
+    speeds, published = reference["airspeed_m_s"][pick], reference["value"][pick]
+    beam = exact_beam(aerojax.tang_dowell_wing(), elements=32)
+    loads = BeamLoads(root_angle=math.radians(2.2), gravity=9.80665)
+    eq = jax.jit(jax.vmap(lambda u: beam_equilibrium(beam, loads, u)))(jnp.asarray(speeds))
+    assert np.all(np.asarray(eq.status) == 0)
+    np.testing.assert_allclose(np.asarray(eq.tip_deflection), published, atol=0.012)
+    assert speeds.max() > 35.0

@@ -192,3 +192,22 @@ def test_at_small_deflection_the_exact_beam_equals_the_second_order_model():
     assert float(exact.tip_deflection) == pytest.approx(float(galerkin.tip_deflection),
                                                         rel=1e-4)
     assert float(exact.tip_rotation[0]) == pytest.approx(float(galerkin.tip_twist), rel=5e-3)
+
+
+def test_a_full_section_stiffness_matrix_replaces_the_diagonal():
+    from aerojax.model.real_wings import pazy_section_stiffness
+
+    wing = aerojax.pazy_wing()
+    table = pazy_section_stiffness()
+    assert table.shape == (15, 6, 6)
+    np.testing.assert_array_equal(table, np.swapaxes(table, 1, 2))
+    # positive definite on extension, torsion and the bendings (the shears are filled)
+    keep = np.ix_(range(15), [0, 3, 4, 5], [0, 3, 4, 5])
+    assert np.all(np.linalg.eigvalsh(table[keep]) > 0)
+    np.testing.assert_allclose(table[:, 4, 4], np.asarray(wing.ei_flap))
+    beam = exact_beam(wing, elements=15, section_stiffness=table)
+    s = np.asarray(beam.stiffness)
+    np.testing.assert_allclose(s[:, 1, 1], table[:, 0, 0])  # shear = extension there
+    np.testing.assert_allclose(s[:, 3, 4], table[:, 3, 4])
+    with pytest.raises(aerojax.AerojaxInputError, match="section_stiffness"):
+        exact_beam(wing, section_stiffness=table[:3])

@@ -269,7 +269,8 @@ def _mesh(stations: np.ndarray, extra: np.ndarray, elements: int) -> np.ndarray:
 
 
 def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=None,
-               shear_stiffness=None, strip_coefficients=None) -> ExactBeam:
+               shear_stiffness=None, strip_coefficients=None,
+               section_stiffness=None) -> ExactBeam:
     """The geometrically exact beam of a :class:`~aerojax.Wing`,
     :class:`~aerojax.NondimensionalWing` or :class:`~aerojax.SpanwiseWing`, with about
     ``elements`` finite elements (the table's stations and the concentrated masses are
@@ -280,7 +281,11 @@ def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=No
     modal damping are not carried over. ``strip_coefficients``: ``(span positions [m],
     normal-force slopes, quarter-chord moment slopes [1/rad])``, interpolated linearly at
     the element midpoints (e.g. :func:`aerojax.model.real_wings.pazy_strip_coefficients`);
-    default 2π and 0 everywhere."""
+    default 2π and 0 everywhere. ``section_stiffness``: the full sectional stiffness per
+    table element, shape (table elements, 6, 6) in the order of :data:`STRAIN_NAMES`
+    (e.g. :func:`aerojax.model.real_wings.pazy_section_stiffness`, the couplings of the
+    Pazy table), replacing the wing's diagonal GJ, EI_flap, EI_lag; zero shear entries
+    take the extension stiffness (rigid where that is zero too)."""
     check_static_number("elements", elements, integer=True, minimum=1)
     if isinstance(wing, NondimensionalWing):
         wing = wing.to_wing()
@@ -318,6 +323,20 @@ def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=No
     ga = _rigid(scale, span) if shear_stiffness is None else to_f64(shear_stiffness)
     ones = jnp.ones(len(middle))
     stiffness = _section_stiffness(ea * ones, ga * ones, gj, ei_flap, ei_lag)
+    if section_stiffness is not None:
+        table_stiffness = to_f64(section_stiffness)
+        if jnp.shape(table_stiffness) != (wing.n_elements, 6, 6):
+            raise AerojaxInputError(
+                f"section_stiffness has shape {jnp.shape(table_stiffness)}, which is not "
+                f"allowed: it must be ({wing.n_elements}, 6, 6), one 6×6 matrix per table "
+                "element")
+        full = table_stiffness[table]
+        shear = jnp.arange(1, 3)
+        # missing shear stiffness: that of extension where the table gives it (a shear
+        # far stiffer than the extension makes Newton's first steps overshoot), else rigid
+        fill = jnp.where(full[:, :1, 0] > 0, full[:, :1, 0], ga)
+        stiffness = full.at[:, shear, shear].set(
+            jnp.where(full[:, shear, shear] > 0, full[:, shear, shear], fill))
     zero = jnp.zeros_like(mass)
     rotary = jnp.stack([inertia - mass * offset**2, zero, zero], -1)
     point_node = tuple(int(np.argmin(np.abs(nodes - s))) for s in mass_stations)

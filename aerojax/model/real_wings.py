@@ -89,6 +89,34 @@ def pazy_strip_coefficients() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             table["quarter_chord_moment_slope_per_rad"].copy())
 
 
+def pazy_section_stiffness(*, skin: bool = True) -> np.ndarray:
+    """The Pazy wing's full 4×4 sectional stiffness per table element (axial, torsion,
+    out-of-plane and in-plane bending with their couplings; ``pazy_technion_stiffness_*``)
+    as the exact beam's 6×6 (:data:`aerojax.model.exact_beam.STRAIN_NAMES`; the shears
+    zero, made rigid by :func:`~aerojax.model.exact_beam.exact_beam`), shape (15, 6, 6).
+
+    Frames: the table's y runs root to tip, x aft and z up; the exact beam's b₁, b₂, b₃
+    are span, aft and down, so its flap curvature (about b₂) is the table's out-of-plane
+    one and its lag curvature (about b₃ = −z) the table's in-plane one with the opposite
+    sign: the in-plane couplings K14, K24, K34 change sign."""
+    if not isinstance(skin, bool):
+        raise AerojaxInputError(f"skin = {skin!r} is not allowed: it must be a bool")
+    k = read_table(f"pazy_technion_stiffness_{'skin1' if skin else 'skin0'}.csv")
+    index = {1: 0, 2: 3, 3: 4, 4: 5}  # axial, torsion, out-of-plane, in-plane
+    sign = {1: 1.0, 2: 1.0, 3: 1.0, 4: -1.0}
+    names = {(1, 1): "K11_axial_N", (2, 2): "K22_torsion_GJ_Nm2",
+             (3, 3): "K33_oop_bending_EIflap_Nm2", (4, 4): "K44_ip_bending_EIlag_Nm2",
+             (1, 2): "K12_axial_torsion_Nm", (1, 3): "K13_axial_oop_Nm",
+             (1, 4): "K14_axial_ip_Nm", (2, 3): "K23_torsion_oop_Nm2",
+             (2, 4): "K24_torsion_ip_Nm2", (3, 4): "K34_oop_ip_Nm2"}
+    out = np.zeros((k["element"].size, 6, 6))
+    for (i, j), name in names.items():
+        value = k[name] * sign[i] * sign[j]
+        out[:, index[i], index[j]] = value
+        out[:, index[j], index[i]] = value
+    return out
+
+
 #: The in-vacuo mode each branch of ``pazy_vg_beam_2D.csv`` starts from (its README):
 #: branch 1 is the real root that becomes divergence.
 PAZY_VG_BRANCHES = {1: "real", 2: "OOP1", 3: "OOP2", 4: "T1", 5: "OOP3", 6: "IP1"}

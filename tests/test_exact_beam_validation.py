@@ -90,3 +90,16 @@ def test_tang_dowell_wing_at_2_2_degrees_follows_their_theory_past_the_second_or
     assert np.all(np.asarray(eq.status) == 0)
     np.testing.assert_allclose(np.asarray(eq.tip_deflection), published, atol=0.012)
     assert speeds.max() > 35.0
+
+
+def test_continuation_in_speed_finds_the_equilibria_from_rest():
+    beam = exact_beam(aerojax.hale_wing(), elements=8)
+    loads = BeamLoads(root_angle=math.radians(2.0), gravity=9.80665)
+    speeds = jnp.array([0.0, 10.0, 20.0])
+    from_rest = aerojax.beam_equilibria(beam, loads, speeds)
+    along = aerojax.beam_equilibria(beam, loads, speeds, continuation=True)
+    assert np.all(np.asarray(along.status) == 0) and np.all(np.asarray(from_rest.status) == 0)
+    np.testing.assert_allclose(np.asarray(along.coordinates), np.asarray(from_rest.coordinates),
+                               atol=1e-9)
+    with pytest.raises(aerojax.AerojaxInputError, match="continuation"):
+        aerojax.beam_equilibria(beam, loads, speeds, continuation="yes")

@@ -16,9 +16,10 @@ object (:func:`equilibrium_report`), its per-speed values under ``rows`` with ``
 
 ``--beam exact`` solves the geometrically exact beam instead (docs/theory.md §14, with
 ``--elements`` finite elements; steady strip loads on the deformed sections, lift slope
-2π as the second-order model's): each speed from rest by continuation in load (statuses
-``converged``, ``not_converged``, ``unstable``), the same keys, plus ``beam`` and
-``elements``; the twist is the tip section's rotation about the span axis.
+2π as the second-order model's): the first speed from rest by continuation in load, the
+others in order, each from the previous equilibrium (statuses ``converged``,
+``not_converged``, ``unstable``), the same keys, plus ``beam`` and ``elements``; the twist
+is the tip section's rotation about the span axis.
 """
 
 from __future__ import annotations
@@ -140,15 +141,15 @@ def equilibrium_report(wing, speeds, modes, loads, *, label: str, single: bool,
 
 def exact_report(wing, speeds, loads, *, elements: int, label: str, single: bool) -> dict:
     """:func:`equilibrium_report`'s keys for the geometrically exact beam of ``wing``
-    (``modes`` null; ``beam``: "exact", ``elements``), every speed solved from rest in
-    one vmapped call."""
+    (``modes`` null; ``beam``: "exact", ``elements``), the speeds solved in order
+    (:func:`~aerojax.static.exact_equilibrium.beam_equilibria` with continuation)."""
     import numpy as np
 
     from aerojax.model.exact_beam import exact_beam
     from aerojax.static.exact_equilibrium import BeamEquilibriumStatus, beam_equilibria
 
     beam = exact_beam(wing, elements=elements)
-    eq = beam_equilibria(beam, loads, np.asarray(speeds, dtype=np.float64))
+    eq = beam_equilibria(beam, loads, np.asarray(speeds, dtype=np.float64), continuation=True)
     status, tip_q = np.asarray(eq.status), np.asarray(eq.coordinates[:, -1, :3])
     twist, residual = np.asarray(eq.tip_rotation[:, 0]), np.asarray(eq.residual)
     rows = []

@@ -145,10 +145,13 @@ def _newton(beam, loads, speed, start, rtol, max_steps):
 
 
 @functools.partial(jit, static_argnames=("steps", "max_steps"))
-def _solve(beam, loads, speed, rtol, steps, max_steps):
+def _solve(beam, loads, speed, start, rtol, steps, max_steps):
+    """The equilibrium from ``start`` (scaled coordinates) with the loads applied in
+    ``steps`` increments (1: Newton at the full load from ``start``)."""
     coordinate, _ = _scales(beam)
     n = beam.n_elements
-    fixed_beam, fixed_loads, fixed_speed = jax.lax.stop_gradient((beam, loads, speed))
+    fixed_beam, fixed_loads, fixed_speed, start = jax.lax.stop_gradient(
+        (beam, loads, speed, start))
 
     def step(carry, factor):
         x, ok, count, _ = carry
@@ -160,7 +163,7 @@ def _solve(beam, loads, speed, rtol, steps, max_steps):
     factors = jnp.arange(1, steps + 1) / steps
     empty = block_tridiagonal.Blocks(*(jnp.zeros((n, 6, 6)) for _ in range(3)))
     (root, ok, count, tangent), _ = jax.lax.scan(
-        step, (jnp.zeros((n, 6)), jnp.array(True), jnp.array(0), empty), factors)
+        step, (start, jnp.array(True), jnp.array(0), empty), factors)
 
     def equations(beam_, loads_, speed_, v):
         return scaled_residual(beam_, loads_, speed_, v)
@@ -198,20 +201,44 @@ def beam_equilibrium(beam: eb.ExactBeam, loads=None, speed=0.0, *,
     check_static_number("steps", steps, integer=True, minimum=1)
     check_static_number("max_steps", max_steps, integer=True, minimum=1)
     return _solve(beam, eb.beam_loads(beam, loads), jnp.asarray(speed, float),
-                  jnp.asarray(rtol, float), steps, max_steps)
+                  jnp.zeros((beam.n_elements, 6)), jnp.asarray(rtol, float), steps, max_steps)
 
 
-@functools.partial(jax.jit, static_argnames=("steps",))
-def _equilibria(beam, loads, speeds, steps):
-    return jax.vmap(lambda u: beam_equilibrium(beam, loads, u, steps=steps))(speeds)
+@functools.partial(jax.jit, static_argnames=("steps", "continuation"))
+def _equilibria(beam, loads, speeds, steps, continuation):
+    rtol = jnp.asarray(DEFAULT_RTOL)
+    rest = jnp.zeros((beam.n_elements, 6))
+    if not continuation:
+        return jax.vmap(lambda u: _solve(beam, loads, u, rest, rtol, steps,
+                                         DEFAULT_MAX_STEPS))(speeds)
+    coordinate, _ = _scales(beam)
+    first = _solve(beam, loads, speeds[0], rest, rtol, steps, DEFAULT_MAX_STEPS)
+
+    def along(start, speed):
+        eq = _solve(beam, loads, speed, start, rtol, 1, DEFAULT_MAX_STEPS)
+        # the next speed starts from this equilibrium if there is one, else from the last
+        found = eq.status != BeamEquilibriumStatus.NOT_CONVERGED
+        return jnp.where(found, eq.coordinates / coordinate, start), eq
+
+    _, others = jax.lax.scan(along, first.coordinates / coordinate, speeds[1:])
+    return jax.tree_util.tree_map(lambda a, b: jnp.concatenate([a[None], b]), first, others)
 
 
-def beam_equilibria(beam: eb.ExactBeam, loads, speeds, *,
-                    steps: int = DEFAULT_LOAD_STEPS) -> BeamEquilibrium:
-    """:func:`beam_equilibrium` at each of the 1-D array ``speeds`` [m/s], each from rest,
-    in one vmapped program (compiled once per mesh and batch size)."""
+def beam_equilibria(beam: eb.ExactBeam, loads, speeds, *, steps: int = DEFAULT_LOAD_STEPS,
+                    continuation: bool = False) -> BeamEquilibrium:
+    """:func:`beam_equilibrium` at each of the 1-D array ``speeds`` [m/s] in one program
+    (compiled once per mesh and batch size). ``continuation=False``: each from rest by
+    continuation in load, vmapped; True: in order, the first from rest, each next one by
+    Newton at the full load from the previous equilibrium (continuation in speed: it
+    reaches equilibria near divergence that a solve from rest misses; a speed that fails
+    says ``not_converged`` and the next starts from the last equilibrium found)."""
+    if not isinstance(continuation, bool):
+        raise AerojaxInputError(f"continuation = {continuation!r} is not allowed: it must "
+                                "be a bool")
+    check_static_number("steps", steps, integer=True, minimum=1)
     return _equilibria(beam, eb.beam_loads(beam, loads),
-                       jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64)), steps)
+                       jnp.atleast_1d(jnp.asarray(speeds, dtype=jnp.float64)), steps,
+                       continuation)
 
 
 def beam_vibration(beam: eb.ExactBeam, loads, q, count: int = 6, *, speed=0.0):

@@ -48,6 +48,7 @@ _LAZY = {
     "static.exact_equilibrium": ("BeamEquilibrium", "BeamEquilibriumStatus",
                                  "beam_equilibria", "beam_equilibrium", "beam_vibration"),
     "linear.flutter": ("divergence", "flutter"),
+    "linear.exact_flutter": ("BeamFlutter", "beam_eigenvalues", "beam_flutter"),
     "linear.results": ("DivergenceResult", "FlutterResult", "Status"),
     "linear.stability": ("EigenBranches", "eigenvalues"),
     "linear.mode_tracking": ("LabelledBranches", "labelled_branches"),
@@ -87,6 +88,7 @@ __all__ = [
     "StaticLimit", "static_limit",
     "BeamLoads", "ExactBeam", "exact_beam", "BeamEquilibrium", "BeamEquilibriumStatus",
     "beam_equilibria", "beam_equilibrium", "beam_vibration",
+    "BeamFlutter", "beam_eigenvalues", "beam_flutter",
 ]
 
 

@@ -103,3 +103,16 @@ def test_continuation_in_speed_finds_the_equilibria_from_rest():
                                atol=1e-9)
     with pytest.raises(aerojax.AerojaxInputError, match="continuation"):
         aerojax.beam_equilibria(beam, loads, speeds, continuation="yes")
+
+
+def test_quasi_steady_flutter_of_the_straight_exact_beam_equals_the_galerkin_models():
+    wing = aerojax.paper_wing(1)
+    beam = exact_beam(wing, elements=24)
+    galerkin = aerojax.flutter(wing, (4, 2, 2))
+    exact = aerojax.beam_flutter(beam, u_max=200.0)
+    assert exact.status == aerojax.Status.FOUND
+    assert float(exact.speed) == pytest.approx(float(galerkin.speed), rel=5e-3)
+    lam = np.asarray(aerojax.beam_eigenvalues(beam, None, 60.0))
+    ref = np.asarray(aerojax.eigenvalues(wing, jnp.array([60.0]), (4, 2, 2)).values)[0]
+    for target in ref[(ref.imag > 0) & (ref.imag < 1000)]:  # flap 1, 2 and torsion 1
+        assert np.min(np.abs(lam - target)) < 6e-3 * abs(target)  # 24 elements: O(1/N²)

@@ -72,6 +72,10 @@ class ExactBeam(eqx.Module):
         lift_slope, moment_slope: per element, the section's normal-force curve slope
             and quarter-chord moment curve slope [1/rad] (default 2π and 0).
         rho: air density [kg/m³].
+        damping: per element, the viscous damping per length of flap, twist and lag
+            (c_flap [N·s/m²], c_torsion [N·s], c_lag [N·s/m²]; the wing's).
+        pitch_rate_moment: (static) the paper's extra pitch-rate moment in the unsteady
+            strips (the wing's, docs/theory.md §5.1).
         name: a label.
     """
 
@@ -88,7 +92,9 @@ class ExactBeam(eqx.Module):
     lift_slope: Float[Array, " n"]
     moment_slope: Float[Array, " n"]
     rho: Float[Array, ""]
+    damping: Float[Array, "n 3"]
     point_node: tuple = eqx.field(static=True, default=())
+    pitch_rate_moment: bool = eqx.field(static=True, default=False)
     name: str = eqx.field(static=True, default="exact beam")
 
     runaway_limit: ClassVar[float] = Wing.runaway_limit
@@ -222,6 +228,32 @@ class ExactBeam(eqx.Module):
             tangent = jax.vmap(_spatial_tangent)(c)
         return jnp.concatenate([f, jnp.einsum("kij,ki->kj", tangent, m)], -1)
 
+    def section_rows(self, q: Coordinates) -> Float[Array, "n 3 m"]:
+        """Per element, the rows mapping δq (flattened) to the midpoint section's
+        incremental plunge δw = t₃·δx (down), pitch δθ = t₁·δψ (nose up, δψ the virtual
+        rotation) and lag δv = t₂·δx (aft), each the mean of the element's two nodes: the
+        (w, θ) on which the strip operators of docs/theory.md §5 act, in the deformed
+        section's frame, and v."""
+        n = self.n_elements
+        frames = self.midpoint_frames(q)
+        eye = jnp.eye(6 * n).reshape(n, 6, 6 * n)
+        displacement = jnp.concatenate([jnp.zeros((1, 3, 6 * n)), eye[:, :3]])
+        tangent = jax.vmap(_spatial_tangent)(q[:, 3:])  # (n, 3, 3): δψ = T δc
+        rot = jnp.einsum("kij,kjm->kim", tangent, eye[:, 3:])
+        rotation_rows = jnp.concatenate([jnp.zeros((1, 3, 6 * n)), rot])
+        mid_x = 0.5 * (displacement[:-1] + displacement[1:])
+        mid_psi = 0.5 * (rotation_rows[:-1] + rotation_rows[1:])
+        plunge = jnp.einsum("ei,eim->em", frames[..., 2], mid_x)
+        pitch = jnp.einsum("ei,eim->em", frames[..., 0], mid_psi)
+        lag = jnp.einsum("ei,eim->em", frames[..., 1], mid_x)
+        return jnp.stack([plunge, pitch, lag], 1)
+
+    def damping_matrix(self, q: Coordinates) -> Float[Array, "m m"]:
+        """The viscous structural damping about q: ½ q̇ᵀ C q̇ = Σ ½ ℓ (c_w ẇ² + c_θ θ̇² +
+        c_v v̇²) of the element midpoints' section motions (:meth:`section_rows`)."""
+        rows = self.section_rows(q)
+        return jnp.einsum("eam,ea,ean->mn", rows, self.lengths[:, None] * self.damping, rows)
+
 
 def _material_tangent(c):
     """T(c): ω = T ċ, the angular velocity in the rotated frame, axial(Rᵀ ∂R/∂c ċ)."""
@@ -277,8 +309,9 @@ def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=No
     nodes). The stiffnesses EI_flap, EI_lag, GJ, the mass, torsional inertia and centre of
     mass are the wing's (the rotary inertias of the bending sections are zero, as in its
     Euler–Bernoulli model); extension and shear are rigid (:data:`RIGID_FACTOR`) unless
-    ``extension_stiffness`` / ``shear_stiffness`` [N] are given. Viscous damping and the
-    modal damping are not carried over. ``strip_coefficients``: ``(span positions [m],
+    ``extension_stiffness`` / ``shear_stiffness`` [N] are given. The viscous damping per
+    length is carried over; the modal damping of a SpanwiseWing is not.
+    ``strip_coefficients``: ``(span positions [m],
     normal-force slopes, quarter-chord moment slopes [1/rad])``, interpolated linearly at
     the element midpoints (e.g. :func:`aerojax.model.real_wings.pazy_strip_coefficients`);
     default 2π and 0 everywhere. ``section_stiffness``: the full sectional stiffness per
@@ -294,8 +327,9 @@ def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=No
             stations=jnp.stack([jnp.zeros_like(wing.span), wing.span]), mass=wing.mass,
             inertia=wing.inertia, cg_offset=wing.x_alpha * wing.semichord,
             ei_flap=wing.ei_flap, ei_lag=wing.ei_lag, gj=wing.gj, chord=wing.chord,
-            a_h=wing.a_h, masses=no_point_masses(), rho=wing.rho, name=wing.name,
-            divisions=0)
+            c_flap=wing.c_flap, c_lag=wing.c_lag, c_torsion=wing.c_torsion,
+            a_h=wing.a_h, masses=no_point_masses(), rho=wing.rho,
+            pitch_rate_moment=wing.pitch_rate_moment, name=wing.name, divisions=0)
     if not isinstance(wing, SpanwiseWing):
         raise AerojaxInputError(
             f"wing = {wing!r} is not allowed: the exact beam is built from an aerojax.Wing, "
@@ -368,7 +402,9 @@ def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=No
         point_offset=point_offset.reshape(count, 3),
         point_inertia=point_inertia.reshape(count, 3), chord=column("chord"),
         a_h=column("a_h"), lift_slope=lift_slope, moment_slope=moment_slope, rho=wing.rho,
-        point_node=point_node, name=f"{wing.name} (exact beam)")
+        damping=jnp.stack([column("c_flap"), column("c_torsion"), column("c_lag")], -1),
+        point_node=point_node, pitch_rate_moment=bool(wing.pitch_rate_moment),
+        name=f"{wing.name} (exact beam)")
 
 
 # loads --------------------------------------------------------------------------------

@@ -23,7 +23,7 @@ def chain(n, m, seed):
     return fun, rng
 
 
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=3, deadline=None)
 @given(st.integers(1, 7), st.integers(1, 4), st.integers(0, 1000))
 def test_the_coloured_jacobian_and_the_block_solve_equal_the_dense_ones(n, m, seed):
     fun, rng = chain(n, m, seed)

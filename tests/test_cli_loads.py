@@ -80,6 +80,7 @@ def test_equilibrium_json_tang_dowell_gravity(capsys):
     assert code == 0 and "converged" in out and "tip deflection" in out
 
 
+@pytest.mark.slow  # ~16 s: kept out of the 5-minute default tier
 def test_equilibrium_of_the_exact_beam(capsys):
     code, out, err = run_main(capsys, "equilibrium", "--wing", "pazy", "--speeds", "0:40:2",
                               "--root-angle", "5", "--beam", "exact", "--elements", "15",

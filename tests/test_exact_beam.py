@@ -4,7 +4,9 @@ convergence in the element count, frequencies against the Galerkin model, deriva
 against central differences, statuses and input errors.
 
 The programs are compiled once per mesh and shared: most checks use one 16-element beam
-of unit span and bending stiffness (its values change, not its shapes).
+of unit span and bending stiffness (its values change, not its shapes). The follower
+elastica, the Pazy frequencies and the small-deflection comparison (a program each) are
+``slow``.
 """
 
 import math
@@ -74,8 +76,8 @@ def test_a_tip_moment_bends_the_beam_into_a_circular_arc_converging_as_one_over_
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.02)  # second order
 
 
-@pytest.mark.parametrize("follower", [False, True])
-def test_a_tip_force_follows_euler_elastica(follower):
+@pytest.mark.parametrize("follower", [False, pytest.param(True, marks=pytest.mark.slow)])
+def test_a_tip_force_follows_euler_elastica(follower):  # (the follower's program: ~10 s)
     alpha = 2.0
     x_ref, z_ref = elastica(alpha, follower)
     force = (0.0, 0.0, alpha)  # down: in the wing frame (dead) or the tip section's
@@ -118,6 +120,7 @@ def test_the_tip_deflection_derivatives_equal_central_differences():
     np.testing.assert_allclose(np.asarray(grad), np.asarray(fd), rtol=1e-6)
 
 
+@pytest.mark.slow  # ~13 s: kept out of the 5-minute default tier
 def test_the_frequencies_of_the_undeformed_pazy_wing_equal_the_galerkin_models():
     wing = aerojax.pazy_wing()
     galerkin = aerojax.vacuum_modes(wing, (3, 2, 1))
@@ -182,6 +185,7 @@ def test_static_loads_map_to_the_wing_frame():
     assert loads.node == 2
 
 
+@pytest.mark.slow  # ~11 s: kept out of the 5-minute default tier
 def test_at_small_deflection_the_exact_beam_equals_the_second_order_model():
     # the Pazy wing at 1° and 10 m/s: tip deflection 1.65 mm (0.3 % of the span)
     wing = aerojax.pazy_wing()

@@ -22,12 +22,12 @@ from __future__ import annotations
 import functools
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 from jaxtyping import Array, Float, Int
 
 from aerojax.aero.quasi_steady import quasi_steady_section
 from aerojax.core import dense
+from aerojax.core.compile import jit
 from aerojax.core.errors import AerojaxInputError, check_scalar, check_static_number
 from aerojax.linear.boundary import eigenvalue_crossing, oscillatory_real_parts
 from aerojax.model import exact_beam as eb
@@ -60,9 +60,7 @@ def _reduced_system(beam, loads, speed, q, count):
     m_s = beam.mass_matrix(q)
     k_vacuum = ee.tangent_stiffness(beam, loads, jnp.zeros_like(speed), q)
     k = ee.tangent_stiffness(beam, loads, speed, q)
-    mu, vectors = dense.eig(dense.solve_matrix(k_vacuum, m_s))
-    order = jnp.argsort(-mu.real)[:count]
-    basis = vectors[:, order].real
+    _, basis = ee.lowest_modes(k_vacuum, m_s, count)
     rows = beam.section_rows(q)[:, :2]  # (E, 2, m): plunge and pitch
     strips = StripParts(beam.chord / 2, beam.a_h, None)
     section = quasi_steady_section(beam, speed, strips)
@@ -104,7 +102,7 @@ def beam_eigenvalues(beam: eb.ExactBeam, loads=None, speed=0.0, *,
     return _jit_eigenvalues(beam, loads, jnp.asarray(speed, float), modes, steps)
 
 
-@functools.partial(jax.jit, static_argnames=("count", "steps"))
+@functools.partial(jit, static_argnames=("count", "steps"))
 def _jit_eigenvalues(beam, loads, speed, count, steps):
     return _eigenvalues(beam, loads, speed, count, steps)
 
@@ -124,7 +122,7 @@ def beam_flutter(beam: eb.ExactBeam, loads=None, *, u_max, modes: int = DEFAULT_
                     jnp.asarray(rtol, float), steps)
 
 
-@functools.partial(jax.jit, static_argnames=("count", "n_grid", "steps"))
+@functools.partial(jit, static_argnames=("count", "n_grid", "steps"))
 def _flutter(beam, loads, u_max, count, n_grid, rtol, steps):
     grid = jnp.linspace(u_max / n_grid, u_max, n_grid)
     speed, status = eigenvalue_crossing(

@@ -24,8 +24,6 @@ on their node.
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -47,8 +45,10 @@ RIGID_FACTOR = 1e6
 #: Default number of elements.
 DEFAULT_ELEMENTS = 32
 #: Gauss points per element of the kinetic energy and the weight (exact for the
-#: quadratic integrands of the linearly interpolated centre-of-mass line).
-_GAUSS = np.polynomial.legendre.leggauss(2)
+#: quadratic integrands of the linearly interpolated centre-of-mass line), as fractions of
+#: the element from its first node, and their weights (summing to 1).
+_POINTS, _WEIGHTS = np.polynomial.legendre.leggauss(2)
+_POINTS, _WEIGHTS = 0.5 * (_POINTS + 1.0), 0.5 * _WEIGHTS
 
 Coordinates = Float[Array, "n 6"]
 
@@ -96,8 +96,6 @@ class ExactBeam(eqx.Module):
     point_node: tuple = eqx.field(static=True, default=())
     pitch_rate_moment: bool = eqx.field(static=True, default=False)
     name: str = eqx.field(static=True, default="exact beam")
-
-    runaway_limit: ClassVar[float] = Wing.runaway_limit
 
     @property
     def n_elements(self) -> int:
@@ -161,55 +159,45 @@ class ExactBeam(eqx.Module):
         return jnp.stack([jnp.zeros_like(self.cg_offset), self.cg_offset,
                           jnp.zeros_like(self.cg_offset)], -1)
 
-    def mass_points(self, q: Coordinates):
-        """Where the mass is: ``(positions (P, 3) [m], masses (P,) [kg])`` of the
-        distributed mass at its Gauss points (weights × length × mass per length) and of
-        the concentrated masses."""
+    def mass_points(self, q: Coordinates) -> Float[Array, "p 3"]:
+        """Where the mass is [m]: the distributed mass at its Gauss points, then the
+        concentrated masses (their masses: :meth:`point_masses`)."""
         x, r = self.positions(q), self.rotations(q)
         d = self._element_offsets()
         ends = (x[:-1] + jnp.einsum("eij,ej->ei", r[:-1], d),
                 x[1:] + jnp.einsum("eij,ej->ei", r[1:], d))
-        s = 0.5 * (_GAUSS[0] + 1.0)
-        points = [(1 - si) * ends[0] + si * ends[1] for si in s]
-        weights = [0.5 * wi * self.lengths * self.mass for wi in _GAUSS[1]]
+        points = [(1 - s) * ends[0] + s * ends[1] for s in _POINTS]
         node = np.asarray(self.point_node, dtype=int)
         concentrated = x[node] + jnp.einsum("pij,pj->pi", r[node], self.point_offset)
-        return (jnp.concatenate(points + [concentrated]),
-                jnp.concatenate(weights + [self.point_mass]))
+        return jnp.concatenate(points + [concentrated])
+
+    def point_masses(self) -> Float[Array, " p"]:
+        """The masses [kg] at :meth:`mass_points`: weight × length × mass per length, then
+        the concentrated masses."""
+        return jnp.concatenate([w * self.lengths * self.mass for w in _WEIGHTS]
+                               + [self.point_mass])
 
     def weight_potential(self, q: Coordinates, gravity: Float[Array, " 3"]):
         """−Σ m g·p [J]: the potential of the weight under the acceleration ``gravity``
         (a vector in the wing frame [m/s²])."""
-        points, masses = self.mass_points(q)
-        return -jnp.sum(masses * (points @ gravity))
+        return -jnp.sum(self.point_masses() * (self.mass_points(q) @ gravity))
 
     def mass_matrix(self, q: Coordinates) -> Float[Array, "6n 6n"]:
         """The mass matrix about the configuration q, on the flattened coordinates:
         ½ q̇ᵀ M q̇ is the kinetic energy of the interpolated centre-of-mass line, the
         rotary inertias and the concentrated masses."""
-        flat = q.reshape(-1)
-
-        def unflat(v):
-            return v.reshape(q.shape)
-
-        points = jax.jacfwd(lambda v: self.mass_points(unflat(v))[0])(flat)  # (P, 3, n)
-        masses = self.mass_points(q)[1]
-        translation = jnp.einsum("p,pin,pim->nm", masses, points, points)
-        omega = self._angular_velocity_rows(q)  # (N+1, 3, n): material ω per node
-        s = 0.5 * (_GAUSS[0] + 1.0)
+        points = jax.jacfwd(lambda v: self.mass_points(v.reshape(q.shape)))(
+            q.reshape(-1))  # (P, 3, n)
+        translation = jnp.einsum("p,pin,pim->nm", self.point_masses(), points, points)
+        omega = _node_rows(q, _material_tangent)  # (N+1, 3, n): ω = axial(Rᵀ Ṙ) per node
         rotary = 0.0
-        for si, wi in zip(s, _GAUSS[1], strict=True):
-            w_e = (1 - si) * omega[:-1] + si * omega[1:]
-            inertia = 0.5 * wi * self.lengths[:, None] * self.rotary_inertia
+        for s, w in zip(_POINTS, _WEIGHTS, strict=True):
+            w_e = (1 - s) * omega[:-1] + s * omega[1:]
+            inertia = w * self.lengths[:, None] * self.rotary_inertia
             rotary = rotary + jnp.einsum("ei,ein,eim->nm", inertia, w_e, w_e)
         node = np.asarray(self.point_node, dtype=int)
         point = jnp.einsum("pi,pin,pim->nm", self.point_inertia, omega[node], omega[node])
         return translation + rotary + point
-
-    def _angular_velocity_rows(self, q: Coordinates) -> Float[Array, "n1 3 n"]:
-        """Rows mapping q̇ to each node's angular velocity in its own frame,
-        ω = axial(Rᵀ Ṙ) (root included: zero rows)."""
-        return _node_rows(q, _material_tangent)
 
     def nodal_forces(self, q: Coordinates, forces, moments, *,
                      follower: bool = False) -> Coordinates:
@@ -236,11 +224,9 @@ class ExactBeam(eqx.Module):
         section's frame, and v."""
         n = self.n_elements
         frames = self.midpoint_frames(q)
-        eye = jnp.eye(6 * n).reshape(n, 6, 6 * n)
-        displacement = jnp.concatenate([jnp.zeros((1, 3, 6 * n)), eye[:, :3]])
-        tangent = jax.vmap(_spatial_tangent)(q[:, 3:])  # (n, 3, 3): δψ = T δc
-        rot = jnp.einsum("kij,kjm->kim", tangent, eye[:, 3:])
-        rotation_rows = jnp.concatenate([jnp.zeros((1, 3, 6 * n)), rot])
+        displacement = jnp.concatenate([jnp.zeros((1, 3, 6 * n)),
+                                        jnp.eye(6 * n).reshape(n, 6, 6 * n)[:, :3]])
+        rotation_rows = _node_rows(q, _spatial_tangent)  # δψ per node
         mid_x = 0.5 * (displacement[:-1] + displacement[1:])
         mid_psi = 0.5 * (rotation_rows[:-1] + rotation_rows[1:])
         plunge = jnp.einsum("ei,eim->em", frames[..., 2], mid_x)
@@ -356,8 +342,9 @@ def exact_beam(wing, *, elements: int = DEFAULT_ELEMENTS, extension_stiffness=No
     ea = _rigid(scale, span) if extension_stiffness is None else to_f64(extension_stiffness)
     ga = _rigid(scale, span) if shear_stiffness is None else to_f64(shear_stiffness)
     ones = jnp.ones(len(middle))
-    stiffness = _section_stiffness(ea * ones, ga * ones, gj, ei_flap, ei_lag)
-    if section_stiffness is not None:
+    if section_stiffness is None:
+        stiffness = _section_stiffness(ea * ones, ga * ones, gj, ei_flap, ei_lag)
+    else:
         table_stiffness = to_f64(section_stiffness)
         if jnp.shape(table_stiffness) != (wing.n_elements, 6, 6):
             raise AerojaxInputError(

@@ -117,12 +117,10 @@ def scaled_residual(beam, loads, speed, x):
 
 def tangent_stiffness(beam: eb.ExactBeam, loads: eb.BeamLoads, speed,
                       q) -> Float[Array, "m m"]:
-    """∂R/∂q on the flattened coordinates (autodiff of the residual), the aerodynamic
-    stiffness at ``speed`` included."""
-    n = q.shape[0]
-    return jax.jacfwd(
-        lambda v: static_residual(beam, loads, speed, v.reshape(n, 6)).reshape(-1))(
-        q.reshape(-1))
+    """∂R/∂q on the flattened coordinates, the aerodynamic stiffness at ``speed``
+    included (the block-tridiagonal Jacobian of the residual, as dense)."""
+    return block_tridiagonal.jacobian(lambda x: static_residual(beam, loads, speed, x),
+                                      q).dense()
 
 
 def rounding_floor(beam: eb.ExactBeam):
@@ -204,7 +202,7 @@ def beam_equilibrium(beam: eb.ExactBeam, loads=None, speed=0.0, *,
                   jnp.zeros((beam.n_elements, 6)), jnp.asarray(rtol, float), steps, max_steps)
 
 
-@functools.partial(jax.jit, static_argnames=("steps", "continuation"))
+@functools.partial(jit, static_argnames=("steps", "continuation"))
 def _equilibria(beam, loads, speeds, steps, continuation):
     rtol = jnp.asarray(DEFAULT_RTOL)
     rest = jnp.zeros((beam.n_elements, 6))
@@ -232,6 +230,7 @@ def beam_equilibria(beam: eb.ExactBeam, loads, speeds, *, steps: int = DEFAULT_L
     Newton at the full load from the previous equilibrium (continuation in speed: it
     reaches equilibria near divergence that a solve from rest misses; a speed that fails
     says ``not_converged`` and the next starts from the last equilibrium found)."""
+    require_x64()
     if not isinstance(continuation, bool):
         raise AerojaxInputError(f"continuation = {continuation!r} is not allowed: it must "
                                 "be a bool")
@@ -256,12 +255,17 @@ def beam_vibration(beam: eb.ExactBeam, loads, q, count: int = 6, *, speed=0.0):
     return _vibration(beam, eb.beam_loads(beam, loads), jnp.asarray(speed, float), q, count)
 
 
+def lowest_modes(stiffness, mass, count):
+    """The ``count`` lowest modes of K φ = ω² M φ with a singular M (massless coordinates):
+    from the largest eigenvalues μ = 1/ω² of K⁻¹M. Returns (ω [rad/s], shapes as the
+    columns of a (m, count) matrix)."""
+    mu, vectors = dense.eig(dense.solve_matrix(stiffness, mass))
+    order = jnp.argsort(-mu.real)[:count]
+    return 1.0 / jnp.sqrt(mu.real[order]), vectors[:, order].real
+
+
 @functools.partial(jit, static_argnames=("count",))
 def _vibration(beam, loads, speed, q, count):
-    n = q.shape[0]
-    k = tangent_stiffness(beam, loads, speed, q)
-    m = beam.mass_matrix(q)
-    mu, vectors = dense.eig(dense.solve_matrix(k, m))
-    order = jnp.argsort(-mu.real)[:count]
-    omega = 1.0 / jnp.sqrt(mu.real[order])
-    return omega, jnp.moveaxis(vectors[:, order].real, 0, -1).reshape(count, n, 6)
+    omega, shapes = lowest_modes(tangent_stiffness(beam, loads, speed, q),
+                                 beam.mass_matrix(q), count)
+    return omega, shapes.T.reshape(count, q.shape[0], 6)
